@@ -1,0 +1,134 @@
+"""The facade: one call per job, from a :class:`~cvtlab.setup.Setup` to a result.
+
+Each function here translates the parts of a setup into the plain-SI model a
+solver wants, runs it and returns its result object. No physics lives here
+beyond the reflection of loads and inertias through the driveline.
+"""
+
+from __future__ import annotations
+
+import math
+
+from cvtlab.errors import SetupError
+from cvtlab.setup import Setup
+
+RPM = math.pi / 30.0
+
+
+def resolve_ratio(setup: Setup, ratio) -> tuple[str, float]:
+    """``"low"``/``"mid"``/``"high"`` or a number -> (label, ratio)."""
+    if isinstance(ratio, str):
+        text = ratio.strip().lower()
+        if text in ("low", "mid", "high"):
+            return text, setup.named_ratio(text)
+        try:
+            value = float(text.rstrip(":1").rstrip(":")) if text.endswith(":1") else float(text)
+        except ValueError:
+            raise SetupError("expected low, mid, high or a number such as 2.5",
+                             key="--ratio", value=ratio) from None
+        ratio = value
+    if not (isinstance(ratio, int | float) and math.isfinite(ratio) and ratio > 0):
+        raise SetupError("expected a ratio > 0", key="--ratio", value=ratio)
+    return f"{ratio:g}:1", float(ratio)
+
+
+def reflected_driven_inertia(setup: Setup, include_vehicle: bool = True) -> float:
+    """Inertia on the secondary shaft, kg m^2: secondary + wheels/track + vehicle mass,
+    reflected through the reduction G (J / G^2, m r_w^2 / G^2)."""
+    inertia = setup.secondary.inertia
+    if include_vehicle:
+        reduction, radius = setup.driveline.reduction, setup.driveline.wheel_radius
+        inertia += (setup.driveline.inertia + setup.vehicle.mass * radius**2) / reduction**2
+    return inertia
+
+
+def road_load_torque(setup: Setup, secondary_speed: float, grade: float | None = None) -> float:
+    """Road-load torque on the secondary shaft (N m) at secondary speed (rad/s).
+
+    Wheel speed = secondary / G, vehicle speed = wheel speed x r_w; the torque
+    needed at the secondary is F r_w / (G eta), eta the driveline efficiency.
+    """
+    driveline = setup.driveline
+    speed = secondary_speed / driveline.reduction * driveline.wheel_radius
+    force = setup.vehicle.road_load(speed, grade)
+    return float(force * driveline.wheel_radius / (driveline.reduction * driveline.efficiency))
+
+
+def fixed_ratio(setup: Setup, ratio="low", *, torque: float | None = None,
+                duration: float | None = None, driven_damping: float = 0.0,
+                equilibrium_speed: float | None = None, include_vehicle: bool = True,
+                samples: int = 401):
+    """Run the thesis's fixed-ratio model (section 3.2) on a setup.
+
+    Parameters
+    ----------
+    setup : Setup
+    ratio : {"low", "mid", "high"} or float
+        ``low``/``high`` come from the setup's ratio range, ``mid`` is 1:1.
+    torque : float, optional
+        Constant engine torque, N m; default: the setup's full-throttle curve.
+    duration : float, optional
+        Seconds; default: 8 time constants (or 10 s when there is no equilibrium).
+    driven_damping : float
+        Viscous resistance on the driven shaft, N m s/rad.
+    equilibrium_speed : float, optional
+        Driver speed (rad/s) the run should settle at: sets ``driven_damping``
+        so that a constant ``torque`` balances there (the thesis's 153 rpm).
+    include_vehicle : bool
+        Reflect the vehicle's inertia and road load to the driven shaft; False
+        gives the thesis's bare two-pulley Adams model.
+
+    Returns
+    -------
+    FixedRatioResult
+
+    Examples
+    --------
+    >>> import cvtlab
+    >>> from cvtlab.api import fixed_ratio
+    >>> run = fixed_ratio(cvtlab.example("thesis-arctic-cat-2004"), "low",
+    ...                   torque=135.58, equilibrium_speed=153 * 3.14159265 / 30,
+    ...                   include_vehicle=False)
+    >>> round(run.summary["equilibrium_driven_speed_rpm"], 2)
+    38.25
+    """
+    from cvtlab.solvers.fixed_ratio import (
+        FixedRatioModel,
+        equilibrium_damping,
+        find_equilibrium,
+        linear_time_constant,
+        simulate_fixed_ratio,
+    )
+
+    label, value = resolve_ratio(setup, ratio)
+    if equilibrium_speed is not None:
+        if torque is None:
+            raise SetupError("an equilibrium speed needs a constant torque (--torque)",
+                             key="--equilibrium-speed", value=equilibrium_speed)
+        driven_damping = equilibrium_damping(value, torque, equilibrium_speed)
+    engine_torque = torque if torque is not None else setup.engine.torque
+    primary_radius = _primary_radius_at(setup, value)
+    load = (lambda w: road_load_torque(setup, w)) if include_vehicle else None
+    model = FixedRatioModel(
+        ratio=value, driver_inertia=setup.engine.inertia + setup.primary.inertia,
+        driven_inertia=reflected_driven_inertia(setup, include_vehicle),
+        engine_torque=engine_torque, belt_mass=setup.belt.mass, primary_radius=primary_radius,
+        driven_damping=driven_damping, driven_load=load, name=label)
+    if duration is None:
+        speed = find_equilibrium(model)
+        tau = linear_time_constant(model, speed) if speed is not None else None
+        duration = 8.0 * tau if tau else 10.0
+    result = simulate_fixed_ratio(model, duration, samples=samples)
+    result.meta.update(setup=setup.name, include_vehicle=include_vehicle,
+                       driven_damping_n_m_s_per_rad=driven_damping)
+    return result
+
+
+def _primary_radius_at(setup: Setup, ratio: float) -> float:
+    try:
+        return setup.radii_at_ratio(ratio)[0]
+    except ValueError:
+        # an explicit ratio outside the hardware's range: the belt's kinetic energy
+        # is then estimated at the nearest stop
+        rr = setup.ratio_range
+        return rr.low_primary_radius if ratio > rr.low_ratio else rr.high_primary_radius

@@ -1,0 +1,1 @@
+"""The ``cvtlab`` command line. Heavy modules are imported inside each command."""

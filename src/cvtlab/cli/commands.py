@@ -1,0 +1,261 @@
+"""One function per ``cvtlab`` command. They call the public API only; no physics."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from cvtlab.errors import SetupError
+
+RPM = math.pi / 30.0
+console = Console(highlight=False)
+
+
+def load(spec: str, overrides=()):
+    """A setup file path, or the name of a bundled example."""
+    from cvtlab.examples import example, list_examples
+    from cvtlab.io.setup_file import load_setup
+
+    path = Path(spec)
+    if not path.exists() and spec in list_examples():
+        return example(spec, overrides)
+    return load_setup(path, overrides)
+
+
+def parse_option(text: str | None, dimension: str, option: str) -> float | None:
+    """A command-line quantity (``"100 lbf*ft"``) -> SI float, with a named error."""
+    from cvtlab.errors import UnitError
+    from cvtlab.units import to_si
+
+    if text is None:
+        return None
+    try:
+        return to_si(text, dimension)
+    except UnitError as exc:
+        raise UnitError(exc.detail, file="command line", key=option, value=text) from None
+
+
+def run_examples(args) -> int:
+    from cvtlab.examples import list_examples
+
+    table = Table(title="bundled examples (cvtlab example NAME -o FILE)")
+    table.add_column("name")
+    table.add_column("description")
+    for name, description in list_examples().items():
+        table.add_row(name, description)
+    console.print(table)
+    return 0
+
+
+def run_example(args) -> int:
+    import re
+
+    from cvtlab.examples import example_path
+    from cvtlab.io.atomic import atomic_path
+
+    source = example_path(args.name)
+    text = source.read_text(encoding="utf-8")
+    if not args.output:
+        print(text, end="")
+        return 0
+    target = Path(args.output)
+    if target.is_dir():
+        target = target / source.name
+    for data_file in re.findall(r'^torque_curve_file\s*=\s*"([^"]+)"', text, re.M):
+        with atomic_path(target.parent / data_file) as tmp:
+            shutil.copyfile(source.parent / data_file, tmp)
+    with atomic_path(target) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    console.print(f"wrote {target}")
+    return 0
+
+
+def check_summary(setup) -> dict:
+    """The numbers ``cvtlab check`` prints, SI converted to the units in the keys."""
+    from cvtlab import geometry
+
+    rr = setup.ratio_range
+    distance = setup.layout.center_distance
+    wraps = {}
+    for end in ("low", "high"):
+        primary = getattr(rr, f"{end}_primary_radius")
+        secondary = getattr(rr, f"{end}_secondary_radius")
+        wrap_p, wrap_s = geometry.wrap_angles(primary, secondary, distance)
+        wraps[end] = (primary, secondary, math.degrees(wrap_p), math.degrees(wrap_s))
+    engine = setup.engine
+    peak_speed, peak_power = engine.power_peak()
+    band_low, band_high = engine.power_band()
+    top = engine.top_speed
+    estimated = sorted(k for k, v in setup.annotations.items() if v.get("estimated"))
+    estimated += [section for section in ("engine", "primary", "secondary", "belt", "layout",
+                                          "driveline", "vehicle")
+                  if getattr(setup, section).estimated]
+    return {
+        "setup": setup.name,
+        "low_ratio": rr.low_ratio,
+        "high_ratio": rr.high_ratio,
+        "low_limited_by": rr.low_limited_by,
+        "high_limited_by": rr.high_limited_by,
+        "center_distance_in": distance / 0.0254,
+        "belt_pitch_length_in": setup.belt.length / 0.0254,
+        "low_primary_radius_in": wraps["low"][0] / 0.0254,
+        "low_secondary_radius_in": wraps["low"][1] / 0.0254,
+        "high_primary_radius_in": wraps["high"][0] / 0.0254,
+        "high_secondary_radius_in": wraps["high"][1] / 0.0254,
+        "low_wrap_primary_deg": wraps["low"][2],
+        "low_wrap_secondary_deg": wraps["low"][3],
+        "high_wrap_primary_deg": wraps["high"][2],
+        "high_wrap_secondary_deg": wraps["high"][3],
+        "belt_speed_at_governed_low_mps": top * wraps["low"][0],
+        "belt_speed_at_governed_high_mps": top * wraps["high"][0],
+        "governed_speed_rpm": top / RPM,
+        "idle_speed_rpm": engine.idle_speed / RPM,
+        "power_peak_speed_rpm": peak_speed / RPM,
+        "power_peak_hp": peak_power / 745.699872,
+        "power_band_low_rpm": band_low / RPM,
+        "power_band_high_rpm": band_high / RPM,
+        "power_band_definition": "engine speeds with power >= 95 % of peak power",
+        "estimated_values": estimated,
+    }
+
+
+def run_check(args) -> int:
+    setup = load(args.setup, args.overrides)
+    summary = check_summary(setup)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    s = summary
+    table = Table(title=f"{setup.name or args.setup}: valid setup", show_header=False)
+    table.add_column("what")
+    table.add_column("value")
+    rows = [
+        ("ratio range", f"{s['low_ratio']:.3f} : 1 (low, {s['low_limited_by']} stop) -> "
+                        f"{s['high_ratio']:.3f} : 1 (high, {s['high_limited_by']} stop)"),
+        ("centre distance", f"{s['center_distance_in']:.3f} in"),
+        ("belt pitch length", f"{s['belt_pitch_length_in']:.3f} in"),
+        ("pitch radii, low", f"primary {s['low_primary_radius_in']:.3f} in, secondary "
+                             f"{s['low_secondary_radius_in']:.3f} in"),
+        ("pitch radii, high", f"primary {s['high_primary_radius_in']:.3f} in, secondary "
+                              f"{s['high_secondary_radius_in']:.3f} in"),
+        ("wrap angles, low", f"primary {s['low_wrap_primary_deg']:.1f} deg, secondary "
+                             f"{s['low_wrap_secondary_deg']:.1f} deg"),
+        ("wrap angles, high", f"primary {s['high_wrap_primary_deg']:.1f} deg, secondary "
+                              f"{s['high_wrap_secondary_deg']:.1f} deg"),
+        ("belt speed at governed speed", f"{s['belt_speed_at_governed_low_mps']:.1f} m/s (low) "
+                                         f"-> {s['belt_speed_at_governed_high_mps']:.1f} m/s "
+                                         f"(high) at {s['governed_speed_rpm']:.0f} rpm"),
+        ("power peak", f"{s['power_peak_hp']:.2f} hp at {s['power_peak_speed_rpm']:.0f} rpm"),
+        ("power band", f"{s['power_band_low_rpm']:.0f} - {s['power_band_high_rpm']:.0f} rpm "
+                       "(power >= 95 % of peak)"),
+        ("estimated values", ", ".join(s["estimated_values"]) or "none"),
+    ]
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+    return 0
+
+
+def run_fixed_ratio(args) -> int:
+    from cvtlab.api import fixed_ratio
+
+    setup = load(args.setup, args.overrides)
+    torque = parse_option(args.torque, "torque", "--torque")
+    duration = parse_option(args.duration, "time", "--duration")
+    damping = parse_option(args.driven_damping, "rotational_damping", "--driven-damping")
+    equilibrium = parse_option(args.equilibrium_speed, "angular_speed", "--equilibrium-speed")
+    if duration is not None and duration <= 0:
+        raise SetupError("expected a duration > 0", file="command line", key="--duration",
+                         value=args.duration)
+    if damping is not None and damping < 0:
+        raise SetupError("expected a damping >= 0", file="command line",
+                         key="--driven-damping", value=args.driven_damping)
+    if equilibrium is not None and damping is not None:
+        raise SetupError("give --driven-damping or --equilibrium-speed, not both",
+                         file="command line", key="--equilibrium-speed")
+    _check_outputs(args.plot, (".png", ".html"), "--plot")
+    _check_outputs(args.csv, (".csv",), "--csv")
+    result = fixed_ratio(setup, args.ratio, torque=torque, duration=duration,
+                         driven_damping=damping or 0.0, equilibrium_speed=equilibrium,
+                         include_vehicle=not args.no_vehicle)
+    if args.csv:
+        result.to_csv(args.csv)
+    if args.plot:
+        result.plot(args.plot)
+    if args.json:
+        print(result.to_json())
+        return 0
+    _print_summary(f"fixed ratio {result.meta.get('model', '')} on {setup.name}",
+                   result.summary)
+    for path in (args.csv, args.plot):
+        if path:
+            console.print(f"wrote {path}")
+    return 0
+
+
+def _check_outputs(path: str | None, suffixes: tuple[str, ...], option: str) -> None:
+    if path is None:
+        return
+    target = Path(path)
+    if target.suffix.lower() not in suffixes:
+        raise SetupError(f"expected a file ending in {' or '.join(suffixes)}",
+                         file="command line", key=option, value=path)
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise SetupError(f"folder {folder} does not exist", file="command line", key=option,
+                         value=path)
+
+
+def _print_summary(title: str, summary: dict) -> None:
+    table = Table(title=title, show_header=False)
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    for key, value in summary.items():
+        if isinstance(value, float):
+            value = f"{value:.6g}"
+        table.add_row(key, str(value))
+    console.print(table)
+
+
+def run_demo(args) -> int:
+    from cvtlab.api import fixed_ratio
+    from cvtlab.examples import example
+
+    folder = Path(args.output)
+    folder.mkdir(parents=True, exist_ok=True)
+    setup = example(args.example)
+    summary = check_summary(setup)
+    from cvtlab.io.atomic import write_text
+
+    write_text(folder / "check.json", json.dumps(summary, indent=2) + "\n")
+    console.print(f"[bold]{setup.name}[/]: ratio {summary['low_ratio']:.3f} -> "
+                  f"{summary['high_ratio']:.3f}, power peak {summary['power_peak_hp']:.1f} hp "
+                  f"at {summary['power_peak_speed_rpm']:.0f} rpm")
+    thesis_torque = 100 * 1.3558179483314004  # 100 lbf*ft, thesis section 4.2.2
+    for ratio in ("low", "mid", "high"):
+        # The thesis's Adams runs: constant 100 lbf*ft, bare pulleys, a resistance
+        # that settles the low model at 153 rpm (the same damper at every ratio).
+        kwargs = dict(torque=thesis_torque, include_vehicle=False)
+        if ratio == "low":
+            low = fixed_ratio(setup, "low", equilibrium_speed=153 * RPM, **kwargs)
+            damping = low.meta["driven_damping_n_m_s_per_rad"]
+            result = low
+        else:
+            result = fixed_ratio(setup, ratio, driven_damping=damping, **kwargs)
+        stem = folder / f"fixed-ratio-{ratio}"
+        result.to_csv(stem.with_suffix(".csv"))
+        result.plot(stem.with_suffix(".png"))
+        result.to_json(stem.with_suffix(".json"), include_columns=False)
+        s = result.summary
+        console.print(f"fixed ratio {ratio:>4} ({s['ratio']:.3f}:1): driver "
+                      f"{s['equilibrium_driver_speed_rpm']:.2f} rpm, driven "
+                      f"{s['equilibrium_driven_speed_rpm']:.2f} rpm, torque x"
+                      f"{s['torque_multiplication']:.3f}, time constant "
+                      f"{s['time_constant_s'] * 1000:.2f} ms")
+    console.print(f"wrote {folder}/ (check.json, fixed-ratio-*.csv/.png/.json)")
+    return 0

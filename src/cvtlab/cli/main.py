@@ -1,0 +1,110 @@
+"""``cvtlab`` entry point: argument parsing, exit codes, error reporting.
+
+Exit codes: 0 success, 2 user error (a message, no traceback), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+EXIT_OK, EXIT_INTERNAL, EXIT_USER = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that exits 2 with a one-line message (its default too, kept explicit)."""
+
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"cvtlab: error: {message}\n")
+        raise SystemExit(EXIT_USER)
+
+
+def _add_set(parser):
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help='override a setup value, e.g. --set "secondary.helix_angle=28 deg" '
+                             "(repeatable; validated like the file)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from cvtlab import __version__
+
+    parser = _Parser(prog="cvtlab", description="Model, simulate and tune rubber V-belt CVTs.")
+    parser.add_argument("--version", action="version", version=f"cvtlab {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    sub.add_parser("examples", help="list the bundled example setups")
+
+    p = sub.add_parser("example", help="write a bundled example setup to a file")
+    p.add_argument("name")
+    p.add_argument("-o", "--output", help="file to write (default: print to the terminal)")
+
+    p = sub.add_parser("check", help="validate a setup and print its geometry and engine summary")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    _add_set(p)
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+    p = sub.add_parser("fixed-ratio", help="the thesis's fixed-ratio model: RPM vs time")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    _add_set(p)
+    p.add_argument("--ratio", default="low", help="low, mid (1:1), high or a number (default low)")
+    p.add_argument("--torque", help='constant engine torque, e.g. "100 lbf*ft" '
+                                    "(default: the setup's torque curve)")
+    p.add_argument("--duration", help='run time, e.g. "2 s" (default: 8 time constants)')
+    p.add_argument("--driven-damping", help='viscous resistance on the driven shaft, '
+                                            'e.g. "135 N*m*s/rad"')
+    p.add_argument("--equilibrium-speed", help='driver speed to settle at, e.g. "153 rpm": '
+                                               "sets the driven damping (needs --torque)")
+    p.add_argument("--no-vehicle", action="store_true",
+                   help="pulleys only, as the thesis's Adams model (no vehicle inertia/road load)")
+    p.add_argument("--csv", help="write the time series to this CSV file")
+    p.add_argument("--plot", help="write the RPM-vs-time plot (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print summary and series as JSON")
+
+    p = sub.add_parser("demo", help="run the main job on a bundled example into a folder")
+    p.add_argument("-o", "--output", default="cvtlab-demo", help="folder (default cvtlab-demo)")
+    p.add_argument("--example", default="thesis-arctic-cat-2004", help="bundled example")
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_USER
+    from cvtlab.errors import CvtError
+
+    try:
+        from cvtlab.cli import commands
+
+        handler = getattr(commands, "run_" + args.command.replace("-", "_"))
+        return handler(args) or EXIT_OK
+    except CvtError as exc:
+        _print_error(str(exc))
+        return EXIT_USER
+    except KeyboardInterrupt:
+        _print_error("interrupted")
+        return EXIT_INTERNAL
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception:
+        import traceback
+
+        traceback.print_exc()
+        _print_error("internal error: this is a bug in cvtlab; please report it with the "
+                     "traceback above")
+        return EXIT_INTERNAL
+
+
+def _print_error(message: str) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+
+    Console(stderr=True, highlight=False, soft_wrap=True).print(
+        f"[bold red]error:[/] {escape(message)}")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""Edges of cvtlab: setup files, overrides, atomic output files."""

@@ -1,0 +1,312 @@
+"""Read, validate, override and write setup files (TOML, a unit on every number).
+
+Every user mistake becomes a :class:`~cvtlab.errors.SetupError` that names the
+file, the key path, the value given and what was expected.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from cvtlab import geometry
+from cvtlab.errors import GeometryError, SetupError, UnitError
+from cvtlab.io.torque_file import read_torque_csv
+from cvtlab.parts import SECTIONS
+from cvtlab.parts.engine import TorqueCurve
+from cvtlab.parts.spec import REQUIRED, part_fields
+from cvtlab.setup import Setup
+from cvtlab.units import example_unit, format_quantity, to_si
+
+TOP_LEVEL_TEXT = ("name", "description", "source")
+PROVENANCE_KEYS = ("source", "estimated", "note")
+
+
+def _suggest(key: str, known) -> str:
+    close = difflib.get_close_matches(key, list(known), n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _unknown(file: str, key_path: str, key: str, known) -> SetupError:
+    return SetupError(f"unknown key '{key}'{_suggest(key, known)} (known keys: "
+                      f"{', '.join(sorted(known))})", file=file, key=key_path)
+
+
+def _range_text(meta: dict) -> str:
+    dimension = meta.get("dimension", "dimensionless")
+    unit = meta.get("unit") if meta.get("unit") is not None else example_unit(dimension)
+
+    def show(value):
+        return format_quantity(value, dimension, unit or None, digits=4) if unit else f"{value:g}"
+
+    parts = []
+    if meta.get("minimum") is not None:
+        parts.append((">" if meta.get("exclusive_minimum") else ">=") + " " +
+                     show(meta["minimum"]))
+    if meta.get("maximum") is not None:
+        parts.append(("<" if meta.get("exclusive_maximum") else "<=") + " " +
+                     show(meta["maximum"]))
+    return " and ".join(parts)
+
+
+def _check_range(value: float, meta: dict, file: str, key_path: str, given: Any) -> None:
+    low, high = meta.get("minimum"), meta.get("maximum")
+    too_low = low is not None and (value <= low if meta.get("exclusive_minimum") else value < low)
+    too_high = high is not None and (value >= high if meta.get("exclusive_maximum")
+                                     else value > high)
+    if too_low or too_high:
+        raise SetupError(f"out of range; expected {_range_text(meta)}", file=file,
+                         key=key_path, value=given)
+
+
+def _read_field(field: dataclasses.Field, raw: Any, file: str, key_path: str,
+                base_dir: Path | None, annotations: dict) -> Any:
+    meta = field.metadata
+    kind = meta["kind"]
+    if isinstance(raw, dict) and kind in ("quantity", "integer") and "value" in raw:
+        extra = set(raw) - {"value", *PROVENANCE_KEYS}
+        if extra:
+            raise _unknown(file, f"{key_path}.{sorted(extra)[0]}", sorted(extra)[0],
+                           ("value", *PROVENANCE_KEYS))
+        annotations[key_path] = {k: raw[k] for k in PROVENANCE_KEYS if k in raw}
+        raw = raw["value"]
+    if kind == "quantity":
+        dimension = meta["dimension"]
+        if isinstance(raw, bool) or not isinstance(raw, str | int | float):
+            raise SetupError(f"expected a quantity string of {dimension} such as "
+                             f"'1 {example_unit(dimension)}'", file=file, key=key_path,
+                             value=raw)
+        try:
+            value = to_si(raw, dimension)
+        except UnitError as exc:
+            raise UnitError(exc.detail, file=file, key=key_path, value=raw) from None
+        _check_range(value, meta, file, key_path, raw)
+        return value
+    if kind == "integer":
+        if isinstance(raw, bool) or not isinstance(raw, int):
+            if isinstance(raw, float) and raw.is_integer():
+                raw = int(raw)
+            else:
+                raise SetupError("expected a whole number", file=file, key=key_path, value=raw)
+        _check_range(raw, meta, file, key_path, raw)
+        return raw
+    if kind == "text":
+        if not isinstance(raw, str):
+            raise SetupError("expected a text string", file=file, key=key_path, value=raw)
+        choices = meta.get("choices")
+        if choices and raw not in choices:
+            raise SetupError(f"expected one of {', '.join(choices)}", file=file, key=key_path,
+                             value=raw)
+        return raw
+    if kind == "flag":
+        if not isinstance(raw, bool):
+            raise SetupError("expected true or false (a TOML boolean, not a string)",
+                             file=file, key=key_path, value=raw)
+        return raw
+    if kind == "torque_curve":
+        return _read_inline_torque_curve(raw, file, key_path)
+    raise AssertionError(f"no reader for field kind {kind!r}")
+
+
+def _read_inline_torque_curve(raw: Any, file: str, key_path: str) -> TorqueCurve:
+    if not isinstance(raw, list) or not all(isinstance(p, dict) for p in raw):
+        raise SetupError("expected a list of tables [[engine.torque_curve]] with speed and "
+                         "torque", file=file, key=key_path, value=raw)
+    speeds, torques = [], []
+    for index, point in enumerate(raw):
+        path = f"{key_path}[{index}]"
+        for key in point:
+            if key not in ("speed", "torque"):
+                raise _unknown(file, f"{path}.{key}", key, ("speed", "torque"))
+        for key in ("speed", "torque"):
+            if key not in point:
+                raise SetupError(f"missing '{key}'", file=file, key=path)
+        try:
+            speeds.append(to_si(point["speed"], "angular_speed"))
+            torques.append(to_si(point["torque"], "torque"))
+        except UnitError as exc:
+            raise UnitError(exc.detail, file=file, key=path, value=point) from None
+    return _make_curve(speeds, torques, file, key_path)
+
+
+def _make_curve(speeds, torques, file: str, key_path: str) -> TorqueCurve:
+    if len(speeds) < 2:
+        raise SetupError("a torque curve needs at least two points", file=file, key=key_path,
+                         value=len(speeds))
+    for index in range(1, len(speeds)):
+        if speeds[index] <= speeds[index - 1]:
+            raise SetupError(
+                f"speeds must increase: point {index} ({speeds[index] * 30 / math.pi:.6g} rpm) "
+                f"is not above point {index - 1} ({speeds[index - 1] * 30 / math.pi:.6g} rpm)",
+                file=file, key=key_path)
+    if any(t < 0 for t in torques):
+        raise SetupError("full-throttle torque must not be negative", file=file, key=key_path,
+                         value=min(torques))
+    return TorqueCurve(tuple(speeds), tuple(torques))
+
+
+def _build_part(section: str, raw: Any, file: str, base_dir: Path | None,
+                annotations: dict):
+    cls = SECTIONS[section]
+    if not isinstance(raw, dict):
+        raise SetupError(f"expected a table [{section}]", file=file, key=section, value=raw)
+    fields = {f.name: f for f in part_fields(cls)}
+    for key in raw:
+        if key not in fields:
+            raise _unknown(file, f"{section}.{key}", key, fields)
+    values = {}
+    for name, field in fields.items():
+        key_path = f"{section}.{name}"
+        if name in raw:
+            values[name] = _read_field(field, raw[name], file, key_path, base_dir, annotations)
+        elif field.default is REQUIRED and field.metadata["kind"] != "torque_curve":
+            meta = field.metadata
+            hint = (f" (a quantity of {meta['dimension']}, e.g. '1 "
+                    f"{example_unit(meta['dimension'])}')" if meta["kind"] == "quantity" else "")
+            raise SetupError(f"missing required key '{name}'{hint}: {meta['doc']}", file=file,
+                             key=key_path)
+    if section == "engine":
+        values["torque_curve"] = _engine_curve(raw, values, file, base_dir)
+    try:
+        return cls(**values)
+    except SetupError as exc:
+        raise SetupError(exc.detail, file=file, key=exc.key, value=exc.value) from None
+
+
+def _engine_curve(raw: dict, values: dict, file: str, base_dir: Path | None) -> TorqueCurve:
+    inline, csv_name = raw.get("torque_curve"), values.get("torque_curve_file")
+    if inline is not None and csv_name:
+        raise SetupError("give either torque_curve or torque_curve_file, not both", file=file,
+                         key="engine.torque_curve_file", value=csv_name)
+    if inline is not None:
+        return values["torque_curve"]
+    if not csv_name:
+        raise SetupError("missing the torque curve: add [[engine.torque_curve]] points or "
+                         "torque_curve_file = \"curve.csv\"", file=file, key="engine.torque_curve")
+    csv_path = Path(csv_name)
+    if not csv_path.is_absolute():
+        csv_path = (base_dir or Path(".")) / csv_path
+    speeds, torques = read_torque_csv(csv_path, file=file, key="engine.torque_curve_file")
+    return _make_curve(speeds, torques, str(csv_path), "engine.torque_curve_file")
+
+
+def check_geometry(setup: Setup, file: str) -> None:
+    """Raise SetupError if the belt cannot close for the pulleys and centre distance."""
+    try:
+        _ = setup.ratio_range
+    except GeometryError as exc:
+        raise SetupError(f"the belt cannot close: {exc}", file=file,
+                         key="layout.center_distance",
+                         value=f"{setup.layout.center_distance / 0.0254:.4g} in") from None
+
+
+def setup_from_dict(data: dict, *, file: str = "<setup>", base_dir: Path | None = None,
+                    path: Path | None = None) -> Setup:
+    """Validate a parsed TOML document and build a :class:`Setup`."""
+    if not isinstance(data, dict):
+        raise SetupError("a setup is a TOML table", file=file)
+    for key in data:
+        if key not in SECTIONS and key not in TOP_LEVEL_TEXT:
+            raise _unknown(file, key, key, [*SECTIONS, *TOP_LEVEL_TEXT])
+    for key in TOP_LEVEL_TEXT:
+        if key in data and not isinstance(data[key], str):
+            raise SetupError("expected a text string", file=file, key=key, value=data[key])
+    annotations: dict = {}
+    parts = {}
+    for section in SECTIONS:
+        if section not in data:
+            raise SetupError(f"missing section [{section}]", file=file, key=section)
+        parts[section] = _build_part(section, data[section], file, base_dir, annotations)
+    setup = Setup(**parts, name=data.get("name", ""), description=data.get("description", ""),
+                  source=data.get("source", ""), path=path, annotations=annotations)
+    check_geometry(setup, file)
+    return setup
+
+
+def parse_toml(text: str, file: str) -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SetupError(f"not valid TOML: {exc}", file=file) from None
+
+
+def load_setup(path, overrides=()) -> Setup:
+    """Load and validate a setup file, applying ``--set`` style overrides.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML setup file.
+    overrides : iterable of str or of (key, value)
+        ``"secondary.helix_angle=28 deg"`` strings or ``(key, value)`` pairs.
+
+    Examples
+    --------
+    >>> import cvtlab
+    >>> setup = cvtlab.example("baja-gx9-ch440", overrides=["secondary.helix_angle=34 deg"])
+    >>> round(setup.secondary.helix_angle * 180 / 3.141592653589793, 6)
+    34.0
+    """
+    path = Path(path)
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SetupError("setup file not found", file=file) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SetupError(f"cannot read the setup file ({exc})", file=file) from None
+    data = parse_toml(text, file)
+    data = apply_overrides(data, overrides)
+    return setup_from_dict(data, file=file, base_dir=path.parent, path=path)
+
+
+def parse_override(item) -> tuple[str, Any]:
+    """``"KEY=VALUE"`` -> (key, value). VALUE is read as TOML if it is a TOML value
+    (``4``, ``true``, ``"28 deg"``), else taken as text (``28 deg``)."""
+    if isinstance(item, tuple):
+        return item
+    if "=" not in item:
+        raise SetupError("expected KEY=VALUE, e.g. \"secondary.helix_angle=28 deg\"",
+                         file="--set", value=item)
+    key, text = (part.strip() for part in item.split("=", 1))
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text
+    return key, value
+
+
+def apply_overrides(data: dict, overrides) -> dict:
+    """Return a copy of ``data`` with each ``section.field=value`` override applied."""
+    import copy
+
+    data = copy.deepcopy(data)
+    for item in overrides:
+        key, value = parse_override(item)
+        parts = key.split(".")
+        if len(parts) != 2:
+            raise SetupError("expected SECTION.FIELD, e.g. primary.spring_rate", file="--set",
+                             key=key, value=value)
+        section, name = parts
+        if section not in SECTIONS:
+            raise _unknown("--set", key, section, SECTIONS)
+        fields = {f.name: f for f in part_fields(SECTIONS[section])}
+        if name not in fields:
+            raise _unknown("--set", key, name, fields)
+        # validate the value on its own so the message says "--set"
+        field = fields[name]
+        if field.metadata["kind"] not in ("torque_curve",):
+            _read_field(field, value, "--set", key, None, {})
+        target = data.setdefault(section, {})
+        old = target.get(name)
+        if isinstance(old, dict) and "value" in old:
+            old = dict(old, value=value, source=f"--set {key}={value}")
+            old.pop("estimated", None)
+            target[name] = old
+        else:
+            target[name] = value
+    return data

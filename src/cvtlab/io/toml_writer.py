@@ -1,0 +1,82 @@
+"""Write a :class:`~cvtlab.setup.Setup` back out as a setup file that reloads to itself."""
+
+from __future__ import annotations
+
+import json
+
+from cvtlab.io.atomic import write_text
+from cvtlab.parts import SECTIONS
+from cvtlab.parts.spec import part_fields
+from cvtlab.units import example_unit, format_quantity
+
+DIGITS = 15
+
+
+def _toml_string(text: str) -> str:
+    return json.dumps(text, ensure_ascii=False)
+
+
+def _field_text(field, value) -> str | None:
+    meta = field.metadata
+    kind = meta["kind"]
+    if value is None:
+        return None
+    if kind == "quantity":
+        dimension = meta["dimension"]
+        if dimension == "dimensionless":
+            return repr(float(value))
+        unit = meta.get("unit") or example_unit(dimension)
+        return _toml_string(format_quantity(value, dimension, unit, digits=DIGITS))
+    if kind == "integer":
+        return str(int(value))
+    if kind == "text":
+        return _toml_string(value) if value != "" else None
+    if kind == "flag":
+        return "true" if value else None
+    return None
+
+
+def setup_to_toml(setup) -> str:
+    """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15)."""
+    lines = []
+    for key in ("name", "description", "source"):
+        value = getattr(setup, key)
+        if value:
+            lines.append(f"{key} = {_toml_string(value)}")
+    for section, cls in SECTIONS.items():
+        part = getattr(setup, section)
+        lines.append("")
+        lines.append(f"[{section}]")
+        curve_lines = []
+        for field in part_fields(cls):
+            value = getattr(part, field.name)
+            if field.name == "torque_curve_file":
+                continue
+            if field.name == "torque_curve":
+                for speed, torque in zip(value.speeds, value.torques, strict=True):
+                    curve_lines += ["", "[[engine.torque_curve]]",
+                                    "speed = " + _toml_string(format_quantity(
+                                        speed, "angular_speed", "rpm", DIGITS)),
+                                    "torque = " + _toml_string(format_quantity(
+                                        torque, "torque", "N*m", DIGITS))]
+                continue
+            text = _field_text(field, value)
+            if text is None:
+                continue
+            note = setup.annotations.get(f"{section}.{field.name}")
+            if note:
+                items = [f"value = {text}"] + [
+                    f"{k} = {_toml_string(v) if isinstance(v, str) else str(v).lower()}"
+                    for k, v in note.items()]
+                text = "{ " + ", ".join(items) + " }"
+            lines.append(f"{field.name} = {text}")
+        lines += curve_lines
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def save_setup(setup, path) -> None:
+    """Write ``setup`` to ``path`` atomically."""
+    write_text(path, setup_to_toml(setup))
+
+
+__all__ = ["save_setup", "setup_to_toml"]

@@ -1,0 +1,72 @@
+"""The engine torque-curve CSV (the thesis's "spline file"): a header with units.
+
+Accepted headers: ``speed_rpm,torque_lbf_ft`` (unit after the first ``_``,
+further ``_`` read as ``*``), ``speed [rpm],torque [N*m]`` or
+``speed (rpm),torque (lbf*ft)``.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from pathlib import Path
+
+from cvtlab.errors import SetupError, UnitError
+from cvtlab.units import to_si
+
+_BRACKETED = re.compile(r"^\s*(\w+)\s*[\[(]\s*(.+?)\s*[\])]\s*$")
+_ALIASES = {"nm": "N*m", "n_m": "N*m", "lbf_ft": "lbf*ft", "ft_lbf": "ft*lbf", "lb_ft": "lbf*ft",
+            "ft_lb": "ft*lbf", "lbf_in": "lbf*in"}
+
+
+def _column_unit(header: str) -> tuple[str, str]:
+    match = _BRACKETED.match(header)
+    if match:
+        return match.group(1).lower(), match.group(2)
+    name, _, unit = header.strip().partition("_")
+    unit = _ALIASES.get(unit.lower(), unit.replace("_", "*"))
+    return name.lower(), unit
+
+
+def read_torque_csv(path: Path, *, file: str, key: str) -> tuple[list[float], list[float]]:
+    """Return (speeds rad/s, torques N*m) from a torque-curve CSV."""
+    shown = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SetupError(f"torque curve file {shown} not found", file=file, key=key) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SetupError(f"cannot read torque curve file {shown} ({exc})", file=file,
+                         key=key) from None
+    rows = [row for row in csv.reader(text.splitlines()) if row and any(c.strip() for c in row)]
+    rows = [row for row in rows if not row[0].lstrip().startswith("#")]
+    if len(rows) < 3:
+        raise SetupError("a torque curve CSV needs a header and at least two rows",
+                         file=shown, key="header")
+    columns = [_column_unit(h) for h in rows[0]]
+    names = [name for name, _ in columns]
+    if "speed" not in names or "torque" not in names:
+        raise SetupError(f"header must name a speed and a torque column with units, e.g. "
+                         f"speed_rpm,torque_lbf_ft (got {','.join(rows[0])})", file=shown,
+                         key="header")
+    speed_col, torque_col = names.index("speed"), names.index("torque")
+    speed_unit, torque_unit = columns[speed_col][1], columns[torque_col][1]
+    if not speed_unit or not torque_unit:
+        raise SetupError("header columns need units, e.g. speed_rpm,torque_lbf_ft", file=shown,
+                         key="header", value=",".join(rows[0]))
+    speeds, torques = [], []
+    for line, row in enumerate(rows[1:], start=2):
+        try:
+            speed_text, torque_text = row[speed_col].strip(), row[torque_col].strip()
+            float(speed_text)
+            float(torque_text)
+        except (IndexError, ValueError):
+            raise SetupError("expected two numbers", file=shown, key=f"line {line}",
+                             value=",".join(row)) from None
+        try:
+            speeds.append(to_si(f"{speed_text} {speed_unit}", "angular_speed"))
+            torques.append(to_si(f"{torque_text} {torque_unit}", "torque"))
+        except UnitError as exc:
+            raise UnitError(exc.detail, file=shown, key="header", value=",".join(rows[0])) \
+                from None
+    return speeds, torques

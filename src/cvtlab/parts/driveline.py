@@ -1,0 +1,65 @@
+"""Driveline (secondary to ground) and vehicle (mass and road load)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from cvtlab.parts.spec import flag, number, quantity, text
+
+DEG = math.pi / 180.0
+GRAVITY = 9.80665  # m/s^2, standard gravity
+
+
+@dataclass(frozen=True)
+class Driveline:
+    """Reduction from the secondary shaft to the wheels (or track drive sprocket)."""
+
+    reduction: float = number("Speed reduction from secondary shaft to wheel/sprocket "
+                              "(e.g. 8.32).", minimum=0.0, exclusive_minimum=True)
+    wheel_radius: float = quantity("length", "Rolling radius of the tire, or pitch radius of "
+                                   "the track drive sprocket.", minimum=0.0,
+                                   exclusive_minimum=True, unit="in")
+    efficiency: float = number("Mechanical efficiency from secondary shaft to ground.",
+                               default=1.0, minimum=0.0, exclusive_minimum=True, maximum=1.0)
+    inertia: float = quantity("inertia", "Inertia turning at wheel speed (wheels, axles, "
+                              "track), reflected to the wheel axle.", default=0.0,
+                              minimum=0.0, unit="kg*m^2")
+    source: str = text("Where the numbers come from.")
+    estimated: bool = flag("True when the numbers are typical values, not measured.")
+    note: str = text("Free text: assumptions and reasons.")
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Vehicle mass and road load (rolling, aero, grade)."""
+
+    mass: float = quantity("mass", "Vehicle mass with driver.", minimum=0.0,
+                           exclusive_minimum=True, unit="lb")
+    kind: str = text("'wheeled' or 'snowmobile' (track).", default="wheeled",
+                     choices=("wheeled", "snowmobile"))
+    rolling_resistance: float = number("Rolling (or track) resistance coefficient: force = "
+                                       "coefficient x weight.", default=0.015, minimum=0.0,
+                                       maximum=1.0)
+    drag_coefficient: float = number("Aerodynamic drag coefficient Cd.", default=0.0,
+                                     minimum=0.0, maximum=3.0)
+    frontal_area: float = quantity("area", "Frontal area for aero drag.", default=0.0,
+                                   minimum=0.0, unit="m^2")
+    air_density: float = quantity("density", "Air density.", default=1.225, minimum=0.0,
+                                  unit="kg/m^3")
+    grade: float = quantity("angle", "Road grade angle (uphill positive).", default=0.0,
+                            minimum=-45 * DEG, maximum=45 * DEG, unit="deg")
+    source: str = text("Where the numbers come from.")
+    estimated: bool = flag("True when the numbers are typical values, not measured.")
+    note: str = text("Free text: assumptions and reasons.")
+
+    def road_load(self, speed, grade: float | None = None):
+        """Resisting force (N) at vehicle speed ``speed`` (m/s): rolling + aero + grade."""
+        import numpy as np
+
+        grade = self.grade if grade is None else grade
+        speed = np.asarray(speed, dtype=float)
+        weight = self.mass * GRAVITY
+        rolling = self.rolling_resistance * weight * math.cos(grade) * np.tanh(speed / 0.05)
+        aero = 0.5 * self.air_density * self.drag_coefficient * self.frontal_area * speed**2
+        return rolling + aero + weight * math.sin(grade)

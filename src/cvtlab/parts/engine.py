@@ -1,0 +1,123 @@
+"""The engine: torque curve (the thesis's "spline file"), idle, governor, inertia."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+from cvtlab.parts.spec import flag, number, quantity, special, text
+
+RPM = math.pi / 30.0  # rad/s per rpm
+POWER_BAND_FRACTION = 0.95
+
+
+@dataclass(frozen=True)
+class TorqueCurve:
+    """Full-throttle engine torque vs speed, shape-preserving (PCHIP) between points.
+
+    Parameters
+    ----------
+    speeds : array of float
+        Engine speeds, rad/s, strictly increasing.
+    torques : array of float
+        Net torque at those speeds, N*m.
+
+    Notes
+    -----
+    PCHIP (monotone piecewise cubic Hermite) does not overshoot between dyno
+    points, unlike a cubic spline. Outside the table the torque is held at the
+    end values below the first point and falls linearly to zero over 10 % of
+    the top speed above the last one (the engine cannot pull past its map).
+    """
+
+    speeds: tuple[float, ...]
+    torques: tuple[float, ...]
+
+    def __post_init__(self):
+        speeds = np.asarray(self.speeds, dtype=float)
+        if speeds.size < 2:
+            raise ValueError("a torque curve needs at least two points")
+        if np.any(np.diff(speeds) <= 0):
+            raise ValueError("torque curve speeds must increase strictly")
+        object.__setattr__(self, "_interp", PchipInterpolator(speeds, np.asarray(
+            self.torques, dtype=float), extrapolate=False))
+
+    def torque(self, speed):
+        """Torque (N*m) at engine speed ``speed`` (rad/s); scalar or array."""
+        speed_arr = np.asarray(speed, dtype=float)
+        low, high = self.speeds[0], self.speeds[-1]
+        inside = np.clip(speed_arr, low, high)
+        value = self._interp(inside)
+        fade = np.clip(1.0 - (speed_arr - high) / (0.1 * high), 0.0, 1.0)
+        value = np.where(speed_arr > high, self.torques[-1] * fade, value)
+        return float(value) if np.ndim(value) == 0 else value
+
+    def power(self, speed):
+        """Power (W) at engine speed ``speed`` (rad/s): P = T omega (thesis eq 10)."""
+        return np.asarray(self.torque(speed)) * np.asarray(speed)
+
+    def power_peak(self, points: int = 4001) -> tuple[float, float]:
+        """(speed rad/s, power W) of the power peak on the table's speed range."""
+        grid = np.linspace(self.speeds[0], self.speeds[-1], points)
+        power = self.power(grid)
+        index = int(np.argmax(power))
+        return float(grid[index]), float(power[index])
+
+    def power_band(self, fraction: float = POWER_BAND_FRACTION,
+                   points: int = 4001) -> tuple[float, float]:
+        """(low, high) engine speeds, rad/s, where power >= ``fraction`` x peak power."""
+        grid = np.linspace(self.speeds[0], self.speeds[-1], points)
+        power = self.power(grid)
+        inside = grid[power >= fraction * power.max()]
+        return float(inside[0]), float(inside[-1])
+
+
+@dataclass(frozen=True)
+class Engine:
+    """Engine: full-throttle torque curve, idle and governed speed, rotating inertia."""
+
+    idle_speed: float = quantity("angular_speed", "Idle speed; the clutch must not engage "
+                                 "below it.", minimum=0.0, exclusive_minimum=True, unit="rpm")
+    inertia: float = quantity("inertia", "Rotating inertia of the crankshaft and everything "
+                              "turning with it, less the primary clutch.", minimum=0.0,
+                              exclusive_minimum=True, unit="kg*m^2")
+    torque_curve: TorqueCurve | None = special(
+        "torque_curve", "Full-throttle torque: inline `[[engine.torque_curve]]` tables "
+        "with `speed` and `torque`, strictly increasing speed.")
+    torque_curve_file: str = text("CSV next to the setup holding the torque curve (the thesis's "
+                                  "'spline file'), header with units, e.g. "
+                                  "`speed_rpm,torque_lbf_ft`. Use this or `torque_curve`.")
+    governed_speed: float | None = quantity(
+        "angular_speed", "Governor / rev-limiter speed; default: the top of the torque curve.",
+        minimum=0.0, exclusive_minimum=True, unit="rpm", optional=True)
+    torque_scale: float = number("Multiplies the whole torque curve (altitude, restrictor, "
+                                 "calibration).", default=1.0, minimum=0.0,
+                                 exclusive_minimum=True, maximum=3.0)
+    source: str = text("Where the numbers come from.")
+    estimated: bool = flag("True when the numbers are typical values, not measured.")
+    note: str = text("Free text: assumptions and reasons.")
+
+    @property
+    def curve(self) -> TorqueCurve:
+        if self.torque_curve is None:
+            raise ValueError("engine has no torque curve")
+        return self.torque_curve
+
+    @property
+    def top_speed(self) -> float:
+        """The governed speed, or the top of the curve (rad/s)."""
+        return self.governed_speed if self.governed_speed is not None else self.curve.speeds[-1]
+
+    def torque(self, speed, throttle: float = 1.0):
+        """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle and torque_scale."""
+        return throttle * self.torque_scale * np.asarray(self.curve.torque(speed))
+
+    def power_peak(self) -> tuple[float, float]:
+        speed, power = self.curve.power_peak()
+        return speed, power * self.torque_scale
+
+    def power_band(self) -> tuple[float, float]:
+        return self.curve.power_band()

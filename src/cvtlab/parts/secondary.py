@@ -1,0 +1,76 @@
+"""The secondary (driven) clutch: helix (torque feedback cam), torsion and axial spring."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from cvtlab.errors import SetupError
+from cvtlab.parts.spec import flag, number, quantity, text
+
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class Secondary:
+    """Torque-sensing secondary: the helix turns belt torque into sheave clamp force."""
+
+    helix_angle: float = quantity("angle", "Helix (cam) ramp angle from the plane normal to "
+                                  "the shaft; lower angle = more clamp = higher shift rpm.",
+                                  minimum=0.0, maximum=90 * DEG, exclusive_minimum=True,
+                                  exclusive_maximum=True, unit="deg")
+    helix_radius: float = quantity("length", "Radius at which the cam buttons/rollers ride "
+                                   "the helix.", minimum=0.0, exclusive_minimum=True, unit="mm")
+    torsion_rate: float = quantity("torsion_stiffness", "Torsion rate of the secondary spring.",
+                                   minimum=0.0, unit="lbf*in/deg")
+    torsion_preload: float = quantity("angle", "Initial twist of the secondary spring at "
+                                      "travel 0 (pretension hole).", minimum=0.0,
+                                      maximum=720 * DEG, unit="deg")
+    spring_rate: float = quantity("stiffness", "Axial (compression) rate of the secondary "
+                                  "spring.", minimum=0.0, unit="lbf/in")
+    spring_free_length: float = quantity("length", "Secondary spring free length.",
+                                         minimum=0.0, exclusive_minimum=True, unit="in")
+    spring_installed_length: float = quantity("length", "Secondary spring length installed, "
+                                              "sheaves closed (travel 0).", minimum=0.0,
+                                              exclusive_minimum=True, unit="in")
+    min_pitch_radius: float = quantity("length", "Belt pitch radius with the sheaves fully "
+                                       "open (high ratio).", minimum=0.0,
+                                       exclusive_minimum=True, unit="in")
+    max_pitch_radius: float = quantity("length", "Belt pitch radius with the sheaves closed "
+                                       "(low ratio).", minimum=0.0, exclusive_minimum=True,
+                                       unit="in")
+    sheave_half_angle: float = quantity("angle", "Half the included angle of the sheave faces.",
+                                        minimum=1 * DEG, maximum=30 * DEG, unit="deg")
+    inertia: float = quantity("inertia", "Rotating inertia of the secondary clutch.",
+                              minimum=0.0, exclusive_minimum=True, unit="kg*m^2")
+    torque_share: float = number("Share of the belt torque carried through the moving sheave "
+                                 "and so through the helix.", default=0.5, minimum=0.0,
+                                 maximum=1.0)
+    helix_friction: float = number("Friction coefficient of the cam buttons on the helix "
+                                   "(~0.1 plain, ~0.05 Teflon, ~0 rollers).", default=0.0,
+                                   minimum=0.0, maximum=1.0)
+    moving_sheave_mass: float = quantity("mass", "Mass of the moving sheave.", default=0.0,
+                                         minimum=0.0, unit="kg")
+    source: str = text("Where the numbers come from.")
+    estimated: bool = flag("True when the numbers are typical values, not measured.")
+    note: str = text("Free text: assumptions and reasons.")
+
+    def __post_init__(self):
+        if self.spring_installed_length > self.spring_free_length:
+            raise SetupError(
+                "installed length is longer than the free length; expected installed <= free",
+                key="secondary.spring_installed_length", value=self.spring_installed_length)
+        if self.max_pitch_radius <= self.min_pitch_radius:
+            raise SetupError("max_pitch_radius must exceed min_pitch_radius",
+                             key="secondary.max_pitch_radius", value=self.max_pitch_radius)
+
+    @property
+    def spring_preload(self) -> float:
+        """Axial spring force at travel 0, N."""
+        return self.spring_rate * (self.spring_free_length - self.spring_installed_length)
+
+    @property
+    def max_travel(self) -> float:
+        """Axial travel of the moving sheave from closed to fully open, m."""
+        return 2.0 * math.tan(self.sheave_half_angle) * (
+            self.max_pitch_radius - self.min_pitch_radius)

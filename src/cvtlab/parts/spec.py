@@ -1,0 +1,76 @@
+"""Field specifications shared by all parts: one source for loading, checking,
+saving and documenting a setup file.
+
+A part is a frozen dataclass whose fields are declared with :func:`quantity`,
+:func:`number`, :func:`integer`, :func:`text` or :func:`flag`. The metadata on
+each field (dimension, range, default, meaning) drives the loader in
+:mod:`cvtlab.io.setup_file`, the ``--set`` overrides and the README reference.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import field
+from typing import Any
+
+REQUIRED = dataclasses.MISSING
+
+
+def _meta(kind: str, doc: str, **extra: Any) -> dict[str, Any]:
+    return {"kind": kind, "doc": doc, **extra}
+
+
+def quantity(dimension: str, doc: str, *, default: Any = REQUIRED, minimum: float | None = None,
+             maximum: float | None = None, exclusive_minimum: bool = False,
+             exclusive_maximum: bool = False, unit: str | None = None, optional: bool = False):
+    """A dimensional field stored as an SI float.
+
+    ``minimum``/``maximum`` are SI values. ``unit`` is the unit the field is
+    written back in (defaults to the dimension's usual unit). ``optional``
+    fields default to ``None`` (absent).
+    """
+    if optional:
+        default = None
+    return field(default=default, metadata=_meta(
+        "quantity", doc, dimension=dimension, minimum=minimum, maximum=maximum,
+        exclusive_minimum=exclusive_minimum, exclusive_maximum=exclusive_maximum, unit=unit,
+        optional=optional))
+
+
+def number(doc: str, *, default: Any = REQUIRED, minimum: float | None = None,
+           maximum: float | None = None, exclusive_minimum: bool = False,
+           exclusive_maximum: bool = False, optional: bool = False):
+    """A dimensionless float (a bare number is allowed)."""
+    if optional:
+        default = None
+    return field(default=default, metadata=_meta(
+        "quantity", doc, dimension="dimensionless", minimum=minimum, maximum=maximum,
+        exclusive_minimum=exclusive_minimum, exclusive_maximum=exclusive_maximum, unit="",
+        optional=optional))
+
+
+def integer(doc: str, *, default: Any = REQUIRED, minimum: int | None = None,
+            maximum: int | None = None):
+    """A whole number (a count)."""
+    return field(default=default, metadata=_meta("integer", doc, minimum=minimum,
+                                                 maximum=maximum))
+
+
+def text(doc: str, *, default: Any = "", choices: tuple[str, ...] | None = None):
+    """A string; ``choices`` restricts it to named options."""
+    return field(default=default, metadata=_meta("text", doc, choices=choices))
+
+
+def flag(doc: str, *, default: bool = False):
+    """A true/false value (TOML boolean, never a string)."""
+    return field(default=default, metadata=_meta("flag", doc))
+
+
+def special(kind: str, doc: str, *, default: Any = None):
+    """A structured field with its own reader (torque curve, helix segments, ...)."""
+    return field(default=default, metadata=_meta(kind, doc))
+
+
+def part_fields(cls) -> list[dataclasses.Field]:
+    """The schema fields of a part class, in declaration order."""
+    return [f for f in dataclasses.fields(cls) if "kind" in f.metadata]

@@ -1,0 +1,1 @@
+"""Plots; matplotlib is imported inside each function."""

@@ -1,0 +1,174 @@
+"""The single pint unit registry of cvtlab and the parsing of quantity strings.
+
+Units live at the edges: setup files and the :mod:`cvtlab.equations` functions
+take quantities; everything inside works on SI floats (pint in an inner loop
+is about 100x slower).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import pint
+
+from cvtlab.errors import UnitError
+
+ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+ureg.formatter.default_format = "~P"
+Q_ = ureg.Quantity
+
+# Dimensions used by the setup schema, as pint dimensionality strings; the
+# value is the SI unit a float of that dimension is stored in.
+DIMENSIONS: dict[str, str] = {
+    "length": "m",
+    "mass": "kg",
+    "angle": "rad",
+    "angular_speed": "rad/s",
+    "torque": "N*m",
+    "force": "N",
+    "stiffness": "N/m",
+    "torsion_stiffness": "N*m/rad",
+    "inertia": "kg*m^2",
+    "speed": "m/s",
+    "time": "s",
+    "area": "m^2",
+    "density": "kg/m^3",
+    "mass_per_length": "kg/m",
+    "power": "W",
+    "rotational_damping": "N*m*s/rad",
+    "dimensionless": "",
+}
+
+_ANGLE_WORDS = ("rad", "rev", "deg", "turn", "rpm", "cycle", "°", "rps")
+
+_NUMBER_ONLY = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
+
+
+def _si_unit(dimension: str) -> pint.Unit:
+    return ureg.Unit(DIMENSIONS[dimension]) if DIMENSIONS[dimension] else ureg.dimensionless
+
+
+def _dimensionality(dimension: str):
+    if dimension == "angle" or dimension == "dimensionless":
+        return ureg.dimensionless.dimensionality
+    return _si_unit(dimension).dimensionality
+
+
+def _check_angle_units(quantity: pint.Quantity, text: str, dimension: str) -> None:
+    """Radians are dimensionless in pint; make 'rpm' vs 'Hz' vs bare numbers explicit."""
+    units = str(quantity.units)
+    if dimension == "angle" and quantity.dimensionless and units in ("", "dimensionless"):
+        raise UnitError(f"an angle needs a unit such as 'deg' or 'rad' (value {text!r})")
+    if dimension in ("angular_speed", "torsion_stiffness", "rotational_damping") and not any(
+            word in units.lower() for word in _ANGLE_WORDS):
+        # pint treats the radian as dimensionless, so 1 Hz would silently become
+        # 1 rad/s: the 2 pi the thesis's eq 10 sample lost. Demand an angle unit.
+        raise UnitError(f"{text!r} has no angle in its unit; write e.g. 'rpm', 'rad/s' or "
+                        f"'turn/s' (1 Hz is ambiguous: 1 turn/s or 1 rad/s)")
+
+
+def parse_quantity(value: object, dimension: str) -> pint.Quantity:
+    """Parse a quantity string (or accept a pint Quantity) of a given dimension.
+
+    Parameters
+    ----------
+    value : str or pint.Quantity
+        E.g. ``"60 lbf/in"``, ``"536 g"``, ``"38 deg"``.
+    dimension : str
+        A key of :data:`DIMENSIONS`.
+
+    Returns
+    -------
+    pint.Quantity
+
+    Raises
+    ------
+    UnitError
+        No unit, unknown unit, or wrong dimension.
+
+    Examples
+    --------
+    >>> parse_quantity("60 lbf/in", "stiffness").to("N/m").magnitude  # doctest: +ELLIPSIS
+    10507.5...
+    """
+    if dimension not in DIMENSIONS:
+        raise KeyError(f"unknown dimension {dimension!r}")
+    if isinstance(value, pint.Quantity):
+        quantity = value
+        text = str(value)
+    elif isinstance(value, bool):
+        raise UnitError(f"expected a quantity of dimension {dimension}, not a boolean")
+    elif isinstance(value, int | float):
+        if dimension == "dimensionless":
+            return Q_(float(value), "")
+        raise UnitError(
+            f"a bare number has no unit; write it as a string with a unit of "
+            f"{dimension} (e.g. '{value} {example_unit(dimension)}')"
+        )
+    elif isinstance(value, str):
+        text = value.strip()
+        if not text:
+            raise UnitError("empty value; expected a quantity such as "
+                            f"'1 {example_unit(dimension)}'")
+        if _NUMBER_ONLY.match(text) and dimension != "dimensionless":
+            raise UnitError(
+                f"{text!r} has no unit; expected a quantity of {dimension} "
+                f"such as '{text} {example_unit(dimension)}'"
+            )
+        try:
+            quantity = ureg.Quantity(text)
+        except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError,
+                AttributeError, TypeError, ValueError, SyntaxError, AssertionError) as exc:
+            raise UnitError(f"cannot read {text!r} as a quantity ({exc})") from None
+        if not isinstance(quantity, pint.Quantity):
+            quantity = Q_(float(quantity), "")
+    else:
+        raise UnitError(f"expected a quantity string of {dimension}, got {type(value).__name__}")
+    if not quantity.check(_dimensionality(dimension)):
+        raise UnitError(
+            f"{text!r} has dimension {quantity.dimensionality}; expected {dimension} "
+            f"(e.g. '{example_unit(dimension)}')"
+        )
+    _check_angle_units(quantity, text, dimension)
+    magnitude = quantity.magnitude
+    if not isinstance(magnitude, int | float) or not math.isfinite(float(magnitude)):
+        raise UnitError(f"{text!r} is not a finite number")
+    return quantity
+
+
+def to_si(value: object, dimension: str) -> float:
+    """Parse ``value`` and return it as an SI float (rad, rad/s, N*m, ...).
+
+    Examples
+    --------
+    >>> round(to_si("5500 rpm", "angular_speed"), 3)
+    575.959
+    """
+    quantity = parse_quantity(value, dimension)
+    unit = DIMENSIONS[dimension]
+    return float(quantity.to(unit).magnitude) if unit else float(quantity.to("").magnitude)
+
+
+_EXAMPLE_UNITS = {
+    "length": "in", "mass": "g", "angle": "deg", "angular_speed": "rpm",
+    "torque": "lbf*ft", "force": "lbf", "stiffness": "lbf/in",
+    "torsion_stiffness": "lbf*in/deg", "inertia": "kg*m^2", "speed": "mph",
+    "time": "s", "area": "m^2", "density": "kg/m^3", "mass_per_length": "kg/m",
+    "power": "hp", "rotational_damping": "N*m*s/rad", "dimensionless": "",
+}
+
+
+def example_unit(dimension: str) -> str:
+    """A unit a user would write for ``dimension`` (used in messages and docs)."""
+    return _EXAMPLE_UNITS[dimension]
+
+
+def format_quantity(si_value: float, dimension: str, unit: str | None = None,
+                    digits: int = 6) -> str:
+    """Write an SI float back as a quantity string, e.g. ``"60 lbf/in"``."""
+    unit = unit or example_unit(dimension)
+    if not unit:
+        return f"{si_value:.{digits}g}"
+    value = Q_(si_value, DIMENSIONS[dimension]).to(unit).magnitude
+    return f"{value:.{digits}g} {unit}"
