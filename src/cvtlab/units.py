@@ -90,7 +90,7 @@ def parse_quantity(value: object, dimension: str) -> pint.Quantity:
     Examples
     --------
     >>> parse_quantity("60 lbf/in", "stiffness").to("N/m").magnitude  # doctest: +ELLIPSIS
-    10507.5...
+    10507.6...
     """
     if dimension not in DIMENSIONS:
         raise KeyError(f"unknown dimension {dimension!r}")

@@ -13,7 +13,6 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from cvtlab import geometry
 from cvtlab.errors import GeometryError, SetupError, UnitError
 from cvtlab.io.torque_file import read_torque_csv
 from cvtlab.parts import SECTIONS

@@ -74,9 +74,44 @@ def setup_to_toml(setup) -> str:
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+
+
+def dumps_toml(data: dict) -> str:
+    """Generic TOML for a parsed setup document: top-level values, tables, and
+    arrays of tables one level down (``[[engine.torque_curve]]``)."""
+    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, dict)]
+    for section, table in data.items():
+        if not isinstance(table, dict):
+            continue
+        lines += ["", f"[{section}]"]
+        arrays = {}
+        for key, value in table.items():
+            if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+                arrays[key] = value
+            else:
+                lines.append(f"{key} = {_toml_value(value)}")
+        for key, items in arrays.items():
+            for item in items:
+                lines += ["", f"[[{section}.{key}]]"]
+                lines += [f"{k} = {_toml_value(v)}" for k, v in item.items()]
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
 def save_setup(setup, path) -> None:
     """Write ``setup`` to ``path`` atomically."""
     write_text(path, setup_to_toml(setup))
 
 
-__all__ = ["save_setup", "setup_to_toml"]
+__all__ = ["dumps_toml", "save_setup", "setup_to_toml"]
