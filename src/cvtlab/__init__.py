@@ -8,19 +8,35 @@ object with named arrays, ``summary``, ``to_dataframe()`` and ``plot()``.
 >>> setup = cvtlab.example("thesis-arctic-cat-2004")
 >>> round(setup.ratio_range.low_ratio, 2)
 4.0
+
+The names below are imported on first use, so ``import cvtlab`` (and the
+CLI's start-up) stays fast.
 """
 
-from cvtlab.errors import CvtError, GeometryError, OutputError, SetupError, SolverError, UnitError
-from cvtlab.examples import example, list_examples
-from cvtlab.io.setup_file import load_setup
-from cvtlab.io.toml_writer import save_setup, setup_to_toml
-from cvtlab.setup import Setup
-from cvtlab.units import Q_, ureg
+from importlib import import_module
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "CvtError", "GeometryError", "OutputError", "Q_", "Setup", "SetupError", "SolverError",
-    "UnitError", "__version__", "example", "list_examples", "load_setup", "save_setup",
-    "setup_to_toml", "ureg",
-]
+_LAZY = {
+    "CvtError": "cvtlab.errors", "GeometryError": "cvtlab.errors",
+    "OutputError": "cvtlab.errors", "SetupError": "cvtlab.errors",
+    "SolverError": "cvtlab.errors", "UnitError": "cvtlab.errors",
+    "example": "cvtlab.examples", "list_examples": "cvtlab.examples",
+    "load_setup": "cvtlab.io.setup_file", "save_setup": "cvtlab.io.toml_writer",
+    "setup_to_toml": "cvtlab.io.toml_writer", "Setup": "cvtlab.setup",
+    "Q_": "cvtlab.units", "ureg": "cvtlab.units",
+}
+
+__all__ = sorted([*_LAZY, "__version__"])
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'cvtlab' has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

@@ -84,7 +84,7 @@ def plot_fixed_ratio(result, path=None, *, ax=None, title=None):
     summary, meta = result.summary, result.meta
     ratio = summary.get("ratio", meta.get("ratio"))
     if title is None:
-        title = f"{meta.get('model', 'fixed ratio')}: RPM vs time at ratio {ratio:g}:1"
+        title = f"{meta.get('model', 'fixed ratio')}: RPM vs time at ratio {ratio:.4g}:1"
     time = result["time_s"]
     ax.plot(time, result["driver_speed_rpm"], linestyle=":", color="blue", linewidth=2.0,
             label="driver (primary)")
