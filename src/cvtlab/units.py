@@ -37,6 +37,8 @@ DIMENSIONS: dict[str, str] = {
     "mass_per_length": "kg/m",
     "power": "W",
     "rotational_damping": "N*m*s/rad",
+    "linear_damping": "N*s/m",
+    "inverse_length": "1/m",
     "dimensionless": "",
 }
 
@@ -155,7 +157,8 @@ _EXAMPLE_UNITS = {
     "torque": "lbf*ft", "force": "lbf", "stiffness": "lbf/in",
     "torsion_stiffness": "lbf*in/deg", "inertia": "kg*m^2", "speed": "mph",
     "time": "s", "area": "m^2", "density": "kg/m^3", "mass_per_length": "kg/m",
-    "power": "hp", "rotational_damping": "N*m*s/rad", "dimensionless": "",
+    "power": "hp", "rotational_damping": "N*m*s/rad", "linear_damping": "lbf/mph",
+    "inverse_length": "1/mm", "dimensionless": "",
 }
 
 

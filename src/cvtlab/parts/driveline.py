@@ -10,6 +10,12 @@ from cvtlab.parts.spec import flag, number, quantity, text
 DEG = math.pi / 180.0
 GRAVITY = 9.80665  # m/s^2, standard gravity
 
+# Added resistance coefficient (force / weight) of the snow under a snowmobile
+# track. cvtlab estimates, not measurements: compaction of packed or groomed
+# trail costs a few percent of the weight; deep powder, where the track sinks
+# and packs the snow, costs several times more. Calibrate against your logs.
+SNOW_RESISTANCE = {"none": 0.0, "groomed": 0.015, "packed": 0.025, "powder": 0.12}
+
 
 @dataclass(frozen=True)
 class Driveline:
@@ -49,17 +55,36 @@ class Vehicle:
                                   unit="kg/m^3")
     grade: float = quantity("angle", "Road grade angle (uphill positive).", default=0.0,
                             minimum=-45 * DEG, maximum=45 * DEG, unit="deg")
+    snow_condition: str = text("Snowmobiles: 'packed' trail, 'groomed', 'powder' or 'none'; adds "
+                               "the snow's resistance coefficient (see SNOW_RESISTANCE).",
+                               default="none", choices=tuple(SNOW_RESISTANCE))
+    track_speed_drag: float = quantity("linear_damping", "Snowmobiles: track and suspension "
+                                       "losses that grow with speed (force per speed).",
+                                       default=0.0, minimum=0.0, unit="lbf/mph")
     source: str = text("Where the numbers come from.")
     estimated: bool = flag("True when the numbers are typical values, not measured.")
     note: str = text("Free text: assumptions and reasons.")
 
-    def road_load(self, speed, grade: float | None = None):
-        """Resisting force (N) at vehicle speed ``speed`` (m/s): rolling + aero + grade."""
+    def resistance_coefficient(self, snow_condition: str | None = None) -> float:
+        """Rolling (or track) coefficient plus the snow's, force / weight."""
+        snow = self.snow_condition if snow_condition is None else snow_condition
+        return self.rolling_resistance + SNOW_RESISTANCE[snow]
+
+    def road_load(self, speed, grade: float | None = None, *, extra_mass: float = 0.0,
+                  snow_condition: str | None = None):
+        """Resisting force (N) at vehicle speed ``speed`` (m/s >= 0).
+
+        rolling/track: C_rr W cos(grade), smoothed to zero at standstill over
+        5 cm/s (a tanh, so that a vehicle at rest is not pushed backwards);
+        track losses: b v; aero: 1/2 rho Cd A v^2; grade: W sin(grade).
+        ``extra_mass`` adds payload (a heavier load case).
+        """
         import numpy as np
 
         grade = self.grade if grade is None else grade
         speed = np.asarray(speed, dtype=float)
-        weight = self.mass * GRAVITY
-        rolling = self.rolling_resistance * weight * math.cos(grade) * np.tanh(speed / 0.05)
+        weight = (self.mass + extra_mass) * GRAVITY
+        rolling = (self.resistance_coefficient(snow_condition) * weight * math.cos(grade)
+                   * np.tanh(speed / 0.05))
         aero = 0.5 * self.air_density * self.drag_coefficient * self.frontal_area * speed**2
-        return rolling + aero + weight * math.sin(grade)
+        return rolling + self.track_speed_drag * speed + aero + weight * math.sin(grade)

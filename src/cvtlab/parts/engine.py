@@ -12,6 +12,7 @@ from cvtlab.parts.spec import flag, number, quantity, special, text
 
 RPM = math.pi / 30.0  # rad/s per rpm
 POWER_BAND_FRACTION = 0.95
+GOVERNOR_DROOP = 0.03
 
 
 @dataclass(frozen=True)
@@ -112,8 +113,17 @@ class Engine:
         return self.governed_speed if self.governed_speed is not None else self.curve.speeds[-1]
 
     def torque(self, speed, throttle: float = 1.0):
-        """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle and torque_scale."""
-        return throttle * self.torque_scale * np.asarray(self.curve.torque(speed))
+        """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle and torque_scale.
+
+        Above the governed speed the governor cuts the torque linearly to zero
+        over GOVERNOR_DROOP x governed speed (a 3 % droop).
+        """
+        speed = np.asarray(speed, dtype=float)
+        torque = throttle * self.torque_scale * np.asarray(self.curve.torque(speed))
+        if self.governed_speed is not None:
+            band = GOVERNOR_DROOP * self.governed_speed
+            torque = torque * np.clip((self.governed_speed + band - speed) / band, 0.0, 1.0)
+        return float(torque) if np.ndim(torque) == 0 else torque
 
     def power_peak(self) -> tuple[float, float]:
         speed, power = self.curve.power_peak()
