@@ -122,7 +122,8 @@ def test_readme_setup_reference_is_current():
 
     readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
     current = readme[readme.index(BEGIN):readme.index(END) + len(END)]
-    assert current == setup_reference_markdown(), "regenerate the README setup reference"
+    assert current == setup_reference_markdown(), (
+        "regenerate with: python -m cvtlab.io.reference README.md")
 
 
 def test_internal_error_exits_1(monkeypatch, capsys):

@@ -58,3 +58,22 @@ def setup_reference_markdown() -> str:
         lines.append("")
     lines.append(END)
     return "\n".join(lines)
+
+
+def update_readme(path) -> bool:
+    """Rewrite the reference section of the README at ``path``; True if it changed."""
+    from pathlib import Path
+
+    readme = Path(path)
+    text = readme.read_text(encoding="utf-8")
+    start, stop = text.index(BEGIN), text.index(END) + len(END)
+    new = text[:start] + setup_reference_markdown() + text[stop:]
+    if new != text:
+        readme.write_text(new, encoding="utf-8")
+    return new != text
+
+
+if __name__ == "__main__":
+    import sys
+
+    update_readme(sys.argv[1] if len(sys.argv) > 1 else "README.md")
