@@ -42,7 +42,8 @@ def _type_text(field) -> str:
     if kind == "text" and meta.get("choices"):
         return "one of " + ", ".join(f"`{c}`" for c in meta["choices"])
     return {"integer": "whole number", "text": "text", "flag": "true/false",
-            "torque_curve": "list of tables"}.get(kind, kind)
+            "torque_curve": "list of tables", "helix_segments": "list of tables",
+            "ramp": "list of tables"}.get(kind, kind)
 
 
 def setup_reference_markdown() -> str:

@@ -108,6 +108,8 @@ def _read_field(field: dataclasses.Field, raw: Any, file: str, key_path: str,
         return raw
     if kind == "torque_curve":
         return _read_inline_torque_curve(raw, file, key_path)
+    if kind == "helix_segments":
+        return _read_helix_segments(raw, file, key_path)
     raise AssertionError(f"no reader for field kind {kind!r}")
 
 
@@ -130,6 +132,52 @@ def _read_inline_torque_curve(raw: Any, file: str, key_path: str) -> TorqueCurve
         except UnitError as exc:
             raise UnitError(exc.detail, file=file, key=path, value=point) from None
     return _make_curve(speeds, torques, file, key_path)
+
+
+def _read_table_list(raw: Any, file: str, key_path: str, keys: dict[str, str],
+                     required: tuple[str, ...]) -> list[dict]:
+    """A list of tables whose values are quantities of the given dimensions."""
+    if not isinstance(raw, list) or not raw or not all(isinstance(p, dict) for p in raw):
+        raise SetupError(f"expected a list of tables [[{key_path}]] with "
+                         f"{', '.join(keys)}", file=file, key=key_path, value=raw)
+    out = []
+    for index, item in enumerate(raw):
+        path = f"{key_path}[{index}]"
+        for key in item:
+            if key not in keys:
+                raise _unknown(file, f"{path}.{key}", key, keys)
+        for key in required:
+            if key not in item:
+                raise SetupError(f"missing '{key}'", file=file, key=path)
+        values = {}
+        for key, value in item.items():
+            try:
+                values[key] = to_si(value, keys[key])
+            except UnitError as exc:
+                raise UnitError(exc.detail, file=file, key=f"{path}.{key}", value=value) \
+                    from None
+        out.append(values)
+    return out
+
+
+def _read_helix_segments(raw: Any, file: str, key_path: str) -> tuple:
+    items = _read_table_list(raw, file, key_path, {"angle": "angle", "until": "length"},
+                             ("angle",))
+    segments = []
+    for index, item in enumerate(items):
+        last = index == len(items) - 1
+        if not 0 < item["angle"] < math.pi / 2:
+            raise SetupError("helix angle out of range; expected > 0 deg and < 90 deg",
+                             file=file, key=f"{key_path}[{index}].angle",
+                             value=raw[index]["angle"])
+        if not last and "until" not in item:
+            raise SetupError("every segment but the last needs 'until' (the travel where it "
+                             "ends)", file=file, key=f"{key_path}[{index}]")
+        if last and "until" in item:
+            raise SetupError("the last segment runs to full travel: remove its 'until'",
+                             file=file, key=f"{key_path}[{index}].until")
+        segments.append((item["angle"], item.get("until")))
+    return tuple(segments)
 
 
 def _make_curve(speeds, torques, file: str, key_path: str) -> TorqueCurve:
@@ -162,7 +210,7 @@ def _build_part(section: str, raw: Any, file: str, base_dir: Path | None,
         key_path = f"{section}.{name}"
         if name in raw:
             values[name] = _read_field(field, raw[name], file, key_path, base_dir, annotations)
-        elif field.default is REQUIRED and field.metadata["kind"] != "torque_curve":
+        elif field.default is REQUIRED:
             meta = field.metadata
             hint = (f" (a quantity of {meta['dimension']}, e.g. '1 "
                     f"{example_unit(meta['dimension'])}')" if meta["kind"] == "quantity" else "")

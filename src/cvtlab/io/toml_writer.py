@@ -60,6 +60,15 @@ def setup_to_toml(setup) -> str:
                                     "torque = " + _toml_string(format_quantity(
                                         torque, "torque", "N*m", DIGITS))]
                 continue
+            if field.name == "helix_segments":
+                for angle, until in value or ():
+                    curve_lines += ["", "[[secondary.helix_segments]]",
+                                    "angle = " + _toml_string(format_quantity(
+                                        angle, "angle", "deg", DIGITS))]
+                    if until is not None:
+                        curve_lines.append("until = " + _toml_string(format_quantity(
+                            until, "length", "mm", DIGITS)))
+                continue
             text = _field_text(field, value)
             if text is None:
                 continue

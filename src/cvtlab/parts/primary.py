@@ -54,6 +54,12 @@ class Primary:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="primary.max_pitch_radius", value=self.max_pitch_radius)
 
+    def spring_force(self, travel):
+        """Pressure-spring force (N) at sheave travel ``travel`` (m): k (x_pre + s)."""
+        import numpy as np
+
+        return self.spring_preload + self.spring_rate * np.asarray(travel, dtype=float)
+
     @property
     def spring_preload(self) -> float:
         """Spring force at travel 0, N (thesis eq 15)."""

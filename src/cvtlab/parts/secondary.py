@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 from cvtlab.errors import SetupError
-from cvtlab.parts.spec import flag, number, quantity, text
+from cvtlab.parts.spec import flag, number, quantity, special, text
 
 DEG = math.pi / 180.0
 
@@ -15,10 +15,6 @@ DEG = math.pi / 180.0
 class Secondary:
     """Torque-sensing secondary: the helix turns belt torque into sheave clamp force."""
 
-    helix_angle: float = quantity("angle", "Helix (cam) ramp angle from the plane normal to "
-                                  "the shaft; lower angle = more clamp = higher shift rpm.",
-                                  minimum=0.0, maximum=90 * DEG, exclusive_minimum=True,
-                                  exclusive_maximum=True, unit="deg")
     helix_radius: float = quantity("length", "Radius at which the cam buttons/rollers ride "
                                    "the helix.", minimum=0.0, exclusive_minimum=True, unit="mm")
     torsion_rate: float = quantity("torsion_stiffness", "Torsion rate of the secondary spring.",
@@ -43,6 +39,17 @@ class Secondary:
                                         minimum=1 * DEG, maximum=30 * DEG, unit="deg")
     inertia: float = quantity("inertia", "Rotating inertia of the secondary clutch.",
                               minimum=0.0, exclusive_minimum=True, unit="kg*m^2")
+    helix_angle: float | None = quantity(
+        "angle", "Single-angle helix (cam) ramp angle from the plane normal to the shaft; "
+        "lower angle = more clamp = higher shift rpm. Use this or `helix_segments`.",
+        minimum=0.0, maximum=90 * DEG, exclusive_minimum=True, exclusive_maximum=True,
+        unit="deg", optional=True)
+    helix_segments: tuple | None = special(
+        "helix_segments", "Multi-angle helix: `[[secondary.helix_segments]]` tables with "
+        "`angle` and, on all but the last, `until` (sheave travel where it ends), in the "
+        "order the buttons meet them as the sheave opens (e.g. 40 deg until 8 mm, then 36).")
+    helix_transition: float = quantity("length", "Width of the blend between helix segments.",
+                                       default=0.0, minimum=0.0, unit="mm")
     torque_share: float = number("Share of the belt torque carried through the moving sheave "
                                  "and so through the helix.", default=0.5, minimum=0.0,
                                  maximum=1.0)
@@ -56,6 +63,12 @@ class Secondary:
     note: str = text("Free text: assumptions and reasons.")
 
     def __post_init__(self):
+        if (self.helix_angle is None) == (self.helix_segments is None):
+            raise SetupError("give exactly one of secondary.helix_angle and "
+                             "secondary.helix_segments", key="secondary.helix_angle",
+                             value=self.helix_angle)
+        if self.helix_segments is not None:
+            self.helix_profile()  # validates breaks and transition
         if self.spring_installed_length > self.spring_free_length:
             raise SetupError(
                 "installed length is longer than the free length; expected installed <= free",
@@ -63,6 +76,16 @@ class Secondary:
         if self.max_pitch_radius <= self.min_pitch_radius:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="secondary.max_pitch_radius", value=self.max_pitch_radius)
+
+    def helix_profile(self):
+        """The helix as a :class:`~cvtlab.parts.helix.HelixProfile` (one angle or segments)."""
+        from cvtlab.parts.helix import HelixProfile
+
+        if self.helix_segments is None:
+            return HelixProfile(self.helix_angle)
+        angles = tuple(angle for angle, _ in self.helix_segments)
+        breaks = tuple(until for _, until in self.helix_segments[:-1])
+        return HelixProfile(angles, breaks, self.helix_transition)
 
     @property
     def spring_preload(self) -> float:
