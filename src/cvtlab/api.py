@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from cvtlab.errors import SetupError
 from cvtlab.setup import Setup
 
@@ -132,3 +134,90 @@ def _primary_radius_at(setup: Setup, ratio: float) -> float:
         # is then estimated at the nearest stop
         rr = setup.ratio_range
         return rr.low_primary_radius if ratio > rr.low_ratio else rr.high_primary_radius
+
+
+def drive_for(setup: Setup, *, grade: float | None = None, extra_mass: float = 0.0,
+              snow_condition: str | None = None):
+    """The engine, driveline and road load around the CVT, as the solvers want them."""
+    from cvtlab.solvers.shift_curve import Drive
+
+    engine, driveline, vehicle = setup.engine, setup.driveline, setup.vehicle
+    peak_speed, _ = engine.power_peak()
+    return Drive(
+        engine_torque=engine_torque_table(setup), idle_speed=engine.idle_speed,
+        governed_speed=engine.top_speed, power_band=engine.power_band(),
+        power_peak_speed=peak_speed, reduction=driveline.reduction,
+        wheel_radius=driveline.wheel_radius, efficiency=driveline.efficiency,
+        road_load=lambda v: vehicle.road_load(np.maximum(v, 0.0), grade, extra_mass=extra_mass,
+                                              snow_condition=snow_condition))
+
+
+def engine_torque_table(setup: Setup, points: int = 8001):
+    """``f(omega, throttle)``: the engine's full-throttle torque (with governor) sampled
+    finely and interpolated linearly — the PCHIP curve to ~1e-6, ~20x faster to call."""
+    engine = setup.engine
+    top = engine.top_speed * 1.2
+    grid = np.linspace(0.0, top, points)
+    table = engine.torque(grid)
+
+    def torque(omega, throttle=1.0):
+        return throttle * np.interp(omega, grid, table, right=0.0)
+
+    return torque
+
+
+def cvt_model(setup: Setup):
+    """The setup's :class:`~cvtlab.physics.cvt.CvtModel` (tables over travel), cached."""
+    from cvtlab.physics.cvt import build_cvt_model
+
+    cached = setup.__dict__.get("_cvt_model")
+    if cached is None:
+        cached = build_cvt_model(setup)
+        object.__setattr__(setup, "_cvt_model", cached)
+    return cached
+
+
+def shift_curve(setup: Setup, *, throttle: float = 1.0, grade: float | None = None,
+                extra_mass: float = 0.0, snow_condition: str | None = None,
+                mode: str = "accelerate", direction: str = "up", points: int = 200):
+    """The quasi-static shift curve of a setup (engine rpm vs vehicle speed).
+
+    Parameters
+    ----------
+    setup : Setup
+    throttle : float
+        0 < throttle <= 1.
+    grade : float, optional
+        Road grade, rad (default: the setup's ``vehicle.grade``).
+    extra_mass : float
+        Payload added to the vehicle mass, kg (a heavier load).
+    snow_condition : str, optional
+        Snowmobiles: override ``vehicle.snow_condition``.
+    mode : {"accelerate", "steady"}
+        Full-throttle acceleration (belt carries the engine torque) or steady speed (belt
+        carries the road load): see :mod:`cvtlab.solvers.shift_curve`.
+    direction : {"up", "down"}
+        Upshift or backshift (helix friction hysteresis).
+
+    Returns
+    -------
+    ShiftCurve
+
+    Examples
+    --------
+    >>> import cvtlab
+    >>> from cvtlab.api import shift_curve
+    >>> curve = shift_curve(cvtlab.example("baja-gx9-ch440"))
+    >>> 2500 < curve.summary["held_shift_speed_rpm"] < 3500
+    True
+    """
+    from cvtlab.solvers.shift_curve import solve_shift_curve
+
+    drive = drive_for(setup, grade=grade, extra_mass=extra_mass, snow_condition=snow_condition)
+    curve = solve_shift_curve(cvt_model(setup), drive, throttle=throttle, mode=mode,
+                              direction=direction, points=points)
+    curve.meta.update(setup=setup.name, wheel_radius_m=setup.driveline.wheel_radius,
+                      reduction=setup.driveline.reduction,
+                      grade_rad=setup.vehicle.grade if grade is None else grade,
+                      extra_mass_kg=extra_mass)
+    return curve

@@ -39,6 +39,7 @@ DIMENSIONS: dict[str, str] = {
     "rotational_damping": "N*m*s/rad",
     "linear_damping": "N*s/m",
     "inverse_length": "1/m",
+    "first_moment": "kg*m",
     "dimensionless": "",
 }
 
@@ -158,7 +159,7 @@ _EXAMPLE_UNITS = {
     "torsion_stiffness": "lbf*in/deg", "inertia": "kg*m^2", "speed": "mph",
     "time": "s", "area": "m^2", "density": "kg/m^3", "mass_per_length": "kg/m",
     "power": "hp", "rotational_damping": "N*m*s/rad", "linear_damping": "lbf/mph",
-    "inverse_length": "1/mm", "dimensionless": "",
+    "inverse_length": "1/mm", "first_moment": "kg*m", "dimensionless": "",
 }
 
 

@@ -43,7 +43,7 @@ def _type_text(field) -> str:
         return "one of " + ", ".join(f"`{c}`" for c in meta["choices"])
     return {"integer": "whole number", "text": "text", "flag": "true/false",
             "torque_curve": "list of tables", "helix_segments": "list of tables",
-            "ramp": "list of tables"}.get(kind, kind)
+            "table_list": "list of tables"}.get(kind, kind)
 
 
 def setup_reference_markdown() -> str:

@@ -110,6 +110,8 @@ def _read_field(field: dataclasses.Field, raw: Any, file: str, key_path: str,
         return _read_inline_torque_curve(raw, file, key_path)
     if kind == "helix_segments":
         return _read_helix_segments(raw, file, key_path)
+    if kind == "table_list":
+        return _read_generic_tables(raw, meta["keys"], meta["required"], file, key_path)
     raise AssertionError(f"no reader for field kind {kind!r}")
 
 
@@ -158,6 +160,50 @@ def _read_table_list(raw: Any, file: str, key_path: str, keys: dict[str, str],
                     from None
         out.append(values)
     return out
+
+
+def _read_generic_tables(raw: Any, keys: dict, required: tuple, file: str,
+                         key_path: str) -> tuple:
+    if not isinstance(raw, list) or not raw or not all(isinstance(p, dict) for p in raw):
+        raise SetupError(f"expected a list of tables [[{key_path}]] with keys "
+                         f"{', '.join(keys)}", file=file, key=key_path, value=raw)
+    out = []
+    for index, item in enumerate(raw):
+        path = f"{key_path}[{index}]"
+        values = {}
+        for key, value in item.items():
+            if key not in keys:
+                raise _unknown(file, f"{path}.{key}", key, keys)
+            dimension = keys[key]
+            if dimension == "text":
+                if not isinstance(value, str):
+                    raise SetupError("expected text", file=file, key=f"{path}.{key}",
+                                     value=value)
+            elif dimension == "flag":
+                if not isinstance(value, bool):
+                    raise SetupError("expected true or false", file=file, key=f"{path}.{key}",
+                                     value=value)
+            elif dimension.endswith(" list"):
+                if not isinstance(value, list) or not value:
+                    raise SetupError("expected a list of quantities", file=file,
+                                     key=f"{path}.{key}", value=value)
+                try:
+                    value = tuple(to_si(v, dimension[:-5]) for v in value)
+                except UnitError as exc:
+                    raise UnitError(exc.detail, file=file, key=f"{path}.{key}",
+                                    value=value) from None
+            else:
+                try:
+                    value = to_si(value, dimension)
+                except UnitError as exc:
+                    raise UnitError(exc.detail, file=file, key=f"{path}.{key}",
+                                    value=value) from None
+            values[key] = value
+        for key in required:
+            if key not in values:
+                raise SetupError(f"missing '{key}'", file=file, key=path)
+        out.append(values)
+    return tuple(out)
 
 
 def _read_helix_segments(raw: Any, file: str, key_path: str) -> tuple:

@@ -36,6 +36,20 @@ def _field_text(field, value) -> str | None:
     return None
 
 
+def _table_value(value, dimension: str) -> str:
+    if dimension == "text":
+        return _toml_string(value)
+    if dimension == "flag":
+        return "true" if value else "false"
+    if dimension.endswith(" list"):
+        return "[" + ", ".join(_table_value(v, dimension[:-5]) for v in value) + "]"
+    if dimension == "dimensionless":
+        return repr(float(value))
+    unit = {"length": "mm", "angle": "deg", "inverse_length": "1/mm"}.get(
+        dimension, example_unit(dimension))
+    return _toml_string(format_quantity(value, dimension, unit, digits=DIGITS))
+
+
 def setup_to_toml(setup) -> str:
     """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15)."""
     lines = []
@@ -68,6 +82,12 @@ def setup_to_toml(setup) -> str:
                     if until is not None:
                         curve_lines.append("until = " + _toml_string(format_quantity(
                             until, "length", "mm", DIGITS)))
+                continue
+            if field.metadata["kind"] == "table_list":
+                for item in value or ():
+                    curve_lines += ["", f"[[{section}.{field.name}]]"]
+                    curve_lines += [f"{k} = {_table_value(v, field.metadata['keys'][k])}"
+                                    for k, v in item.items()]
                 continue
             text = _field_text(field, value)
             if text is None:

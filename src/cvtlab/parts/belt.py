@@ -23,6 +23,11 @@ class Belt:
     outside_length: float | None = quantity(
         "length", "Outside circumference; pitch length = outside - 2 pi cord_depth.",
         minimum=0.0, exclusive_minimum=True, unit="in", optional=True)
+    thrust_model: str = text(
+        "Belt closure under load: 'uniform' (thrust per radian of wrap equal on both sheaves, "
+        "F_p/theta_p = F_s/theta_s, the no-load balance kept under load) or 'creep' "
+        "(Euler/capstan creep theory: the primary's idle arc carries the tight tension, so "
+        "F_p/F_s rises with torque).", default="uniform", choices=("uniform", "creep"))
     cord_depth: float = quantity("length", "Depth of the cord (pitch) line below the belt's "
                                  "outer surface.", default=0.0, minimum=0.0, unit="in")
     top_width: float | None = quantity("length", "Width across the top of the belt.",

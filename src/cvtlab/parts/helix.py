@@ -119,27 +119,32 @@ class HelixProfile:
         object.__setattr__(self, "angles", angles)
         object.__setattr__(self, "breaks", breaks)
         # pieces (start, angle at start, slope dtheta/dx); the last one runs to +inf
-        x0, a0, slope = [0.0], [angles[0]], [0.0]
+        pieces = [(0.0, angles[0], 0.0)]
         for b, a_prev, a_next in zip(breaks, angles[:-1], angles[1:], strict=True):
             if w > 0.0:
-                x0.append(b - w / 2), a0.append(a_prev), slope.append((a_next - a_prev) / w)
-            x0.append(b + w / 2), a0.append(a_next), slope.append(0.0)
-        x0, a0, slope = (np.array(v) for v in (x0, a0, slope))
-        width = np.diff(x0)
-        cot0 = 1.0 / np.tan(a0)
+                pieces.append((b - w / 2, a_prev, (a_next - a_prev) / w))
+            pieces.append((b + w / 2, a_next, 0.0))
+        x0, a0, slope = (np.array(v) for v in zip(*pieces, strict=True))
         with np.errstate(divide="ignore"):
             inv = np.where(slope != 0.0, 1.0 / slope, 0.0)
-        # integral of cot over each finished piece, cumulated: twist * r_h at the starts
-        a1 = a0[:-1] + slope[:-1] * width
-        piece = np.where(slope[:-1] != 0.0, np.log(np.sin(a1) / np.sin(a0[:-1])) * inv[:-1],
-                         width * cot0[:-1])
-        for name, v in (("_x0", x0), ("_a0", a0), ("_slope", slope), ("_inv_slope", inv),
-                        ("_cot0", cot0), ("_c0", np.concatenate(([0.0], np.cumsum(piece))))):
+        values = dict(_x0=x0, _a0=a0, _slope=slope, _inv_slope=inv, _cot0=1.0 / np.tan(a0))
+        for name, v in values.items():
             object.__setattr__(self, name, v)
+        # r_h * twist at each piece start: the pieces before it, integrated in closed form
+        k = np.arange(x0.size - 1)
+        done = self._cot_integral(k, np.diff(x0))
+        object.__setattr__(self, "_c0", np.concatenate(([0.0], np.cumsum(done))))
+
+    def _cot_integral(self, k, dx):
+        """``int cot(theta) dx`` over the first ``dx >= 0`` of piece ``k`` (closed form)."""
+        a0, slope = self._a0[k], self._slope[k]
+        half = 0.5 * slope * dx  # ln(sin a / sin a0) = log1p(2 cos(mid) sin(half) / sin a0)
+        blend = np.log1p(2.0 * np.cos(a0 + half) * np.sin(half) / np.sin(a0)) * self._inv_slope[k]
+        return np.where(slope != 0.0, blend, dx * self._cot0[k])
 
     def _piece(self, x):
         k = np.clip(np.searchsorted(self._x0, x, side="right") - 1, 0, None)
-        dx = np.maximum(x - self._x0[k], 0.0)  # x < 0: handled by the caller (first angle)
+        dx = np.maximum(x - self._x0[k], 0.0)  # 0 for x < 0 (k = 0): the callers extend
         return k, dx
 
     def angle(self, travel):
@@ -164,11 +169,8 @@ class HelixProfile:
         if self._x0.size == 1:
             return _out(x * self._cot0[0] / r, scalar)
         k, dx = self._piece(x)
-        a0, slope = self._a0[k], self._slope[k]
-        half = 0.5 * slope * dx  # ln(sin a / sin a0) = log1p(2 cos(mid) sin(half) / sin a0)
-        blend = np.log1p(2.0 * np.cos(a0 + half) * np.sin(half) / np.sin(a0)) * self._inv_slope[k]
-        inside = np.where(slope != 0.0, blend, dx * self._cot0[k])
-        return _out((self._c0[k] + inside + np.minimum(x, 0.0) * self._cot0[0]) / r, scalar)
+        inside = self._cot_integral(k, dx) + np.minimum(x, 0.0) * self._cot0[0]  # x < 0: first
+        return _out((self._c0[k] + inside) / r, scalar)
 
 
 def torsion_torque(travel, *, helix: HelixProfile, helix_radius, torsion_rate, torsion_preload):

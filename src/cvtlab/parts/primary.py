@@ -6,9 +6,23 @@ import math
 from dataclasses import dataclass
 
 from cvtlab.errors import SetupError
-from cvtlab.parts.spec import flag, integer, quantity, text
+from cvtlab.parts.spec import flag, integer, quantity, table_list, text
 
 DEG = math.pi / 180.0
+
+RAMP_KEYS = {"kind": "text", "length": "length", "start_height": "length",
+             "end_height": "length", "angle": "angle", "a": "inverse_length",
+             "b": "dimensionless", "c": "length", "origin": "text",
+             "start_angle": "angle", "end_angle": "angle", "x": "length list",
+             "h": "length list", "relative": "flag"}
+GRIND_KEYS = {"start": "length", "end": "length", "depth": "length", "blend": "length"}
+MODEL_FIELDS = {
+    "point_mass": ("flyweight_radius_start", "flyweight_radius_end"),
+    "pivot_arm": ("arm_length", "arm_pivot_radius", "roller_radius", "ramp", "ramp_offset",
+                  "ramp_cage_radius"),
+    "cam_face": ("arm_pivot_radius", "roller_radius", "ramp", "cam_roller_axial",
+                 "cam_roller_radius_position", "flyweight_cg_distance"),
+}
 
 
 @dataclass(frozen=True)
@@ -39,11 +53,71 @@ class Primary:
                                default=0.0, minimum=0.0, unit="mm")
     moving_sheave_mass: float = quantity("mass", "Mass of the moving sheave (force-driven "
                                          "shift dynamics).", default=0.0, minimum=0.0, unit="kg")
+    flyweight_model: str = text(
+        "How the flyweights push: 'point_mass' (c.g. radius linear in travel), 'pivot_arm' "
+        "(arm with a roller on a ramp: GX9, Polaris) or 'cam_face' (snowmobile weight whose "
+        "cam face rolls on a spider roller, thesis Fig. 16).", default="point_mass",
+        choices=tuple(MODEL_FIELDS))
+    flyweight_radius_start: float | None = quantity(
+        "length", "point_mass: flyweight c.g. radius at travel 0.", minimum=0.0,
+        exclusive_minimum=True, unit="mm", optional=True)
+    flyweight_radius_end: float | None = quantity(
+        "length", "point_mass: flyweight c.g. radius at full travel.", minimum=0.0,
+        exclusive_minimum=True, unit="mm", optional=True)
+    arm_length: float | None = quantity("length", "pivot_arm: pivot to roller centre.",
+                                        minimum=0.0, exclusive_minimum=True, unit="mm",
+                                        optional=True)
+    arm_pivot_radius: float | None = quantity(
+        "length", "pivot_arm / cam_face: radius of the arm's pivot pin.", minimum=0.0,
+        exclusive_minimum=True, unit="mm", optional=True)
+    roller_radius: float | None = quantity("length", "pivot_arm / cam_face: roller radius.",
+                                           minimum=0.0, exclusive_minimum=True, unit="mm",
+                                           optional=True)
+    ramp_offset: float | None = quantity(
+        "length", "pivot_arm: axial distance from the pivot to the ramp's x = 0 at travel 0.",
+        unit="mm", optional=True)
+    ramp_cage_radius: float | None = quantity(
+        "length", "pivot_arm: radius the ramp height h(x) is measured inward from.",
+        minimum=0.0, exclusive_minimum=True, unit="mm", optional=True)
+    cam_roller_axial: float | None = quantity(
+        "length", "cam_face: spider roller centre, axial distance from the weight's pivot at "
+        "travel 0.", unit="mm", optional=True)
+    cam_roller_radius_position: float | None = quantity(
+        "length", "cam_face: radius of the spider roller centre.", minimum=0.0,
+        exclusive_minimum=True, unit="mm", optional=True)
+    flyweight_cg_distance: float | None = quantity(
+        "length", "pivot_arm / cam_face: c.g. distance from the pivot (pivot_arm default: "
+        "the arm length).", minimum=0.0, exclusive_minimum=True, unit="mm", optional=True)
+    flyweight_cg_angle: float = quantity("angle", "c.g. angle from the arm's line.",
+                                         default=0.0, unit="deg")
+    flyweight_first_moment: float | None = quantity(
+        "first_moment", "pivot_arm: first mass moment of one arm about its pivot (instead of "
+        "mass x c.g. distance).", minimum=0.0, unit="kg*m", optional=True)
+    flyweight_second_moment: float | None = quantity(
+        "inertia", "Second mass moment of one arm about its pivot (rigid-arm inertia).",
+        minimum=0.0, unit="kg*m^2", optional=True)
+    ramp: tuple | None = table_list(
+        "pivot_arm: the ramp, or cam_face: the weight's cam face, as `[[primary.ramp]]` "
+        "segments: `kind` = linear (length, start_height?, end_height or angle), quadratic "
+        "(length, a, b, c?, origin), circular (length, start_angle, end_angle, "
+        "start_height?) or table (x, h lists).", RAMP_KEYS, required=("kind",))
+    ramp_start: float = quantity("length", "x where the first ramp segment starts.",
+                                 default=0.0, unit="mm")
+    ramp_start_height: float = quantity("length", "Height at ramp_start when the first "
+                                        "segment does not give one.", default=0.0, unit="mm")
+    ramp_grind: tuple | None = table_list(
+        "Material ground off the ramp or cam face: `[[primary.ramp_grind]]` with start, end, "
+        "depth (and blend): 'grind 0.025 in off the engagement area' (thesis 2.2.3).",
+        GRIND_KEYS, required=("start", "end", "depth"))
     source: str = text("Where the numbers come from.")
     estimated: bool = flag("True when the numbers are typical values, not measured.")
     note: str = text("Free text: assumptions and reasons.")
 
     def __post_init__(self):
+        for name in MODEL_FIELDS[self.flyweight_model]:
+            if getattr(self, name) is None:
+                raise SetupError(f"flyweight_model = '{self.flyweight_model}' needs "
+                                 f"primary.{name}", key=f"primary.{name}")
         if self.spring_installed_length > self.spring_free_length:
             raise SetupError(
                 f"installed length {self.spring_installed_length / 0.0254:.4g} in is longer "
@@ -53,6 +127,66 @@ class Primary:
         if self.max_pitch_radius <= self.min_pitch_radius:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="primary.max_pitch_radius", value=self.max_pitch_radius)
+
+    def ramp_profile(self):
+        """The ramp or cam face as a :class:`~cvtlab.parts.ramp.RampProfile`, ground."""
+        from cvtlab.parts import ramp as ramps
+
+        segments = []
+        for index, item in enumerate(self.ramp):
+            spec = dict(item)
+            kind = spec.pop("kind")
+            key = f"primary.ramp[{index}]"
+            try:
+                if kind == "linear":
+                    segments.append(ramps.linear_segment(**spec))
+                elif kind == "quadratic":
+                    segments.append(ramps.quadratic_segment(**spec))
+                elif kind == "circular":
+                    segments.append(ramps.circular_segment(**spec))
+                elif kind == "table":
+                    segments.append(ramps.table_segment(**spec))
+                else:
+                    raise SetupError("expected kind linear, quadratic, circular or table",
+                                     key=f"{key}.kind", value=kind)
+            except TypeError as exc:
+                raise SetupError(f"wrong keys for a {kind} segment ({exc})", key=key) from None
+        profile = ramps.RampProfile(segments, start=self.ramp_start,
+                                    start_height=self.ramp_start_height)
+        for grind in self.ramp_grind or ():
+            profile = profile.ground(grind["start"], grind["end"], grind["depth"],
+                                     blend=grind.get("blend"))
+        return profile
+
+    def flyweights(self, points: int = 401):
+        """The flyweight force table over travel (:class:`~cvtlab.parts.flyweights.
+        FlyweightTable`), built from this part's model (cached)."""
+        cached = self.__dict__.get("_flyweights")
+        if cached is not None and cached[0] == points:
+            return cached[1]
+        from cvtlab.parts import flyweights
+
+        if self.flyweight_model == "point_mass":
+            table = flyweights.point_mass_table(
+                self.flyweight_count, self.flyweight_mass, [0.0, self.max_travel],
+                [self.flyweight_radius_start, self.flyweight_radius_end], points=points)
+        elif self.flyweight_model == "pivot_arm":
+            table = flyweights.pivot_arm_table(
+                self.flyweight_count, self.flyweight_mass, self.arm_length,
+                self.arm_pivot_radius, self.roller_radius, self.ramp_profile(),
+                self.ramp_offset, self.ramp_cage_radius, self.max_travel,
+                cg_distance=self.flyweight_cg_distance, cg_angle=self.flyweight_cg_angle,
+                first_moment=self.flyweight_first_moment,
+                second_moment=None if self.flyweight_second_moment is None else (
+                    self.flyweight_second_moment, 0.0, 0.0), points=points)
+        else:
+            table = flyweights.cam_face_table(
+                self.flyweight_count, self.flyweight_mass, self.arm_pivot_radius,
+                self.cam_roller_axial, self.cam_roller_radius_position, self.roller_radius,
+                self.ramp_profile(), self.max_travel, cg_distance=self.flyweight_cg_distance,
+                cg_angle=self.flyweight_cg_angle, points=points)
+        object.__setattr__(self, "_flyweights", (points, table))
+        return table
 
     def spring_force(self, travel):
         """Pressure-spring force (N) at sheave travel ``travel`` (m): k (x_pre + s)."""

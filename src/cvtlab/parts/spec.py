@@ -71,6 +71,13 @@ def special(kind: str, doc: str, *, default: Any = None):
     return field(default=default, metadata=_meta(kind, doc))
 
 
+def table_list(doc: str, keys: dict[str, str], *, required: tuple[str, ...] = ()):
+    """A list of TOML tables ``[[section.field]]`` whose keys have the given dimensions
+    (a dimension name, ``"text"``, ``"flag"`` or ``"<dimension> list"``). Stored as a
+    tuple of dicts of SI floats, strings and booleans; absent means ``None``."""
+    return field(default=None, metadata=_meta("table_list", doc, keys=keys, required=required))
+
+
 def part_fields(cls) -> list[dataclasses.Field]:
     """The schema fields of a part class, in declaration order."""
     return [f for f in dataclasses.fields(cls) if "kind" in f.metadata]

@@ -7,41 +7,7 @@ summary are read.
 
 from __future__ import annotations
 
-import base64
-import html
-import io
-from pathlib import Path
-
-from cvtlab.errors import OutputError
-from cvtlab.io.atomic import atomic_path, write_text
-
-_EXTENSIONS = (".png", ".html")
-
-
-def _format(value) -> str:
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    return str(value)
-
-
-def _html_page(title: str, png: bytes, summary: dict) -> str:
-    rows = "\n".join(
-        f"<tr><th>{html.escape(str(key))}</th><td>{html.escape(_format(value))}</td></tr>"
-        for key, value in summary.items()
-    )
-    data = base64.b64encode(png).decode("ascii")
-    return (
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-        f"<title>{html.escape(title)}</title>\n"
-        "<style>body{font-family:sans-serif;margin:2em}"
-        "table{border-collapse:collapse}th,td{border:1px solid #ccc;padding:2px 8px;"
-        "text-align:left}td{font-family:monospace}</style>\n</head>\n<body>\n"
-        f"<h1>{html.escape(title)}</h1>\n"
-        f"<img alt=\"{html.escape(title)}\" src=\"data:image/png;base64,{data}\">\n"
-        f"<h2>Summary</h2>\n<table>\n{rows}\n</table>\n</body>\n</html>\n"
-    )
+from cvtlab.plotting.output import check_path, new_figure, save_figure
 
 
 def plot_fixed_ratio(result, path=None, *, ax=None, title=None):
@@ -68,17 +34,9 @@ def plot_fixed_ratio(result, path=None, *, ax=None, title=None):
     OutputError
         ``path`` has another extension (nothing is written), or cannot be written.
     """
-    suffix = Path(path).suffix.lower() if path is not None else None
-    if path is not None and suffix not in _EXTENSIONS:
-        raise OutputError(f"{path}: cannot write a plot as {suffix or 'no extension'!r}; "
-                          f"expected one of {', '.join(_EXTENSIONS)}")
-    # A bare Figure (no pyplot) renders with the Agg canvas: no display needed
-    # and nothing left registered in pyplot's figure manager.
-    from matplotlib.figure import Figure
-
+    check_path(path)
     if ax is None:
-        fig = Figure(figsize=(8, 5), layout="constrained")
-        ax = fig.add_subplot()
+        fig, ax = new_figure()
     else:
         fig = ax.figure
     summary, meta = result.summary, result.meta
@@ -110,11 +68,6 @@ def plot_fixed_ratio(result, path=None, *, ax=None, title=None):
     ax.grid(True, alpha=0.4)
     ax.legend(loc="center right")
 
-    if suffix == ".png":
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format="png", dpi=120)
-    elif suffix == ".html":
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format="png", dpi=120)
-        write_text(path, _html_page(title, buffer.getvalue(), summary))
+    if path is not None:
+        save_figure(fig, path, title=title, summary=summary)
     return fig

@@ -1,0 +1,287 @@
+"""The CVT as the solvers see it: tables over primary sheave travel, and the force balance.
+
+:class:`CvtModel` is built once per setup (:func:`build_cvt_model`). It holds, on a grid
+of primary travel ``s`` between the two ratio stops, the belt geometry (pitch radii, wraps,
+ratio, secondary travel) and the primary's flyweight coefficient ``C(s) = F_fw / omega^2``
+and spring force, and it evaluates at any ``(omega, s)`` — vectorised:
+
+* available primary clamp ``F_avail = C(s) omega^2 - F_spring(s)`` (thesis eq 14, with the
+  flyweight force from the energy method, DESIGN.md "Physics: Primary");
+* the secondary clamp from the helix law at the secondary travel ``x_s(s)``;
+* the belt closure (:mod:`cvtlab.physics.belt`): tensions set by whichever sheave is not
+  against a stop, the primary clamp the belt needs, capacities and slip margin.
+
+The quasi-static balance of the primary sheave is ``F_avail(omega, s) = F_p,req(tau_p,
+omega, s)``; its residual is :meth:`CvtModel.residual`. Travel tables are interpolated
+linearly on 801 nodes (the geometry's second derivative makes that error < 1e-9 relative).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cvtlab import geometry
+from cvtlab.parts.helix import HelixProfile, secondary_clamp_force
+from cvtlab.physics import belt as belt_closure
+
+RPM = math.pi / 30.0
+
+
+@dataclass(frozen=True)
+class BeltState:
+    """Belt closure at solved points (arrays, SI)."""
+
+    primary_available: np.ndarray  #: F_fw - F_spring, N
+    primary_required: np.ndarray  #: clamp the belt needs at the primary, N
+    secondary_clamp: np.ndarray  #: helix + spring clamp, N
+    tight_tension: np.ndarray  #: T1, N
+    slack_tension: np.ndarray  #: T2, N
+    centrifugal_tension: np.ndarray  #: m' v^2, N
+    active_arc: np.ndarray  #: rad
+    slip_margin: np.ndarray  #: 1 - alpha / min(wrap); < 0 slipping
+    primary_capacity: np.ndarray  #: 2 mu r_p F_avail / cos(beta), N m
+    secondary_capacity: np.ndarray  #: 2 mu r_s F_s / cos(beta), N m
+
+
+@dataclass(frozen=True)
+class CvtModel:
+    """Tables over primary travel plus the parameters of the force laws (SI floats).
+
+    Build with :func:`build_cvt_model`. ``travel`` runs from the low-ratio stop
+    (``travel[0]``, where the primary sheave first clamps the belt) to the high-ratio stop.
+    """
+
+    travel: np.ndarray
+    primary_radius: np.ndarray
+    secondary_radius: np.ndarray
+    primary_wrap: np.ndarray
+    secondary_wrap: np.ndarray
+    secondary_travel: np.ndarray
+    flyweight_coefficient: np.ndarray
+    flyweight_inertia: np.ndarray
+    spring_force: np.ndarray
+    primary_half_angle: float
+    secondary_half_angle: float
+    belt_friction: float
+    belt_mass_per_length: float
+    helix: HelixProfile
+    helix_radius: float
+    torque_share: float
+    torsion_rate: float
+    torsion_preload: float
+    secondary_spring_rate: float
+    secondary_spring_preload: float
+    helix_friction: float
+    low_limited_by: str
+    high_limited_by: str
+    thrust_model: str = "creep"
+    ratio: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "ratio", self.secondary_radius / self.primary_radius)
+
+    @property
+    def low_travel(self) -> float:
+        return float(self.travel[0])
+
+    @property
+    def high_travel(self) -> float:
+        return float(self.travel[-1])
+
+    def _at(self, table, s):
+        return np.interp(s, self.travel, table)
+
+    def geometry_at(self, s):
+        """(r_p, r_s, theta_p, theta_s, x_s, ratio) at primary travel ``s``."""
+        r_p = self._at(self.primary_radius, s)
+        r_s = self._at(self.secondary_radius, s)
+        return (r_p, r_s, self._at(self.primary_wrap, s), self._at(self.secondary_wrap, s),
+                self._at(self.secondary_travel, s), r_s / r_p)
+
+    def ratio_at(self, s):
+        return self._at(self.secondary_radius, s) / self._at(self.primary_radius, s)
+
+    def primary_available(self, omega, s):
+        """Flyweight force minus pressure-spring force, N (thesis eq 14)."""
+        return (self._at(self.flyweight_coefficient, s) * np.square(omega)
+                - self._at(self.spring_force, s))
+
+    def flyweight_speed_for_clamp(self, clamp, s):
+        """Primary speed (rad/s) at which the available clamp equals ``clamp``."""
+        return np.sqrt((clamp + self._at(self.spring_force, s))
+                       / self._at(self.flyweight_coefficient, s))
+
+    def secondary_clamp(self, secondary_torque, s, direction=1.0):
+        """Helix + torsion + axial spring clamp at the secondary, N."""
+        x_s = self._at(self.secondary_travel, s)
+        return secondary_clamp_force(
+            np.maximum(secondary_torque, 0.0), x_s, helix=self.helix,
+            helix_radius=self.helix_radius, torque_share=self.torque_share,
+            torsion_rate=self.torsion_rate, torsion_preload=self.torsion_preload,
+            spring_rate=self.secondary_spring_rate, spring_preload=self.secondary_spring_preload,
+            helix_friction=self.helix_friction, direction=direction)
+
+    def primary_required(self, primary_torque, omega, s, direction=1.0):
+        """Clamp (N) the primary needs so that the belt, tensioned by the secondary, holds.
+
+        Closure (3) then (2) of :mod:`cvtlab.physics.belt` (Euler/capstan creep).
+        """
+        r_p, r_s, th_p, th_s, _, ratio = self.geometry_at(s)
+        torque = np.maximum(primary_torque, 0.0)
+        f_s = self.secondary_clamp(torque * ratio, s, direction)
+        if self.thrust_model == "uniform":
+            return _uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
+                                          self.secondary_half_angle)
+        tc = self.belt_mass_per_length * np.square(omega * r_p)
+        state = belt_closure.solve_tensions(f_s, torque / r_p, th_s, self.secondary_half_angle,
+                                            self.belt_friction, tc)
+        return belt_closure.primary_clamp_required(
+            state.tight_tension, state.slack_tension, state.active_arc, th_p,
+            self.primary_half_angle, self.belt_friction, tc)
+
+    def residual(self, omega, s, primary_torque, direction=1.0):
+        """Primary sheave force balance, N: available minus required (0 = equilibrium)."""
+        return (self.primary_available(omega, s)
+                - self.primary_required(primary_torque, omega, s, direction))
+
+    def primary_capacity(self, omega, s):
+        """Torque (N m) the primary clamp can hold at gross slip: 2 mu r_p F / cos(beta)."""
+        r_p = self._at(self.primary_radius, s)
+        clamp = np.maximum(self.primary_available(omega, s), 0.0)
+        return belt_closure.torque_capacity(r_p, clamp, self.belt_friction,
+                                            self.primary_half_angle)
+
+    def belt_state(self, primary_torque, omega, s, direction=1.0, *, tension_from=None):
+        """Full belt closure at points; ``tension_from`` per point: 'secondary' (default,
+        secondary sheave free), or 'primary' (secondary against its closed/open stop: the
+        primary's available clamp sets the tension)."""
+        omega, s, torque = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
+            omega, s, np.maximum(primary_torque, 0.0))))
+        r_p, r_s, th_p, th_s, _, ratio = self.geometry_at(s)
+        tc = self.belt_mass_per_length * np.square(omega * r_p)
+        f_s = self.secondary_clamp(torque * ratio, s, direction)
+        available = self.primary_available(omega, s)
+        tensions = (_uniform_tensions if self.thrust_model == "uniform"
+                    else belt_closure.solve_tensions)
+        by_secondary = tensions(f_s, torque / r_p, th_s, self.secondary_half_angle,
+                                self.belt_friction, tc)
+        by_primary = _tensions_from_primary(np.maximum(available, 0.0), torque / r_p, th_p,
+                                            self.primary_half_angle, self.belt_friction, tc)
+        use_primary = (np.zeros(s.shape, bool) if tension_from is None
+                       else np.broadcast_to(np.asarray(tension_from) == "primary", s.shape))
+        t1 = np.where(use_primary, by_primary.tight_tension, by_secondary.tight_tension)
+        t2 = np.where(use_primary, by_primary.slack_tension, by_secondary.slack_tension)
+        alpha = np.where(use_primary, by_primary.active_arc, by_secondary.active_arc)
+        if self.thrust_model == "uniform":
+            required = _uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
+                                              self.secondary_half_angle)
+        else:
+            required = belt_closure.primary_clamp_required(t1, t2, alpha, th_p,
+                                                           self.primary_half_angle,
+                                                           self.belt_friction, tc)
+        cap = 2.0 * self.belt_friction / math.cos(self.primary_half_angle)
+        return BeltState(
+            primary_available=available, primary_required=required, secondary_clamp=f_s,
+            tight_tension=t1, slack_tension=t2, centrifugal_tension=tc, active_arc=alpha,
+            slip_margin=1.0 - alpha / np.minimum(th_p, th_s),
+            primary_capacity=cap * r_p * np.maximum(available, 0.0),
+            secondary_capacity=2.0 * self.belt_friction / math.cos(self.secondary_half_angle)
+            * r_s * f_s)
+
+
+def _uniform_primary_clamp(secondary_clamp, primary_wrap, secondary_wrap, primary_half_angle,
+                           secondary_half_angle):
+    """Uniform-tension thrust balance: F_p tan(beta_p) / theta_p = F_s tan(beta_s) / theta_s
+    (DESIGN.md, the no-load closure, applied under load too: the thrust each sheave needs
+    per radian of wrap is the same, whatever the torque)."""
+    return (secondary_clamp * math.tan(secondary_half_angle) / secondary_wrap * primary_wrap
+            / math.tan(primary_half_angle))
+
+
+def _uniform_tensions(secondary_clamp, tension_difference, secondary_wrap, half_angle,
+                      friction, centrifugal):
+    """Tensions for the uniform closure: mean tension from the secondary's thrust,
+    T1, T2 = mean +/- dT/2; the active arc follows from the capstan ratio (slip check)."""
+    mean = centrifugal + 2.0 * math.tan(half_angle) * secondary_clamp / secondary_wrap
+    t1, t2 = mean + 0.5 * tension_difference, mean - 0.5 * tension_difference
+    mu_eff = belt_closure.effective_friction(friction, half_angle)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alpha = np.where(t2 > centrifugal, np.log((t1 - centrifugal) / (t2 - centrifugal))
+                         / mu_eff, np.inf)
+    return belt_closure.TensionState(t1, t2, alpha, alpha > secondary_wrap)
+
+
+def _tensions_from_primary(primary_clamp, tension_difference, primary_wrap, half_angle,
+                           friction, centrifugal):
+    """Tensions when the primary clamp sets the level (the secondary rests on a stop).
+
+    Closure (2) solved for T2: on the primary the idle arc carries T1, so
+    2 tan(beta) F_p = (T1 - Tc)(theta_p - alpha) + dT/mu'. Mirror of closure (3) with
+    u' = T1 - Tc: (u' - dT) e^{mu' alpha} = u'... solved by bisection on alpha (vectorised,
+    60 halvings: exact to machine precision).
+    """
+    mu_eff = belt_closure.effective_friction(friction, half_angle)
+    S = 2.0 * math.tan(half_angle) * primary_clamp
+    D = np.asarray(tension_difference, dtype=float)
+    theta = np.asarray(primary_wrap, dtype=float)
+    lo, hi = np.zeros(np.broadcast_shapes(S.shape, D.shape, theta.shape)), np.broadcast_to(
+        theta, np.broadcast_shapes(S.shape, D.shape, theta.shape)).copy()
+
+    def thrust(alpha):
+        # T1 - Tc = dT e^{x}/(e^{x}-1) with x = mu' alpha
+        x = mu_eff * alpha
+        with np.errstate(divide="ignore", invalid="ignore"):
+            upper = np.where(x > 0, D * np.exp(x) / np.expm1(x), np.inf)
+        return upper * (theta - alpha) + D / mu_eff
+
+    # thrust(alpha) falls from +inf at alpha -> 0 to dT/mu' at alpha = theta
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        too_high = thrust(mid) > S
+        lo = np.where(too_high, mid, lo)
+        hi = np.where(too_high, hi, mid)
+    alpha = np.where(D > 0, 0.5 * (lo + hi), 0.0)
+    slips = S * mu_eff < D
+    alpha = np.where(slips, theta, alpha)
+    x = mu_eff * alpha
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u1 = np.where(x > 0, D * np.exp(x) / np.expm1(x), S / np.maximum(theta, 1e-300))
+    t1 = centrifugal + u1
+    return belt_closure.TensionState(t1, t1 - D, alpha, slips)
+
+
+def build_cvt_model(setup, points: int = 801) -> CvtModel:
+    """Tabulate a setup's CVT over primary travel between its ratio stops."""
+    primary, secondary = setup.primary, setup.secondary
+    rr = setup.ratio_range
+    tan_p = math.tan(primary.sheave_half_angle)
+    tan_s = math.tan(secondary.sheave_half_angle)
+    s_low = primary.deadzone + 2.0 * tan_p * (rr.low_primary_radius - primary.min_pitch_radius)
+    s_high = primary.deadzone + 2.0 * tan_p * (rr.high_primary_radius - primary.min_pitch_radius)
+    travel = np.linspace(s_low, s_high, points)
+    r_p = geometry.radius_from_travel(travel, primary.min_pitch_radius,
+                                      primary.sheave_half_angle, primary.deadzone)
+    r_p = np.clip(r_p, rr.low_primary_radius, rr.high_primary_radius)
+    r_s = geometry.secondary_radius(setup.belt.length, setup.layout.center_distance, r_p)
+    r_s = np.clip(r_s, min(rr.low_secondary_radius, rr.high_secondary_radius),
+                  max(rr.low_secondary_radius, rr.high_secondary_radius))
+    th_p, th_s = geometry.wrap_angles(r_p, r_s, setup.layout.center_distance)
+    flyweights = primary.flyweights()
+    return CvtModel(
+        travel=travel, primary_radius=r_p, secondary_radius=r_s, primary_wrap=th_p,
+        secondary_wrap=th_s, secondary_travel=2.0 * tan_s * (secondary.max_pitch_radius - r_s),
+        flyweight_coefficient=flyweights.coefficient(travel),
+        flyweight_inertia=flyweights.total_inertia(travel),
+        spring_force=primary.spring_force(travel),
+        primary_half_angle=primary.sheave_half_angle,
+        secondary_half_angle=secondary.sheave_half_angle,
+        belt_friction=setup.belt.friction, belt_mass_per_length=setup.belt.mass_per_length,
+        helix=secondary.helix_profile(), helix_radius=secondary.helix_radius,
+        torque_share=secondary.torque_share, torsion_rate=secondary.torsion_rate,
+        torsion_preload=secondary.torsion_preload, secondary_spring_rate=secondary.spring_rate,
+        secondary_spring_preload=secondary.spring_preload,
+        helix_friction=secondary.helix_friction, low_limited_by=rr.low_limited_by,
+        high_limited_by=rr.high_limited_by, thrust_model=setup.belt.thrust_model)

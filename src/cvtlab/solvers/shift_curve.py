@@ -1,0 +1,387 @@
+"""Quasi-static shift curve: engine speed vs vehicle speed from the clutch hardware.
+
+At each vehicle speed the sheaves are in force balance (:class:`~cvtlab.physics.cvt.
+CvtModel`), the ratio is inside its stops, and the engine torque (full-throttle curve x
+throttle) drives the belt. Thesis section 2.1.1 (Figure 3) and 2.2.3 (Figure 13) name
+the phases, which the solver reports per point:
+
+``free``        v = 0, engine from idle to engagement (flyweights below the spring preload)
+``slip``        the primary clamp cannot hold the torque: belt slips, engine held at the
+                speed where torque = capacity 2 mu r_p F / cos(beta) (clutching, C)
+``low``         belt locked on the low-ratio line (running)
+``shift``       sheaves moving: the primary balance F_fw - F_spring = F_p,req (E -> F)
+``overdrive``   on the high-ratio line
+``governor``    engine at the governed speed (torque cut)
+
+Two load modes. ``accelerate`` (default): the belt carries the engine torque at the
+throttle given and the surplus accelerates the vehicle; the curve ends at the top speed,
+where tractive force = road load. ``steady``: the belt carries only the road load at each
+speed (cruise at part throttle; grade or payload raise it): the operating line of a
+vehicle holding speed. A heavier load in ``steady`` mode shows the backshift.
+
+Upshift (``direction="up"``) and backshift (``"down"``) differ by the helix button friction
+(tan(theta -/+ atan mu), DESIGN.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from cvtlab.errors import SolverError
+from cvtlab.physics.cvt import CvtModel
+from cvtlab.results import Result
+from cvtlab.solvers.roots import solve_bracketed
+
+RPM = math.pi / 30.0
+PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
+
+
+@dataclass(frozen=True)
+class Drive:
+    """What lies around the CVT, as the shift-curve solver needs it (SI, callables).
+
+    ``engine_torque(omega, throttle)`` full-throttle torque x throttle (N m);
+    ``road_load(v)`` resisting force (N) at vehicle speed v (m/s).
+    """
+
+    engine_torque: object
+    idle_speed: float
+    governed_speed: float
+    power_band: tuple[float, float]
+    power_peak_speed: float
+    reduction: float
+    wheel_radius: float
+    efficiency: float
+    road_load: object
+
+    def secondary_speed(self, vehicle_speed):
+        return np.asarray(vehicle_speed) * self.reduction / self.wheel_radius
+
+    def vehicle_speed(self, secondary_speed):
+        return np.asarray(secondary_speed) * self.wheel_radius / self.reduction
+
+    def load_torque(self, vehicle_speed):
+        """Road-load torque on the secondary shaft, N m."""
+        return self.road_load(vehicle_speed) * self.wheel_radius / (self.reduction
+                                                                   * self.efficiency)
+
+
+class ShiftCurve(Result):
+    """Engine speed vs vehicle speed with the CVT state at every point.
+
+    ``columns``: vehicle_speed_mps, vehicle_speed_mph, engine_speed_rpm,
+    secondary_speed_rpm, wheel_speed_rpm, cvt_ratio, primary_travel_mm,
+    secondary_travel_mm, primary_clamp_n (available), primary_required_clamp_n,
+    secondary_clamp_n, tight_tension_n, slack_tension_n, centrifugal_tension_n,
+    slip_margin, primary_capacity_nm, belt_torque_nm, engine_power_kw, ground_power_kw,
+    tractive_force_n, road_load_n, efficiency, force_residual (relative), phase.
+    ``summary``: engagement_speed_rpm, launch_speed_rpm, lock_up_vehicle_speed_mps,
+    shift_out_speed_rpm, shift_out_vehicle_speed_mps, held_shift_speed_rpm,
+    held_shift_spread_rpm, shift_end_vehicle_speed_mps, top_vehicle_speed_mps,
+    top_speed_engine_rpm, overrev_at_top_speed_rpm, power_band_share, ...
+    """
+
+    def plot(self, path=None, **kwargs):
+        """Thesis-style engine rpm vs vehicle speed (forwards to :mod:`cvtlab.plotting`)."""
+        from cvtlab.plotting.shift_curve import plot_shift_curve
+
+        return plot_shift_curve(self, path, **kwargs)
+
+    def engine_speed_at(self, vehicle_speed):
+        """Engine speed (rpm) at vehicle speeds (m/s), interpolated on the moving part."""
+        v, w = self["vehicle_speed_mps"], self["engine_speed_rpm"]
+        moving = v > 0
+        return np.interp(vehicle_speed, v[moving], w[moving])
+
+
+def _torque_demand(drive: Drive, mode: str, throttle: float):
+    """Primary (belt) torque as a function of engine speed, vehicle speed and ratio."""
+    if mode == "accelerate":
+        def full(omega, v, ratio):
+            return np.maximum(drive.engine_torque(omega, throttle), 0.0)
+
+        full.speed_independent = True  # depends on engine speed only
+        return full
+    if mode == "steady":
+        return lambda omega, v, ratio: np.maximum(drive.load_torque(v), 0.0) / ratio
+    raise ValueError(f"unknown load mode {mode!r}; expected 'accelerate' or 'steady'")
+
+
+def _slip_speed(model: CvtModel, drive: Drive, demand, v):
+    """Engine speed where the primary's gross-slip capacity equals the demand at s_low
+    (NaN where even the governed speed cannot hold it)."""
+    s0 = model.low_travel
+    ratio = model.ratio_at(s0)
+
+    def gap(omega, speeds):
+        return model.primary_capacity(omega, s0) - demand(omega, speeds, ratio)
+
+    omega_lo = np.full_like(v, float(model.flyweight_speed_for_clamp(0.0, s0)))
+    omega_hi = np.full_like(v, drive.governed_speed * 1.03)
+    g_hi = gap(omega_hi, v)
+    result = np.full_like(v, np.nan)
+    ok = g_hi >= 0
+    if np.any(ok):
+        result[ok] = solve_bracketed(lambda w: gap(w, v[ok]), omega_lo[ok], omega_hi[ok],
+                                     f_high=g_hi[ok])
+    return result
+
+
+def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
+                      mode: str = "accelerate", direction: str = "up", points: int = 200,
+                      top_speed: float | None = None) -> ShiftCurve:
+    """Solve the quasi-static shift curve on ``points`` vehicle speeds from rest to top speed.
+
+    Parameters
+    ----------
+    model : CvtModel
+    drive : Drive
+    throttle : float
+        0 < throttle <= 1, scales the torque curve (``accelerate`` mode).
+    mode : {"accelerate", "steady"}
+    direction : {"up", "down"}
+        Upshift or backshift (helix friction sign).
+    points : int
+        Vehicle speeds on the curve (plus the three standstill points).
+    top_speed : float, optional
+        End of the curve, m/s; default: where the vehicle stops accelerating
+        (``accelerate``) or where full throttle can no longer hold the speed (``steady``).
+    """
+    if not 0.0 < throttle <= 1.0:
+        raise SolverError(f"throttle must be in (0, 1], got {throttle}")
+    sign = {"up": 1.0, "down": -1.0}.get(direction)
+    if sign is None:
+        raise ValueError(f"direction must be 'up' or 'down', got {direction!r}")
+    demand = _torque_demand(drive, mode, throttle)
+    s0, s1 = model.low_travel, model.high_travel
+    ratio_low, ratio_high = float(model.ratio_at(s0)), float(model.ratio_at(s1))
+    omega_engage = float(model.flyweight_speed_for_clamp(0.0, s0))
+    if omega_engage >= drive.governed_speed:
+        raise SolverError(
+            f"the clutch never engages: the flyweights balance the spring preload at "
+            f"{omega_engage / RPM:.0f} rpm, above the governed {drive.governed_speed / RPM:.0f} "
+            "rpm (lighter spring or heavier flyweights)")
+    if top_speed is None:
+        top_speed = _top_speed(model, drive, demand, throttle, sign, mode)
+    speeds = np.linspace(0.0, top_speed, points)
+    state = _solve_at_speeds(model, drive, demand, speeds, sign)
+    curve = _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage)
+    curve.meta.update(solver="shift_curve", mode=mode, direction=direction, throttle=throttle,
+                      ratio_low=ratio_low, ratio_high=ratio_high)
+    return curve
+
+
+def _solve_at_speeds(model, drive, demand, speeds, sign):
+    """(engine speed, travel, phase index) at each vehicle speed."""
+    s0, s1 = model.low_travel, model.high_travel
+    omega_s = drive.secondary_speed(speeds)
+    ratio_low, ratio_high = model.ratio_at(s0), model.ratio_at(s1)
+    travel = np.full(speeds.shape, s0)
+    omega = ratio_low * omega_s
+    phase = np.full(speeds.shape, PHASES.index("low"))
+    if getattr(demand, "speed_independent", False):
+        slip = np.full(speeds.shape, _slip_speed(model, drive, demand, speeds[:1])[0])
+    else:
+        slip = _slip_speed(model, drive, demand, speeds)
+    slipping = ~(omega >= slip)
+    phase[slipping] = PHASES.index("slip")
+    omega = np.where(slipping, np.where(np.isnan(slip), drive.governed_speed, slip), omega)
+
+    def g(s, mask):
+        ratio = model.ratio_at(s)
+        w = ratio * omega_s[mask]
+        return model.residual(w, s, demand(w, speeds[mask], ratio), sign)
+
+    locked = ~slipping
+    g_low = np.full(speeds.shape, -np.inf)
+    g_low[locked] = g(np.full(locked.sum(), s0), locked)
+    moving = locked & (g_low > 0)
+    if np.any(moving):
+        g_high = g(np.full(moving.sum(), s1), moving)
+        top = np.zeros(speeds.shape, bool)
+        top[moving] = g_high >= 0
+        phase[top] = PHASES.index("overdrive")
+        travel[top] = s1
+        omega[top] = ratio_high * omega_s[top]
+        inside = moving & ~top
+        if np.any(inside):
+            roots = solve_bracketed(lambda s: g(s, inside), np.full(inside.sum(), s0),
+                                    np.full(inside.sum(), s1), f_low=g_low[inside],
+                                    f_high=g_high[~top[moving]])
+            travel[inside] = roots
+            omega[inside] = model.ratio_at(roots) * omega_s[inside]
+            phase[inside] = PHASES.index("shift")
+    governed = omega >= drive.governed_speed * (1 - 1e-9)
+    phase[governed & (phase != PHASES.index("slip"))] = PHASES.index("governor")
+    return omega, travel, phase, slip
+
+
+def _tractive_force(model, drive, demand, speeds, omega, travel, phase):
+    ratio = model.ratio_at(travel)
+    belt_torque = demand(omega, speeds, ratio)
+    slipping = phase == PHASES.index("slip")
+    # slipping belt: the secondary gets the transmitted torque at the geometric ratio
+    force = belt_torque * ratio * drive.reduction * drive.efficiency / drive.wheel_radius
+    return force, belt_torque, slipping
+
+
+def _top_speed(model, drive, demand, throttle, sign, mode):
+    """Vehicle speed where the surplus force vanishes (accelerate) or full throttle can no
+    longer hold the speed (steady)."""
+    ratio_high = model.ratio_at(model.high_travel)
+    v_limit = drive.vehicle_speed(drive.governed_speed * 1.03 / ratio_high)
+    full = _torque_demand(drive, "accelerate", throttle if mode == "accelerate" else 1.0)
+    on_high = _top_speed_on_high_line(model, drive, full, sign, v_limit)
+    if on_high is not None:
+        return on_high
+    grid = np.linspace(0.0, v_limit, 121)[1:]
+    omega, travel, phase, _ = _solve_at_speeds(model, drive, full, grid, sign)
+    force, _, _ = _tractive_force(model, drive, full, grid, omega, travel, phase)
+    surplus = force - drive.road_load(grid)
+    negative = np.flatnonzero(surplus <= 0)
+    if negative.size == 0:
+        return float(v_limit)
+    k = int(negative[0])
+    if k == 0:
+        raise SolverError("the vehicle cannot move off: road load exceeds the tractive force "
+                          "at the lowest speed (grade or load too high for the engine)")
+
+    def surplus_at(v):
+        v_arr = np.array([v])
+        w, s, p, _ = _solve_at_speeds(model, drive, full, v_arr, sign)
+        f, _, _ = _tractive_force(model, drive, full, v_arr, w, s, p)
+        return float(f[0] - drive.road_load(v_arr)[0])
+
+    return float(brentq(surplus_at, grid[k - 1], grid[k], xtol=1e-9))
+
+
+def _top_speed_on_high_line(model, drive, full, sign, v_limit):
+    """Top speed if it lies on the high-ratio line (the usual case), else None."""
+    ratio = float(model.ratio_at(model.high_travel))
+
+    def surplus(v):
+        omega = ratio * drive.secondary_speed(v)
+        torque = full(omega, v, ratio)
+        return float(torque * ratio * drive.reduction * drive.efficiency / drive.wheel_radius
+                     - drive.road_load(np.asarray(v)))
+
+    v_low = 0.3 * v_limit
+    if surplus(v_low) <= 0 or surplus(v_limit) > 0:
+        return None
+    v_top = float(brentq(surplus, v_low, v_limit, xtol=1e-10))
+    omega, _, phase, _ = _solve_at_speeds(model, drive, full, np.array([v_top]), sign)
+    if PHASES[phase[0]] in ("overdrive", "governor") and abs(
+            omega[0] - ratio * drive.secondary_speed(v_top)) < 1e-9 * omega[0]:
+        return v_top
+    return None
+
+
+def _standstill(model, drive, demand, omega_engage, launch):
+    """The free-running segment at v = 0: idle, engagement, launch (stall) speed."""
+    idle = drive.idle_speed
+    return np.array([min(idle, omega_engage), omega_engage, launch])
+
+
+def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage):
+    omega, travel, phase, slip = state
+    launch = float(slip[0]) if np.isfinite(slip[0]) else drive.governed_speed
+    still = _standstill(model, drive, demand, omega_engage, launch)
+    v = np.concatenate([np.zeros(3), speeds[1:]])
+    omega = np.concatenate([still, omega[1:]])
+    s = np.concatenate([np.full(3, model.low_travel), travel[1:]])
+    phase = np.concatenate([[PHASES.index("free")] * 2, [PHASES.index("slip")], phase[1:]])
+    ratio = model.ratio_at(s)
+    belt_torque = demand(omega, v, ratio)
+    belt_torque[:2] = 0.0
+    tension_from = np.where((phase == PHASES.index("low"))
+                            & (model.low_limited_by == "secondary"), "primary", "secondary")
+    tension_from = np.where((phase == PHASES.index("overdrive"))
+                            & (model.high_limited_by == "secondary"), "primary", tension_from)
+    bs = model.belt_state(belt_torque, omega, s, sign, tension_from=tension_from)
+    r_p, r_s, _, _, x_s, _ = model.geometry_at(s)
+    omega_s = drive.secondary_speed(v)
+    force = belt_torque * ratio * drive.reduction * drive.efficiency / drive.wheel_radius
+    road = drive.road_load(v)
+    engine_torque = drive.engine_torque(omega, throttle)
+    shift = phase == PHASES.index("shift")
+    residual = np.zeros_like(v)
+    if np.any(shift):
+        residual[shift] = (bs.primary_available[shift] - bs.primary_required[shift]) / \
+            np.maximum(np.abs(bs.primary_available[shift]), 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        speed_efficiency = np.where(omega > 0, ratio * omega_s / omega, 0.0)
+    columns = {
+        "vehicle_speed_mps": v,
+        "vehicle_speed_mph": v / 0.44704,
+        "engine_speed_rpm": omega / RPM,
+        "secondary_speed_rpm": omega_s / RPM,
+        "wheel_speed_rpm": omega_s / drive.reduction / RPM,
+        "cvt_ratio": ratio,
+        "primary_travel_mm": s * 1e3,
+        "secondary_travel_mm": x_s * 1e3,
+        "primary_pitch_radius_mm": r_p * 1e3,
+        "secondary_pitch_radius_mm": r_s * 1e3,
+        "primary_clamp_n": bs.primary_available,
+        "primary_required_clamp_n": bs.primary_required,
+        "secondary_clamp_n": bs.secondary_clamp,
+        "tight_tension_n": bs.tight_tension,
+        "slack_tension_n": bs.slack_tension,
+        "centrifugal_tension_n": bs.centrifugal_tension,
+        "slip_margin": bs.slip_margin,
+        "primary_capacity_nm": bs.primary_capacity,
+        "engine_torque_nm": engine_torque,
+        "belt_torque_nm": belt_torque,
+        "engine_power_kw": belt_torque * omega / 1e3,
+        "ground_power_kw": force * v / 1e3,
+        "tractive_force_n": force,
+        "road_load_n": road,
+        "efficiency": speed_efficiency * drive.efficiency,
+        "force_residual": residual,
+        "phase": np.array([PHASES[i] for i in phase]),
+    }
+    curve = ShiftCurve(columns)
+    curve.summary.update(_summary(model, drive, curve, omega_engage, launch))
+    return curve
+
+
+def _summary(model, drive, curve, omega_engage, launch) -> dict:
+    v, w, phase = curve["vehicle_speed_mps"], curve["engine_speed_rpm"], curve["phase"]
+    shift = phase == "shift"
+    locked = np.isin(phase, ("low", "shift", "overdrive", "governor")) & (v > 0)
+    summary = {
+        "engagement_speed_rpm": omega_engage / RPM,
+        "launch_speed_rpm": launch / RPM,
+        "lock_up_vehicle_speed_mps": float(v[locked][0]) if locked.any() else None,
+        "shift_out_speed_rpm": None, "shift_out_vehicle_speed_mps": None,
+        "held_shift_speed_rpm": None, "held_shift_spread_rpm": None,
+        "shift_end_vehicle_speed_mps": None,
+    }
+    if shift.sum() >= 2:
+        vs, ws = v[shift], w[shift]
+        held = float(np.trapezoid(ws, vs) / (vs[-1] - vs[0])) if vs[-1] > vs[0] else float(
+            ws.mean())
+        summary.update(shift_out_speed_rpm=float(ws[0]), shift_out_vehicle_speed_mps=float(vs[0]),
+                       held_shift_speed_rpm=held, held_shift_spread_rpm=float(ws.max() - ws.min()),
+                       shift_end_vehicle_speed_mps=float(vs[-1]))
+    band_low, band_high = (b / RPM for b in drive.power_band)
+    moving = v > 0
+    in_band = (w >= band_low) & (w <= band_high)
+    share = float(np.trapezoid(in_band[moving].astype(float), v[moving]) / v[-1]) if v[-1] > 0 \
+        else 0.0
+    summary.update(
+        top_vehicle_speed_mps=float(v[-1]),
+        top_vehicle_speed_mph=float(v[-1] / 0.44704),
+        top_speed_engine_rpm=float(w[-1]),
+        ratio_at_top_speed=float(curve["cvt_ratio"][-1]),
+        overrev_at_top_speed_rpm=float(w[-1] - drive.power_peak_speed / RPM),
+        power_peak_speed_rpm=drive.power_peak_speed / RPM,
+        power_band_low_rpm=band_low, power_band_high_rpm=band_high,
+        power_band_share=share,
+        min_slip_margin=float(np.min(curve["slip_margin"][locked])) if locked.any() else None,
+        max_force_residual=float(np.max(np.abs(curve["force_residual"]))),
+    )
+    return summary
