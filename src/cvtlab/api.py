@@ -221,3 +221,19 @@ def shift_curve(setup: Setup, *, throttle: float = 1.0, grade: float | None = No
                       grade_rad=setup.vehicle.grade if grade is None else grade,
                       extra_mass_kg=extra_mass)
     return curve
+
+
+def force_map(setup: Setup, engine_speeds=None, *, throttle: float = 1.0):
+    """The clutch force map of a setup at several engine speeds (rad/s; default five
+    speeds from engagement to the governed speed)."""
+    from cvtlab.solvers.force_map import clutch_force_map
+
+    model = cvt_model(setup)
+    if engine_speeds is None:
+        low = float(model.flyweight_speed_for_clamp(0.0, model.low_travel))
+        engine_speeds = np.linspace(max(low, setup.engine.idle_speed) * 1.1,
+                                    setup.engine.top_speed, 5)
+    result = clutch_force_map(model, engine_torque_table(setup), engine_speeds,
+                              throttle=throttle)
+    result.meta.update(setup=setup.name)
+    return result

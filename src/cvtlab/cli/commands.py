@@ -8,6 +8,7 @@ import shutil
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from cvtlab.errors import SetupError
@@ -258,4 +259,145 @@ def run_demo(args) -> int:
                       f"{s['torque_multiplication']:.3f}, time constant "
                       f"{s['time_constant_s'] * 1000:.2f} ms")
     console.print(f"wrote {folder}/ (check.json, fixed-ratio-*.csv/.png/.json)")
+    return 0
+
+
+def parse_fraction(text: str, option: str) -> float:
+    """``0.8``, ``"80 %"`` or ``"80 percent"`` -> 0.8, with a named error."""
+    raw = text.strip().replace("%", " percent")
+    try:
+        value = float(raw)
+    except ValueError:
+        from cvtlab.units import Q_
+
+        try:
+            value = float(Q_(raw).to("").magnitude)
+        except Exception:  # pint raises many kinds for garbage; all mean "not a fraction"
+            raise SetupError("expected a fraction such as 0.8 or '80 %'", file="command line",
+                             key=option, value=text) from None
+    return value
+
+
+def parse_grade(text: str | None) -> float | None:
+    """A grade as an angle ("5 deg") or a percentage ("10 %" = rise/run) -> rad."""
+    if text is None:
+        return None
+    if "%" in text or "percent" in text:
+        return math.atan(parse_fraction(text, "--grade"))
+    return parse_option(text, "angle", "--grade")
+
+
+def load_options(args) -> dict:
+    throttle = parse_fraction(args.throttle, "--throttle")
+    if not 0 < throttle <= 1:
+        raise SetupError("expected a throttle in (0, 1]", file="command line", key="--throttle",
+                         value=args.throttle)
+    extra = parse_option(args.extra_mass, "mass", "--extra-mass") or 0.0
+    return dict(throttle=throttle, grade=parse_grade(args.grade), extra_mass=extra,
+                snow_condition=args.snow, mode=args.mode, direction=args.direction)
+
+
+def _points(result) -> list[dict]:
+    names = result.column_names
+    out = []
+    for row in zip(*(result[n] for n in names), strict=True):
+        out.append({n: (v.item() if hasattr(v, "item") else v) for n, v in zip(names, row,
+                                                                               strict=True)})
+    return out
+
+
+def run_shift_curve(args) -> int:
+    from cvtlab.api import force_map, shift_curve
+
+    setup = load(args.setup, args.overrides)
+    options = load_options(args)
+    for path, option in ((args.plot, "--plot"), (args.force_map, "--force-map"),
+                         (args.belt_plot, "--belt-plot")):
+        _check_outputs(path, (".png", ".html"), option)
+    _check_outputs(args.csv, (".csv",), "--csv")
+    curve = shift_curve(setup, **options)
+    if args.csv:
+        curve.to_csv(args.csv)
+    if args.plot:
+        curve.plot(args.plot)
+    if args.force_map:
+        from cvtlab.plotting.shift_curve import plot_force_map
+
+        plot_force_map(force_map(setup, throttle=options["throttle"]), args.force_map)
+    if args.belt_plot:
+        from cvtlab.plotting.shift_curve import plot_belt
+
+        plot_belt(curve, args.belt_plot)
+    if args.json:
+        from cvtlab.results import _jsonable
+
+        print(json.dumps({"summary": _jsonable(curve.summary), "meta": _jsonable(curve.meta),
+                          "points": _jsonable(_points(curve))}, indent=1))
+        return 0
+    _print_summary(f"shift curve of {setup.name or args.setup} ({options['mode']}, "
+                   f"{options['direction']}shift)", curve.summary)
+    for path in (args.csv, args.plot, args.force_map, args.belt_plot):
+        if path:
+            console.print(f"wrote {path}")
+    return 0
+
+
+COMPARE_METRICS = ("engagement_speed_rpm", "launch_speed_rpm", "shift_out_speed_rpm",
+                   "shift_out_vehicle_speed_mps", "held_shift_speed_rpm",
+                   "held_shift_spread_rpm", "shift_end_vehicle_speed_mps",
+                   "top_vehicle_speed_mps", "top_speed_engine_rpm", "overrev_at_top_speed_rpm",
+                   "power_band_share")
+
+
+def run_compare(args) -> int:
+    from cvtlab.api import shift_curve
+
+    if len(args.setups) == 1 and not args.overrides_b:
+        raise SetupError("compare needs two setups, or one setup and --set-b overrides",
+                         file="command line", key="setups", value=args.setups)
+    specs = list(args.setups) if len(args.setups) > 1 else args.setups * 2
+    options = load_options(args)
+    _check_outputs(args.plot, (".png", ".html"), "--plot")
+    curves, labels = [], []
+    for index, spec in enumerate(specs):
+        overrides = list(args.overrides) + (list(args.overrides_b) if index > 0 else [])
+        setup = load(spec, overrides)
+        curves.append(shift_curve(setup, **options))
+        label = setup.name or spec
+        if index > 0 and args.overrides_b:
+            label += " + " + ", ".join(args.overrides_b)
+        labels.append(label)
+    rows = []
+    for metric in COMPARE_METRICS:
+        values = [c.summary.get(metric) for c in curves]
+        base = values[0]
+        deltas = [None if v is None or base is None else v - base for v in values[1:]]
+        rows.append({"metric": metric, "values": values, "differences": deltas})
+    if args.plot:
+        curves[0].plot(args.plot, overlays=curves[1:], labels=labels[1:],
+                       title="compare: " + " vs ".join(labels))
+    if args.json:
+        from cvtlab.results import _jsonable
+
+        print(json.dumps({"setups": labels, "metrics": _jsonable(rows)}, indent=1))
+        return 0
+    names = [chr(ord("A") + i) for i in range(len(labels))]
+    for name, label in zip(names, labels, strict=True):
+        console.print(f"[bold]{name}[/]: {escape(label)}")
+    table = Table(title="compare (differences against A)")
+    table.add_column("metric")
+    for name in names:
+        table.add_column(name, justify="right")
+    for name in names[1:]:
+        table.add_column(f"{name} - A", justify="right")
+
+    def show(value):
+        return "—" if value is None else f"{value:.4g}"
+
+    for row in rows:
+        table.add_row(row["metric"], *(show(v) for v in row["values"]),
+                      *(show(d) for d in row["differences"]))
+    console.print(table)
+    if args.plot:
+        console.print(f"wrote {args.plot}")
     return 0

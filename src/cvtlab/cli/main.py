@@ -27,6 +27,19 @@ def _add_set(parser):
                              "(repeatable; validated like the file)")
 
 
+def _add_load_options(parser):
+    parser.add_argument("--throttle", default="1", help='throttle fraction, e.g. 0.8 or "80 %%"')
+    parser.add_argument("--grade", help='road grade, e.g. "5 deg" or "10 %%" (default: setup)')
+    parser.add_argument("--extra-mass", help='payload added to the vehicle, e.g. "200 lb"')
+    parser.add_argument("--snow", choices=("none", "groomed", "packed", "powder"),
+                        help="snowmobiles: snow condition (default: setup)")
+    parser.add_argument("--mode", choices=("accelerate", "steady"), default="accelerate",
+                        help="full-throttle acceleration (default) or steady speed under the "
+                             "road load")
+    parser.add_argument("--direction", choices=("up", "down"), default="up",
+                        help="upshift (default) or backshift (helix friction hysteresis)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from cvtlab import __version__
 
@@ -61,6 +74,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", help="write the time series to this CSV file")
     p.add_argument("--plot", help="write the RPM-vs-time plot (.png or .html)")
     p.add_argument("--json", action="store_true", help="print summary and series as JSON")
+
+    p = sub.add_parser("shift-curve", help="quasi-static shift curve: engine rpm vs vehicle "
+                                          "speed from the clutch hardware")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    _add_set(p)
+    _add_load_options(p)
+    p.add_argument("--csv", help="write the curve's points to this CSV file")
+    p.add_argument("--plot", help="write the thesis-style plot (.png or .html)")
+    p.add_argument("--force-map", help="write the clutch force map plot (.png or .html)")
+    p.add_argument("--belt-plot", help="write belt tension / slip margin vs speed (.png/.html)")
+    p.add_argument("--json", action="store_true", help="print summary and points as JSON")
+
+    p = sub.add_parser("compare", help="compare setups: overlaid shift curves and a table of "
+                                       "metric differences")
+    p.add_argument("setups", nargs="+", help="setup files or bundled example names; with one "
+                                             "setup, --set-b makes the second")
+    _add_set(p)
+    p.add_argument("--set-b", dest="overrides_b", action="append", default=[],
+                   metavar="KEY=VALUE", help="override applied to the second (and later) setups")
+    _add_load_options(p)
+    p.add_argument("--plot", help="write the overlaid shift curves (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
+
+    p = sub.add_parser("gearbox", help="the same engine and vehicle with an N-speed gearbox, "
+                                       "against the CVT (thesis section 2.1.2)")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    _add_set(p)
+    p.add_argument("--ratios", help="gear ratios, comma-separated, e.g. 3.9,2.4,1.5,0.9 "
+                                    "(default: 4 gears spanning the CVT's range)")
+    p.add_argument("--shift-speed", help='upshift engine speed, e.g. "3600 rpm"')
+    p.add_argument("--shift-time", default="0.3 s", help='time with no drive per shift')
+    p.add_argument("--duration", default="30 s", help="length of the acceleration run")
+    p.add_argument("--csv", help="write the gearbox run to this CSV file")
+    p.add_argument("--plot", help="write the gearbox-vs-CVT plot (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
 
     p = sub.add_parser("demo", help="run the main job on a bundled example into a folder")
     p.add_argument("-o", "--output", default="cvtlab-demo", help="folder (default cvtlab-demo)")

@@ -47,13 +47,16 @@ def plot_shift_curve(curve, path=None, *, overlays=(), labels=(), title=None, ax
     _ratio_line(ax, curve, curve.meta.get("ratio_low", 0), "low ratio", v_max)
     _ratio_line(ax, curve, curve.meta.get("ratio_high", 0), "high ratio", v_max)
     v, w, phase = curve["vehicle_speed_mps"] / MPH, curve["engine_speed_rpm"], curve["phase"]
-    for name, color in PHASE_COLORS.items():
-        mask = phase == name
-        if not mask.any():
-            continue
-        index = np.flatnonzero(mask)
-        lo, hi = index[0], min(index[-1] + 2, len(v))
-        ax.plot(v[lo:hi], w[lo:hi], color=color, linewidth=2.5, label=name)
+    starts = np.flatnonzero(np.r_[True, phase[1:] != phase[:-1]])
+    ends = np.r_[starts[1:], len(v)]
+    labelled = set()
+    for lo, hi in zip(starts, ends, strict=True):
+        name = str(phase[lo])
+        # each run of one phase, joined to the next point so the line is continuous
+        ax.plot(v[lo:min(hi + 1, len(v))], w[lo:min(hi + 1, len(v))],
+                color=PHASE_COLORS.get(name, "black"), linewidth=2.5,
+                label=None if name in labelled else name)
+        labelled.add(name)
     for other, label in zip(overlays, list(labels) + [None] * len(overlays), strict=False):
         ax.plot(other["vehicle_speed_mps"] / MPH, other["engine_speed_rpm"], linestyle="--",
                 linewidth=1.5, label=label or other.meta.get("setup", "other"))

@@ -122,12 +122,12 @@ def _slip_speed(model: CvtModel, drive: Drive, demand, v):
 
     omega_lo = np.full_like(v, float(model.flyweight_speed_for_clamp(0.0, s0)))
     omega_hi = np.full_like(v, drive.governed_speed * 1.03)
-    g_hi = gap(omega_hi, v)
-    result = np.full_like(v, np.nan)
-    ok = g_hi >= 0
+    g_lo, g_hi = gap(omega_lo, v), gap(omega_hi, v)
+    result = np.where(g_lo >= 0, omega_lo, np.nan)  # no demand: holds at engagement
+    ok = (g_hi >= 0) & (g_lo < 0)
     if np.any(ok):
         result[ok] = solve_bracketed(lambda w: gap(w, v[ok]), omega_lo[ok], omega_hi[ok],
-                                     f_high=g_hi[ok])
+                                     f_low=g_lo[ok], f_high=g_hi[ok])
     return result
 
 
