@@ -111,7 +111,8 @@ def test_demo_runs_into_a_folder(tmp_path, capsys):
     folder = tmp_path / "demo"
     assert main(["demo", "-o", str(folder)]) == 0
     for name in ("check.json", "fixed-ratio-low.png", "fixed-ratio-low.csv",
-                 "fixed-ratio-mid.png", "fixed-ratio-high.png"):
+                 "fixed-ratio-mid.png", "fixed-ratio-high.png", "shift-curve.png",
+                 "shift-curve.html", "shift-curve.csv", "force-map.png", "belt.png"):
         assert (folder / name).is_file(), name
 
 

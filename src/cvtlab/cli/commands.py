@@ -258,7 +258,28 @@ def run_demo(args) -> int:
                       f"{s['equilibrium_driven_speed_rpm']:.2f} rpm, torque x"
                       f"{s['torque_multiplication']:.3f}, time constant "
                       f"{s['time_constant_s'] * 1000:.2f} ms")
-    console.print(f"wrote {folder}/ (check.json, fixed-ratio-*.csv/.png/.json)")
+    from cvtlab.api import force_map, shift_curve
+    from cvtlab.plotting.shift_curve import plot_belt, plot_force_map
+
+    curve = shift_curve(setup)
+    backshift = shift_curve(setup, direction="down")
+    curve.to_csv(folder / "shift-curve.csv")
+    curve.to_json(folder / "shift-curve.json", include_columns=False)
+    curve.plot(folder / "shift-curve.png", overlays=[backshift], labels=["backshift"])
+    curve.plot(folder / "shift-curve.html", overlays=[backshift], labels=["backshift"])
+    plot_force_map(force_map(setup), folder / "force-map.png")
+    plot_belt(curve, folder / "belt.png")
+    s = curve.summary
+
+    def rpm(key):
+        return "—" if s[key] is None else f"{s[key]:.0f} rpm"
+
+    console.print(f"shift curve: engages {rpm('engagement_speed_rpm')}, launches "
+                  f"{rpm('launch_speed_rpm')}, shifts out {rpm('shift_out_speed_rpm')}, holds "
+                  f"{rpm('held_shift_speed_rpm')}, top speed {s['top_vehicle_speed_mph']:.1f} "
+                  f"mph at {rpm('top_speed_engine_rpm')}")
+    console.print(f"wrote {folder}/ (check.json, fixed-ratio-*, shift-curve.*, force-map.png, "
+                  "belt.png)")
     return 0
 
 

@@ -169,7 +169,8 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
         top_speed = _top_speed(model, drive, demand, throttle, sign, mode)
     speeds = np.linspace(0.0, top_speed, points)
     state = _solve_at_speeds(model, drive, demand, speeds, sign)
-    curve = _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage)
+    curve = _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
+                      mode == "accelerate" and sign > 0)
     curve.meta.update(solver="shift_curve", mode=mode, direction=direction, throttle=throttle,
                       ratio_low=ratio_low, ratio_high=ratio_high)
     return curve
@@ -286,7 +287,8 @@ def _standstill(model, drive, demand, omega_engage, launch):
     return np.array([min(idle, omega_engage), omega_engage, launch])
 
 
-def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage):
+def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
+              refine_ends=False):
     omega, travel, phase, slip = state
     launch = float(slip[0]) if np.isfinite(slip[0]) else drive.governed_speed
     still = _standstill(model, drive, demand, omega_engage, launch)
@@ -345,7 +347,27 @@ def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage)
     }
     curve = ShiftCurve(columns)
     curve.summary.update(_summary(model, drive, curve, omega_engage, launch))
+    if refine_ends:
+        _refine_shift_ends(model, drive, throttle, curve)
     return curve
+
+
+def _refine_shift_ends(model, drive, throttle, curve):
+    """Replace the grid's first/last shift points by the exact balances at the travel
+    where the stable shift starts and at the high stop (full-throttle upshift only)."""
+    from cvtlab.solvers.shift_batch import shift_metrics_batch
+
+    s = curve.summary
+    if s["held_shift_speed_rpm"] is None:
+        return
+    exact = shift_metrics_batch(model, drive, throttle=throttle, nodes=81)
+    lock_up = s["lock_up_vehicle_speed_mps"] or 0.0
+    if np.isfinite(exact["shift_out_speed_rpm"][0]) and \
+            exact["shift_out_vehicle_speed_mps"][0] >= lock_up:
+        s["shift_out_speed_rpm"] = float(exact["shift_out_speed_rpm"][0])
+        s["shift_out_vehicle_speed_mps"] = float(exact["shift_out_vehicle_speed_mps"][0])
+    if exact["shift_complete"][0]:
+        s["shift_end_vehicle_speed_mps"] = float(exact["shift_end_vehicle_speed_mps"][0])
 
 
 def _summary(model, drive, curve, omega_engage, launch) -> dict:
