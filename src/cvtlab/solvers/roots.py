@@ -12,7 +12,7 @@ import numpy as np
 from cvtlab.errors import SolverError
 
 
-def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1e-13,
+def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1e-12,
                     max_iter: int = 100):
     """Roots of ``func(x) = 0`` elementwise, with ``func(low)`` and ``func(high)`` of
     opposite sign (or zero).
@@ -49,17 +49,20 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
                           f"{fa.flat[index]:.6g}, f({b.flat[index]:.6g}) = {fb.flat[index]:.6g}")
     side = np.zeros(a.shape)
     width = np.abs(b - a)
-    for _ in range(max_iter):
+    for iteration in range(max_iter):
         done = (np.abs(b - a) <= xtol * np.maximum(np.abs(a), np.abs(b)) + 1e-300) | (fa == 0) \
             | (fb == 0)
         if np.all(done):
             break
         with np.errstate(divide="ignore", invalid="ignore"):
             x = (a * fb - b * fa) / (fb - fa)
-        bisect = ~np.isfinite(x) | (x <= np.minimum(a, b)) | (x >= np.maximum(a, b)) \
-            | (np.abs(b - a) > 0.5 * width)
+        # a bisection every fourth step bounds the worst case (Illinois alone is
+        # superlinear but can crawl on strongly curved functions)
+        bisect = ~np.isfinite(x) | (x <= np.minimum(a, b)) | (x >= np.maximum(a, b))
+        if iteration % 4 == 3:
+            bisect |= np.abs(b - a) > 0.25 * width
+            width = np.abs(b - a)
         x = np.where(bisect, 0.5 * (a + b), x)
-        width = np.abs(b - a)
         x = np.where(done, a, x)
         fx = np.asarray(func(x), dtype=float)
         left = fx * fa > 0  # root between x and b: replace a
