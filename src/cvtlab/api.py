@@ -237,3 +237,36 @@ def force_map(setup: Setup, engine_speeds=None, *, throttle: float = 1.0):
                               throttle=throttle)
     result.meta.update(setup=setup.name)
     return result
+
+
+def gearbox_comparison(setup: Setup, ratios=None, *, shift_speed: float | None = None,
+                       shift_time: float = 0.3, duration: float = 30.0):
+    """The setup's engine and vehicle with an N-speed gearbox instead of the CVT (thesis
+    section 2.1.2): returns (GearboxRun, ShiftCurve, comparison dict).
+
+    ``ratios`` default to four gears spread geometrically over the CVT's ratio range.
+    """
+    from cvtlab.solvers.gearbox import (
+        Gearbox,
+        compare_cvt_gearbox,
+        default_gearbox,
+        simulate_gearbox,
+    )
+
+    drive = drive_for(setup)
+    curve = shift_curve(setup)
+    options = {"shift_time": shift_time}
+    if shift_speed is not None:
+        options["shift_speed"] = shift_speed
+    if ratios is None:
+        box = default_gearbox(drive, curve.meta["ratio_low"], curve.meta["ratio_high"],
+                              **options)
+    else:
+        box = Gearbox(tuple(ratios), **options).resolved(drive)
+    run = simulate_gearbox(
+        drive, box, inertia_engine=setup.engine.inertia + setup.primary.inertia,
+        inertia_vehicle_at_wheel=setup.driveline.inertia
+        + setup.secondary.inertia * setup.driveline.reduction**2,
+        mass=setup.vehicle.mass, duration=duration)
+    run.meta.update(setup=setup.name)
+    return run, curve, compare_cvt_gearbox(curve, run)

@@ -422,3 +422,41 @@ def run_compare(args) -> int:
     if args.plot:
         console.print(f"wrote {args.plot}")
     return 0
+
+
+def run_gearbox(args) -> int:
+    from cvtlab.api import gearbox_comparison
+
+    setup = load(args.setup, args.overrides)
+    ratios = None
+    if args.ratios:
+        try:
+            ratios = [float(r) for r in args.ratios.split(",")]
+        except ValueError:
+            raise SetupError("expected comma-separated numbers, e.g. 3.9,2.4,1.5,0.9",
+                             file="command line", key="--ratios", value=args.ratios) from None
+    shift_speed = parse_option(args.shift_speed, "angular_speed", "--shift-speed")
+    shift_time = parse_option(args.shift_time, "time", "--shift-time")
+    duration = parse_option(args.duration, "time", "--duration")
+    if duration <= 0 or shift_time < 0:
+        raise SetupError("expected a positive duration and a shift time >= 0",
+                         file="command line", key="--duration", value=args.duration)
+    _check_outputs(args.plot, (".png", ".html"), "--plot")
+    _check_outputs(args.csv, (".csv",), "--csv")
+    run, curve, comparison = gearbox_comparison(setup, ratios, shift_speed=shift_speed,
+                                                shift_time=shift_time, duration=duration)
+    if args.csv:
+        run.to_csv(args.csv)
+    if args.plot:
+        run.plot(args.plot, curve=curve)
+    if args.json:
+        from cvtlab.results import _jsonable
+
+        print(json.dumps({"gearbox": _jsonable(run.summary), "cvt": _jsonable(curve.summary),
+                          "comparison": _jsonable(comparison)}, indent=1))
+        return 0
+    _print_summary(f"gearbox vs CVT on {setup.name or args.setup}", comparison)
+    for path in (args.csv, args.plot):
+        if path:
+            console.print(f"wrote {path}")
+    return 0
