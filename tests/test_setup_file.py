@@ -97,7 +97,7 @@ MALFORMED = [
     (_curve(2, "torq", "44 lbf*ft"), "engine.torque_curve[2].torq"),
     (_curve(0, "torque", "-5 lbf*ft"), "negative"),
     (_swap_speeds, "speeds must increase"),
-    (_delete("primary.spring_rate"), "missing required key 'spring_rate'"),
+    (_delete("primary.spring_rate"), "missing primary.spring_rate"),
     (_delete("secondary.helix_radius"), "secondary.helix_radius"),
     (_drop_section("vehicle"), "missing section [vehicle]"),
     (_set("primary.spring_rate", {"value": "60 lbf/in", "sorce": "x"}), "sorce"),

@@ -208,3 +208,36 @@ def test_cli_compare(tmp_path, capsys):
     assert held["differences"][0] > 0
     assert plot.is_file()
     assert main(["compare", "baja-gx9-ch440"]) == 2
+
+
+def test_two_point_spring_rating(tmp_path, write_setup, thesis_document):
+    # validation/README.md case 4: Polaris drive spring 120 lbf at 2.50 in, 300 lbf at
+    # 1.19 in: rate (300 - 120) / (2.50 - 1.19) = 137.4 lbf/in
+    primary = thesis_document["primary"]
+    del primary["spring_rate"], primary["spring_free_length"]
+    primary["spring_points"] = [{"length": "2.50 in", "force": "120 lbf"},
+                                {"length": "1.19 in", "force": "300 lbf"}]
+    setup = cvtlab.load_setup(write_setup(thesis_document))
+    lbf, inch = 4.4482216152605, 0.0254
+    installed = setup.primary.spring_installed_length
+    assert setup.primary.spring_force(installed - 2.5 * inch) == pytest.approx(120 * lbf,
+                                                                             rel=1e-12)
+    slope = (setup.primary.spring_force(0.01) - setup.primary.spring_force(0.0)) / 0.01
+    assert slope / (lbf / inch) == pytest.approx(180 / 1.31, rel=1e-9)
+    # a progressive third point stiffens the end of the travel
+    primary["spring_points"].append({"length": "0.9 in", "force": "420 lbf"})
+    progressive = cvtlab.load_setup(write_setup(thesis_document))
+    end = installed - 1.0 * inch
+    assert progressive.primary.spring_force(end) > setup.primary.spring_force(end)
+    primary["spring_rate"] = "100 lbf/in"
+    with pytest.raises(cvtlab.SetupError, match="not both"):
+        cvtlab.load_setup(write_setup(thesis_document))
+
+
+def test_sheave_friction_widens_the_hysteresis():
+    up = curve_of("peer-reference-b", "primary.sheave_friction=20 lbf").summary
+    base = curve_of("peer-reference-b").summary
+    down = curve_of("peer-reference-b", "primary.sheave_friction=20 lbf",
+                    direction="down").summary
+    assert up["held_shift_speed_rpm"] > base["held_shift_speed_rpm"] > \
+        down["held_shift_speed_rpm"]

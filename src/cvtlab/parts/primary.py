@@ -32,10 +32,6 @@ class Primary:
     flyweight_mass: float = quantity("mass", "Mass of ONE arm's flyweight (per arm, not the "
                                      "total).", minimum=0.0, exclusive_minimum=True, unit="g")
     flyweight_count: int = integer("Number of flyweight arms.", minimum=1, maximum=12)
-    spring_rate: float = quantity("stiffness", "Pressure spring rate.", minimum=0.0,
-                                  unit="lbf/in")
-    spring_free_length: float = quantity("length", "Pressure spring free length.", minimum=0.0,
-                                         exclusive_minimum=True, unit="in")
     spring_installed_length: float = quantity(
         "length", "Pressure spring length installed, sheaves open (travel 0); "
         "pretension = rate x (free - installed), thesis eq 15.", minimum=0.0,
@@ -53,6 +49,22 @@ class Primary:
                                default=0.0, minimum=0.0, unit="mm")
     moving_sheave_mass: float = quantity("mass", "Mass of the moving sheave (force-driven "
                                          "shift dynamics).", default=0.0, minimum=0.0, unit="kg")
+    spring_rate: float | None = quantity(
+        "stiffness", "Pressure spring rate (with spring_free_length; or give spring_points).",
+        minimum=0.0, unit="lbf/in", optional=True)
+    spring_free_length: float | None = quantity("length", "Pressure spring free length.",
+                                                minimum=0.0, exclusive_minimum=True, unit="in",
+                                                optional=True)
+    spring_points: tuple | None = table_list(
+        "Pressure spring rated by force at lengths instead of rate and free length, e.g. "
+        "Polaris '120 lbf at 2.50 in, 300 lbf at 1.19 in': `[[primary.spring_points]]` with "
+        "`length` and `force`; more than two points make a progressive spring (linear "
+        "between points, extended with the end slopes).", {"length": "length", "force": "force"},
+        required=("length", "force"))
+    sheave_friction: float = quantity(
+        "force", "Sliding friction of the moving sheave on its shaft/rollers: opposes the "
+        "flyweights when upshifting and the belt when backshifting.", default=0.0,
+        minimum=0.0, unit="lbf")
     flyweight_model: str = text(
         "How the flyweights push: 'point_mass' (c.g. radius linear in travel), 'pivot_arm' "
         "(arm with a roller on a ramp: GX9, Polaris) or 'cam_face' (snowmobile weight whose "
@@ -118,7 +130,25 @@ class Primary:
             if getattr(self, name) is None:
                 raise SetupError(f"flyweight_model = '{self.flyweight_model}' needs "
                                  f"primary.{name}", key=f"primary.{name}")
-        if self.spring_installed_length > self.spring_free_length:
+        if self.spring_points is None:
+            for name in ("spring_rate", "spring_free_length"):
+                if getattr(self, name) is None:
+                    raise SetupError(f"missing primary.{name} (or give [[primary.spring_points]])",
+                                     key=f"primary.{name}")
+        else:
+            if self.spring_rate is not None or self.spring_free_length is not None:
+                raise SetupError("give spring_rate and spring_free_length, or spring_points, "
+                                 "not both", key="primary.spring_points")
+            lengths = sorted(p["length"] for p in self.spring_points)
+            if len(lengths) < 2 or len(set(lengths)) < len(lengths):
+                raise SetupError("spring_points needs two or more distinct lengths",
+                                 key="primary.spring_points", value=lengths)
+            by_length = sorted((p["length"], p["force"]) for p in self.spring_points)
+            if any(f1 <= f2 for (_, f1), (_, f2) in zip(by_length, by_length[1:])):
+                raise SetupError("spring force must rise as the spring gets shorter",
+                                 key="primary.spring_points", value=by_length)
+        if self.spring_free_length is not None and \
+                self.spring_installed_length > self.spring_free_length:
             raise SetupError(
                 f"installed length {self.spring_installed_length / 0.0254:.4g} in is longer "
                 f"than the free length {self.spring_free_length / 0.0254:.4g} in; expected "
@@ -189,15 +219,32 @@ class Primary:
         return table
 
     def spring_force(self, travel):
-        """Pressure-spring force (N) at sheave travel ``travel`` (m): k (x_pre + s)."""
+        """Pressure-spring force (N) at sheave travel ``travel`` (m).
+
+        Rate and free length: k (l_free - l_installed + s) (thesis eq 15 at s = 0).
+        Rated points: linear in length between them, extended with the end slopes.
+        """
         import numpy as np
 
-        return self.spring_preload + self.spring_rate * np.asarray(travel, dtype=float)
+        travel = np.asarray(travel, dtype=float)
+        if self.spring_points is None:
+            return self.spring_rate * (self.spring_free_length - self.spring_installed_length
+                                       + travel)
+        points = sorted((p["length"], p["force"]) for p in self.spring_points)
+        lengths = np.array([p[0] for p in points])
+        forces = np.array([p[1] for p in points])
+        length = self.spring_installed_length - travel
+        inside = np.interp(length, lengths, forces)
+        low_slope = (forces[1] - forces[0]) / (lengths[1] - lengths[0])
+        high_slope = (forces[-1] - forces[-2]) / (lengths[-1] - lengths[-2])
+        return np.where(length < lengths[0], forces[0] + low_slope * (length - lengths[0]),
+                        np.where(length > lengths[-1],
+                                 forces[-1] + high_slope * (length - lengths[-1]), inside))
 
     @property
     def spring_preload(self) -> float:
         """Spring force at travel 0, N (thesis eq 15)."""
-        return self.spring_rate * (self.spring_free_length - self.spring_installed_length)
+        return float(self.spring_force(0.0))
 
     @property
     def max_travel(self) -> float:

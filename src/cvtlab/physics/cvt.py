@@ -78,6 +78,7 @@ class CvtModel:
     low_limited_by: str
     high_limited_by: str
     thrust_model: str = "creep"
+    sheave_friction: float = 0.0
     ratio: np.ndarray = field(init=False)
 
     def __post_init__(self):
@@ -143,8 +144,13 @@ class CvtModel:
             self.primary_half_angle, self.belt_friction, tc)
 
     def residual(self, omega, s, primary_torque, direction=1.0):
-        """Primary sheave force balance, N: available minus required (0 = equilibrium)."""
-        return (self.primary_available(omega, s)
+        """Primary sheave force balance, N: available minus required (0 = equilibrium).
+
+        The moving sheave's sliding friction opposes its motion: it takes from the
+        flyweights when closing the sheave (upshift, ``direction`` +1) and from the belt
+        when opening it (backshift, -1).
+        """
+        return (self.primary_available(omega, s) - direction * self.sheave_friction
                 - self.primary_required(primary_torque, omega, s, direction))
 
     def primary_capacity(self, omega, s):
@@ -284,4 +290,5 @@ def build_cvt_model(setup, points: int = 801) -> CvtModel:
         torsion_preload=secondary.torsion_preload, secondary_spring_rate=secondary.spring_rate,
         secondary_spring_preload=secondary.spring_preload,
         helix_friction=secondary.helix_friction, low_limited_by=rr.low_limited_by,
-        high_limited_by=rr.high_limited_by, thrust_model=setup.belt.thrust_model)
+        high_limited_by=rr.high_limited_by, thrust_model=setup.belt.thrust_model,
+        sheave_friction=primary.sheave_friction)

@@ -58,9 +58,13 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
         model.travel[-1] - model.travel[0])
     scale = _column(flyweight_mass_scale, 1.0, count)
     coefficient = scale * model._at(model.flyweight_coefficient, s)
-    rate = _column(spring_rate, base_rate, count)
-    preload = _column(spring_preload, base_spring[0, 0] - base_rate * s[0, 0], count)
-    spring = preload + rate * s
+    if spring_rate is None and spring_preload is None:
+        spring = np.broadcast_to(base_spring, (count, nodes))  # the setup's own spring
+    else:  # a linear spring replaces it
+        rate = _column(spring_rate, base_rate, count)
+        preload = _column(spring_preload, base_spring[0, 0] - base_rate * s[0, 0], count)
+        spring = preload + rate * s
+    spring = spring + model.sheave_friction  # upshift: friction opposes the flyweights
     theta = _column(helix_angle, model.helix.angle(0.0), count)
     kappa = _column(torsion_rate, model.torsion_rate, count)
     phi0 = _column(torsion_preload, model.torsion_preload, count)

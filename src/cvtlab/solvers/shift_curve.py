@@ -312,7 +312,8 @@ def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
     shift = phase == PHASES.index("shift")
     residual = np.zeros_like(v)
     if np.any(shift):
-        residual[shift] = (bs.primary_available[shift] - bs.primary_required[shift]) / \
+        residual[shift] = (bs.primary_available[shift] - sign * model.sheave_friction
+                           - bs.primary_required[shift]) / \
             np.maximum(np.abs(bs.primary_available[shift]), 1e-300)
     with np.errstate(divide="ignore", invalid="ignore"):
         speed_efficiency = np.where(omega > 0, ratio * omega_s / omega, 0.0)
