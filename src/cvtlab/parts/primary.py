@@ -144,7 +144,7 @@ class Primary:
                 raise SetupError("spring_points needs two or more distinct lengths",
                                  key="primary.spring_points", value=lengths)
             by_length = sorted((p["length"], p["force"]) for p in self.spring_points)
-            if any(f1 <= f2 for (_, f1), (_, f2) in zip(by_length, by_length[1:])):
+            if any(f1 <= f2 for (_, f1), (_, f2) in zip(by_length, by_length[1:], strict=False)):
                 raise SetupError("spring force must rise as the spring gets shorter",
                                  key="primary.spring_points", value=by_length)
         if self.spring_free_length is not None and \
