@@ -1,0 +1,297 @@
+"""Launch metrics of a run: one function for logged runs and simulations alike.
+
+:func:`run_metrics` takes anything with the columns ``time_s``,
+``engine_speed_rpm`` and ``wheel_speed_rpm`` (a :class:`~cvtlab.io.logs.LogRun`,
+a simulation :class:`~cvtlab.results.Result`, a dict of arrays, a DataFrame)
+and returns a dict of scalars whose keys end with their unit.
+
+Definitions (module constants, echoed in the result):
+
+* Only samples with ``time_s >= 0`` count; time 0 is the throttle opening.
+* Engine and wheel speed are first smoothed with a centred moving median over
+  ``smooth_s`` (0.1 s). The window shrinks symmetrically at the ends and next to
+  NaN, so a monotone trace is returned unchanged and single-sample spikes of a
+  logger vanish; NaN stays NaN.
+* The vehicle **moves** once the wheel speed reaches ``MOVE_THRESHOLD_RPM``
+  (20 rpm): the 2024 logs read 2-12 rpm for ~0.2 s after the throttle opens,
+  before the belt grabs, so 10 rpm would date the launch from that creep.
+* Threshold times are interpolated linearly between the bracketing finite samples
+  (also across a NaN gap): exact for piecewise-linear traces.
+* The **CVT ratio** is ``engine / (wheel x reduction)`` (or ``engine /
+  secondary`` with no ``reduction`` but a ``secondary_speed_rpm`` column), taken
+  only where the wheel turns at ``ratio_floor_rpm`` (50 rpm) or more.
+* The **held shift speed** is the median engine speed while the ratio is strictly
+  inside the shifting band: ``shift_band`` as given, else ``(1.1 x low, 0.9 x
+  high)`` of ``ratio_range`` (e.g. ``(3.9, 0.9)`` for the GX9, either order), else
+  of the ratio's own observed range (which includes any launch slip above the
+  top ratio, so pass ``ratio_range`` when known).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from cvtlab.errors import SetupError
+from cvtlab.units import to_si
+
+MOVE_THRESHOLD_RPM = 20.0
+RATIO_FLOOR_RPM = 50.0
+SMOOTH_S = 0.1
+BAND_MARGIN = 0.1
+RAD_S_PER_RPM = 2.0 * math.pi / 60.0
+
+
+def _column(run, name: str, required: bool = True):
+    """Column ``name`` of a Result, mapping or DataFrame as a float array, or None."""
+    columns = getattr(run, "columns", None)
+    source = columns if isinstance(columns, Mapping) else run
+    try:
+        values = source[name]
+    except (KeyError, IndexError, TypeError, ValueError):
+        values = None
+    if values is None and required:
+        raise SetupError("the run has no column of that name (metrics need time_s, "
+                         "engine_speed_rpm and wheel_speed_rpm)", key=name)
+    return None if values is None else np.asarray(values, dtype=float)
+
+
+def moving_median(values, half: int):
+    """Centred moving median over ``2 * half + 1`` samples, shrinking symmetrically.
+
+    Near the ends and next to NaN the window shrinks so that it stays centred,
+    hence a monotone sequence comes back unchanged; NaN stays NaN.
+
+    Examples
+    --------
+    >>> moving_median([0.0, 1.0, 9.0, 3.0, 4.0, float("nan"), 6.0], 1).tolist()
+    [0.0, 1.0, 3.0, 4.0, 4.0, nan, 6.0]
+    """
+    x = np.asarray(values, dtype=float)
+    out = x.copy()
+    if half < 1 or x.size < 3:
+        return out
+    index = np.arange(x.size)
+    bad = np.concatenate(([-1], np.flatnonzero(~np.isfinite(x)), [x.size]))
+    pos = np.searchsorted(bad, index)
+    reach = np.minimum(np.minimum(index - bad[pos - 1] - 1, bad[pos] - index - 1), half)
+    for h in range(1, half + 1):
+        sel = np.flatnonzero(np.isfinite(x) & (reach == h))
+        if sel.size:
+            windows = np.lib.stride_tricks.sliding_window_view(x, 2 * h + 1)
+            out[sel] = np.median(windows[sel - h], axis=1)
+    return out
+
+
+def _crossing(t, x, level: float) -> float:
+    """First time ``x`` reaches ``level``, interpolated from the last finite sample below."""
+    hits = np.flatnonzero(x >= level)
+    if not hits.size:
+        return math.nan
+    i = hits[0]
+    below = np.flatnonzero(np.isfinite(x[:i]))
+    if not below.size:
+        return float(t[i])
+    j = below[-1]
+    return float(t[j] + (level - x[j]) / (x[i] - x[j]) * (t[i] - t[j]))
+
+
+def _at(t, x, when: float) -> float:
+    """``x`` at time ``when``, linear between finite samples (NaN if none)."""
+    ok = np.isfinite(x)
+    return float(np.interp(when, t[ok], x[ok])) if ok.any() and math.isfinite(when) else math.nan
+
+
+def _positive(value, key: str) -> float:
+    """``value`` as a finite float > 0, else :class:`SetupError`."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if not (math.isfinite(number) and number > 0):
+        raise SetupError("expected a finite number > 0", key=key, value=value)
+    return number
+
+
+def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400),
+                distance_times_s=(1, 2, 3, 5), wheel_radius=None, shift_band=None,
+                ratio_range=None, move_threshold_rpm=MOVE_THRESHOLD_RPM,
+                ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S) -> dict:
+    """Launch metrics of a logged or simulated run (definitions: module docstring).
+
+    Parameters
+    ----------
+    run : Result, LogRun, mapping or DataFrame
+        Columns ``time_s``, ``engine_speed_rpm``, ``wheel_speed_rpm`` (NaN allowed)
+        and optionally ``secondary_speed_rpm``.
+    reduction : float, optional
+        Secondary-to-wheel reduction (8.32 on the Terps car) for the CVT ratio.
+    wheel_thresholds_rpm : sequence of float
+        Wheel speeds N for ``time_to_{N}_wheel_rpm_s`` (from time 0) and
+        ``time_to_{N}_wheel_rpm_from_move_s`` (from the first movement).
+    distance_times_s : sequence of float
+        Times T for ``distance_at_{T}_s_m`` (needs ``wheel_radius``).
+    wheel_radius : float or str, optional
+        Rolling radius in m, or a quantity string such as ``"11.5 in"``.
+    shift_band : tuple of float, optional
+        Ratio band for the held shift speed, used as given.
+    ratio_range : tuple of float, optional
+        The CVT's ratio range; the band is 10 % inside it.
+    move_threshold_rpm, ratio_floor_rpm : float
+        Wheel speed that counts as moving; wheel speed above which the ratio counts.
+    smooth_s : float
+        Moving-median window (0: none).
+
+    Returns
+    -------
+    dict
+        ``launch_speed_rpm`` (engine speed when the wheels start to turn),
+        ``move_time_s``, ``held_shift_speed_rpm``, ``held_shift_band``,
+        ``held_shift_band_source``, ``held_shift_duration_s``, the threshold
+        times, ``distance_at_{T}_s_m``, ``lowest_ratio``, ``lowest_ratio_time_s``,
+        ``max_engine_speed_rpm``, and the settings used. Unreached thresholds
+        are NaN.
+
+    Raises
+    ------
+    SetupError
+        A required column is missing, time does not increase, or a bad option.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 4.0, 401)
+    >>> wheel = np.clip(200.0 * (t - 0.5), 0.0, None)
+    >>> m = run_metrics({"time_s": t, "engine_speed_rpm": np.full_like(t, 3000.0),
+    ...                  "wheel_speed_rpm": wheel}, reduction=8.32)
+    >>> round(m["time_to_300_wheel_rpm_s"], 6), round(m["time_to_300_wheel_rpm_from_move_s"], 6)
+    (2.0, 1.4)
+    """
+    t, engine, wheel = (_column(run, n) for n in ("time_s", "engine_speed_rpm",
+                                                   "wheel_speed_rpm"))
+    secondary = _column(run, "secondary_speed_rpm", required=False)
+    keep = np.isfinite(t) & (t >= 0.0)
+    t, engine, wheel = t[keep], engine[keep], wheel[keep]
+    if t.size < 2 or not np.all(np.diff(t) > 0):
+        raise SetupError("time_s must increase, with at least two samples at t >= 0",
+                         key="time_s")
+    if reduction is not None:
+        reduction = _positive(reduction, "reduction")
+    step = float(np.median(np.diff(t)))
+    half = int(round(smooth_s / (2.0 * step))) if smooth_s and smooth_s > 0 else 0
+    engine, wheel = moving_median(engine, half), moving_median(wheel, half)
+
+    out: dict[str, object] = {}
+    t_move = _crossing(t, wheel, move_threshold_rpm)
+    out["launch_speed_rpm"] = _at(t, engine, t_move)
+    out["move_time_s"] = t_move
+
+    turning = np.isfinite(wheel) & (wheel >= ratio_floor_rpm)
+    ratio = np.full(t.shape, np.nan)
+    if reduction is not None:
+        ratio[turning] = engine[turning] / (wheel[turning] * reduction)
+        source = "engine / (wheel x reduction)"
+    elif secondary is not None:
+        secondary = moving_median(secondary[keep], half)
+        ratio[turning] = engine[turning] / secondary[turning]
+        source = "engine / secondary"
+    else:
+        source = "none (pass reduction)"
+    ratio[~np.isfinite(ratio) | (ratio <= 0)] = np.nan
+    has_ratio = bool(np.isfinite(ratio).any())
+
+    if shift_band is not None:
+        band, band_source = tuple(sorted(float(b) for b in shift_band)), "given"
+    else:
+        low, high, band_source = math.nan, math.nan, "none"
+        if ratio_range is not None:
+            low, high, band_source = *sorted(float(r) for r in ratio_range), "ratio_range"
+        elif has_ratio:
+            low, high, band_source = float(np.nanmin(ratio)), float(np.nanmax(ratio)), "observed"
+        band = ((1.0 + BAND_MARGIN) * low, (1.0 - BAND_MARGIN) * high)
+    inside = np.isfinite(ratio) & (ratio > band[0]) & (ratio < band[1]) & np.isfinite(engine)
+    out["held_shift_speed_rpm"] = float(np.median(engine[inside])) if inside.any() else math.nan
+    out.update(held_shift_band=band, held_shift_band_source=band_source,
+               held_shift_duration_s=float(np.sum(np.diff(t, append=t[-1])[inside])))
+
+    reached = {n: _crossing(t, wheel, float(n)) for n in wheel_thresholds_rpm}
+    out.update({f"time_to_{n:g}_wheel_rpm_s": v for n, v in reached.items()})
+    out.update({f"time_to_{n:g}_wheel_rpm_from_move_s": v - t_move for n, v in reached.items()})
+
+    if wheel_radius is not None:
+        radius = _positive(to_si(wheel_radius, "length") if isinstance(wheel_radius, str)
+                           else wheel_radius, "wheel_radius")
+        ok = np.isfinite(wheel)
+        tw, speed = t[ok], wheel[ok] * RAD_S_PER_RPM * radius
+        travelled = np.concatenate(([0.0], np.cumsum(np.diff(tw) * (speed[1:] + speed[:-1]) / 2)))
+        for when in distance_times_s:
+            inside_run = tw.size > 1 and tw[0] <= when <= tw[-1]
+            out[f"distance_at_{when:g}_s_m"] = (float(np.interp(when, tw, travelled))
+                                                      if inside_run else math.nan)
+
+    if has_ratio:
+        k = int(np.nanargmin(ratio))
+        out["lowest_ratio"], out["lowest_ratio_time_s"] = float(ratio[k]), float(t[k])
+    else:
+        out["lowest_ratio"] = out["lowest_ratio_time_s"] = math.nan
+    out["max_engine_speed_rpm"] = (float(np.nanmax(engine)) if np.isfinite(engine).any()
+                                   else math.nan)
+    out.update(ratio_source=source, reduction=reduction, move_threshold_rpm=move_threshold_rpm,
+               ratio_floor_rpm=ratio_floor_rpm, smooth_s=smooth_s)
+    return out
+
+
+_LABELS = {"launch_speed_rpm": "launch speed (wheels start to turn)",
+           "move_time_s": "wheels start to turn at",
+           "held_shift_speed_rpm": "held shift speed (median in band)",
+           "held_shift_band": "shift band (CVT ratio)", "lowest_ratio": "lowest CVT ratio",
+           "max_engine_speed_rpm": "max engine speed", "move_threshold_rpm": "moving from (wheel)",
+           "ratio_floor_rpm": "ratio counted from (wheel)", "smooth_s": "median smoothing window"}
+
+
+def format_metrics(metrics: Mapping) -> list[tuple[str, str]]:
+    """Metrics as ``(label, text)`` rows for printing (e.g. by ``cvtlab log-metrics``).
+
+    Parameters
+    ----------
+    metrics : dict
+        As returned by :func:`run_metrics`.
+
+    Returns
+    -------
+    list of tuple of str
+
+    Examples
+    --------
+    >>> format_metrics({"launch_speed_rpm": 2651.2, "time_to_300_wheel_rpm_s": float("nan")})
+    [('launch speed (wheels start to turn)', '2651 rpm'), ('time to 300 wheel rpm', 'not reached')]
+    """
+    rows = []
+    for key, value in metrics.items():
+        label = _LABELS.get(key)
+        if label is None:
+            label = key
+            for unit in ("_rpm", "_s", "_m"):
+                if key.endswith(unit):
+                    label = key[: -len(unit)]
+                    break
+            label = label.replace("_", " ")
+        if value is None:
+            text = "-"
+        elif isinstance(value, str):
+            text = value
+        elif isinstance(value, tuple | list):
+            text = " to ".join(f"{v:.3g}" for v in value)
+        elif not math.isfinite(value):
+            text = "not reached" if key.startswith(("time_to", "distance", "move")) else "n/a"
+        elif key.endswith("_rpm"):
+            text = f"{value:.0f} rpm"
+        elif key.endswith("_s"):
+            text = f"{value:.2f} s"
+        elif key.endswith("_m"):
+            text = f"{value:.1f} m"
+        else:
+            text = f"{value:.3f}" if "ratio" in key else f"{value:g}"
+        rows.append((label, text))
+    return rows
