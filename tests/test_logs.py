@@ -285,3 +285,19 @@ def test_log_run_serialises(tmp_path):
     run.to_csv(tmp_path / "out.csv")
     assert (tmp_path / "out.csv").read_text().splitlines()[0] == "time_s,engine_speed_rpm"
     assert list(run.to_dataframe().columns) == ["time_s", "engine_speed_rpm"]
+
+
+@needs_data
+def test_cli_log_metrics(capsys):
+    import json
+
+    from cvtlab.cli.main import main
+
+    log = DATA / "8-6-24-tune1-3.log"
+    assert main(["log-metrics", str(log), "--ratio-range", "3.9,0.82", "--json"]) == 0
+    metrics = json.loads(capsys.readouterr().out)[str(log)]
+    # validation/terps-2024/README.md: holds about 3000 rpm; belt grabs near 2600-2700
+    assert metrics["held_shift_speed_rpm"] == pytest.approx(3000, abs=100)
+    assert metrics["launch_speed_rpm"] == pytest.approx(2650, abs=150)
+    assert main(["log-metrics", str(DATA / "no-such.log")]) == 2
+    assert main(["log-metrics", str(log), "--window", "1,2,3"]) == 2

@@ -460,3 +460,67 @@ def run_gearbox(args) -> int:
         if path:
             console.print(f"wrote {path}")
     return 0
+
+
+def _numbers(text: str, option: str, count: int | None = None) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise SetupError("expected comma-separated numbers", file="command line", key=option,
+                         value=text) from None
+    if count is not None and len(values) != count:
+        raise SetupError(f"expected {count} numbers", file="command line", key=option,
+                         value=text)
+    return values
+
+
+def read_log(path: str, args):
+    """A log file as a LogRun: Terps format unless a --map is given."""
+    from cvtlab.io.logs import read_csv_log, read_terps_log, read_tunes
+
+    log = Path(path)
+    if not log.is_file():
+        raise SetupError("log file not found", file=path)
+    window = tuple(_numbers(args.window, "--window", 2)) if args.window else None
+    if args.map:
+        mapping = {}
+        for item in args.map.split(","):
+            key, _, column = item.partition("=")
+            if not column:
+                raise SetupError("expected NAME=COLUMN pairs", file="command line",
+                                 key="--map", value=args.map)
+            mapping[key.strip()] = column.strip()
+        return read_csv_log(log, mapping, window=window)
+    engine, wheel = args.engine, args.wheel
+    tunes = log.parent / "tunes.csv"
+    if window is None and tunes.is_file():
+        for row in read_tunes(tunes):
+            if Path(row["path"]).name == log.name:
+                window = row["window_ms"]
+                engine, wheel = row["engine_rpm_header"], row["wheel_rpm_header"]
+    return read_terps_log(log, engine=engine, wheel=wheel, window=window)
+
+
+def run_log_metrics(args) -> int:
+    from cvtlab.metrics import format_metrics, run_metrics
+
+    reduction = _numbers(args.reduction, "--reduction", 1)[0]
+    ratio_range = tuple(_numbers(args.ratio_range, "--ratio-range", 2)) \
+        if args.ratio_range else None
+    results = {}
+    for path in args.logs:
+        run = read_log(path, args)
+        results[path] = run_metrics(run, reduction=reduction, ratio_range=ratio_range)
+    if args.json:
+        from cvtlab.results import _jsonable
+
+        print(json.dumps(_jsonable(results), indent=1))
+        return 0
+    for path, metrics in results.items():
+        table = Table(title=f"log metrics: {path}", show_header=False)
+        table.add_column("metric")
+        table.add_column("value", justify="right")
+        for label, text in format_metrics(metrics):
+            table.add_row(label, text)
+        console.print(table)
+    return 0

@@ -110,6 +110,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="write the gearbox-vs-CVT plot (.png or .html)")
     p.add_argument("--json", action="store_true", help="print the comparison as JSON")
 
+    p = sub.add_parser("log-metrics", help="launch metrics of a logged run (the same ones as "
+                                           "a simulation's)")
+    p.add_argument("logs", nargs="+", help="logger files (Terps format, or CSV with --map)")
+    p.add_argument("--window", help="start,end in the log's time units (default: the log's "
+                                    "row in a tunes.csv beside it, else the whole log)")
+    p.add_argument("--engine", default="RPM3", help="engine speed channel (Terps format)")
+    p.add_argument("--wheel", default="RPM2", help="wheel speed channel (Terps format)")
+    p.add_argument("--map", help="generic CSV: column mapping, e.g. "
+                                 "time=t_ms,engine_speed=rpm,wheel_speed=wheel_rpm")
+    p.add_argument("--reduction", default="8.32", help="secondary-to-wheel reduction "
+                                                       "(for the CVT ratio)")
+    p.add_argument("--ratio-range", default=None,
+                   help="CVT ratio range for the shifting band, e.g. 3.9,0.9")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+
     p = sub.add_parser("demo", help="run the main job on a bundled example into a folder")
     p.add_argument("-o", "--output", default="cvtlab-demo", help="folder (default cvtlab-demo)")
     p.add_argument("--example", default="thesis-arctic-cat-2004", help="bundled example")
