@@ -1,0 +1,216 @@
+"""Named time-domain scenarios built on :func:`cvtlab.solvers.simulate.simulate`.
+
+Every scenario starts at t = 0 with the engine at idle, the vehicle at rest and the primary
+sheave on its low stop; the throttle opens at t = 0 (except ``throttle``, which follows its
+table). Quantities may be SI floats or strings with units (``"500 ft"``, ``"30 mph"``,
+``"5 deg"``; grades also as ``"10 %"``).
+
+========== ====================================================================================
+launch     full throttle from rest for ``duration`` (default 30 s)
+drag       launch over a distance (default 500 ft): ``elapsed_time_s``, ``trap_speed_mps``
+hill       launch on a grade (default 15 %)
+load_step  full throttle (or cruise at ``speed``), then at ``step_time`` an extra grade
+           (``step_grade``, default 20 %) and/or force (``step_force``): the backshift
+throttle   a throttle-vs-time table ``[(t, throttle), ...]`` (piecewise linear)
+cruise     hold ``speed`` with a PI throttle controller
+========== ====================================================================================
+
+>>> import cvtlab
+>>> from cvtlab.solvers.scenarios import run_scenario
+>>> run = run_scenario(cvtlab.example("baja-gx9-ch440"), "drag", distance="100 ft")
+>>> 3.0 < run.summary["elapsed_time_s"] < 6.0
+True
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cvtlab.errors import SetupError
+from cvtlab.solvers.simulate import SimulationResult, simulate
+
+DEFAULT_DRAG_DISTANCE = 500 * 0.3048  # m (500 ft)
+DEFAULT_HILL_GRADE = math.atan(0.15)  # rad (15 %)
+DEFAULT_STEP_GRADE = math.atan(0.20)  # rad (20 %)
+
+
+def _si(value, dimension, key):
+    """A float (SI) or a string with units -> SI float; grades also accept ``"10 %"``."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        text = value.strip()
+        if dimension == "angle" and text.endswith("%"):
+            try:
+                return math.atan(float(text[:-1]) / 100.0)
+            except ValueError:
+                raise SetupError("expected a grade such as '10 %'", key=key,
+                                 value=value) from None
+        from cvtlab.units import to_si
+
+        return to_si(text, dimension)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise SetupError(f"expected a number (SI) or a string with units ({dimension})", key=key,
+                         value=value)
+    return float(value)
+
+
+def launch(setup, *, duration=30.0, **options) -> SimulationResult:
+    """Full throttle from idle at rest (time 0 = throttle opens)."""
+    result = simulate(setup, duration=_si(duration, "time", "duration"), name="launch",
+                      **options)
+    result.meta["scenario"] = "launch"
+    return result
+
+
+def drag(setup, *, distance=DEFAULT_DRAG_DISTANCE, duration=120.0, **options):
+    """Launch over ``distance`` (m or e.g. ``"660 ft"``); stops there by an event.
+
+    ``summary['elapsed_time_s']`` and ``['trap_speed_mps']`` (speed at the line) are None
+    if the distance is not reached within ``duration``.
+    """
+    distance = _si(distance, "length", "distance")
+    result = simulate(setup, duration=_si(duration, "time", "duration"), stop_distance=distance,
+                      name="drag", **options)
+    result.meta.update(scenario="drag", distance_m=distance)
+    result.summary["drag_distance_m"] = distance
+    result.summary["trap_speed_mph"] = (None if result.summary["trap_speed_mps"] is None
+                                        else result.summary["trap_speed_mps"] / 0.44704)
+    return result
+
+
+def hill(setup, *, grade=DEFAULT_HILL_GRADE, duration=30.0, **options):
+    """Launch on a grade (rad, ``"8 deg"`` or ``"15 %"``); the vehicle is held until the
+    drive torque beats the grade."""
+    grade = _si(grade, "angle", "grade")
+    result = simulate(setup, duration=_si(duration, "time", "duration"), grade=grade,
+                      name="hill", **options)
+    result.meta["scenario"] = "hill"
+    result.summary["grade_rad"] = grade
+    return result
+
+
+def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, duration=None,
+              speed=None, **options):
+    """A resistance step at ``step_time``: extra grade and/or extra force (N); full throttle,
+    or cruise control at ``speed``. Summary: the state just before the step and at the end,
+    ``backshift`` (ratio change) and the lowest speed after the step."""
+    step_time = _si(step_time, "time", "step_time")
+    if step_grade is None and step_force is None:
+        step_grade = DEFAULT_STEP_GRADE
+    grade = _si(step_grade, "angle", "step_grade") or 0.0
+    force = _si(step_force, "force", "step_force") or 0.0
+    duration = step_time + 20.0 if duration is None else _si(duration, "time", "duration")
+    if not 0.0 < step_time < duration:
+        raise SetupError("the step must fall inside the run (0 < step_time < duration)",
+                         key="step_time", value=step_time)
+    speed = _si(speed, "speed", "speed")
+    result = simulate(setup, duration=duration, load_steps=[(step_time, grade, force)],
+                      cruise_speed=speed, name="load_step", **options)
+    result.meta.update(scenario="load_step", step_time_s=step_time, step_grade_rad=grade,
+                       step_force_n=force)
+    t = result["time_s"]
+    before = max(int(np.searchsorted(t, step_time)) - 1, 0)
+    after = t >= step_time
+    s = result.summary
+    s.update(step_time_s=step_time,
+             ratio_before_step=float(result["cvt_ratio"][before]),
+             ratio_after_step=float(result["cvt_ratio"][-1]),
+             engine_speed_before_step_rpm=float(result["engine_speed_rpm"][before]),
+             engine_speed_after_step_rpm=float(result["engine_speed_rpm"][-1]),
+             vehicle_speed_before_step_mps=float(result["vehicle_speed_mps"][before]),
+             min_vehicle_speed_after_step_mps=float(result["vehicle_speed_mps"][after].min()),
+             backshift=float(result["cvt_ratio"][-1] - result["cvt_ratio"][before]))
+    return result
+
+
+def throttle(setup, *, throttle_table=None, duration=None, **options):
+    """Follow a throttle table ``[(time s, throttle 0..1), ...]`` (linear between points,
+    held after the last); default duration: the last time + 5 s."""
+    if not throttle_table:
+        raise SetupError("the throttle scenario needs throttle_table=[(time, throttle), ...]",
+                         key="throttle_table", value=throttle_table)
+    table = [(_si(t, "time", "throttle_table"), float(u)) for t, u in throttle_table]
+    duration = table[-1][0] + 5.0 if duration is None else _si(duration, "time", "duration")
+    result = simulate(setup, duration=duration, throttle=table, name="throttle", **options)
+    result.meta["scenario"] = "throttle"
+    return result
+
+
+def cruise(setup, *, speed=None, duration=30.0, **options):
+    """Hold ``speed`` (m/s or ``"20 mph"``) with a PI throttle controller from rest;
+    summary: the speed error over the last quarter of the run."""
+    speed = _si(speed, "speed", "speed")
+    if speed is None or speed <= 0:
+        raise SetupError("the cruise scenario needs a speed > 0", key="speed", value=speed)
+    result = simulate(setup, duration=_si(duration, "time", "duration"), cruise_speed=speed,
+                      name="cruise", **options)
+    result.meta.update(scenario="cruise", cruise_speed_mps=speed)
+    t, v = result["time_s"], result["vehicle_speed_mps"]
+    tail = t >= 0.75 * t[-1]
+    result.summary.update(
+        cruise_speed_mps=speed,
+        cruise_speed_error_mps=float(np.mean(np.abs(v[tail] - speed))),
+        cruise_throttle=float(np.mean(result["throttle"][tail])),
+        cruise_engine_speed_rpm=float(np.mean(result["engine_speed_rpm"][tail])),
+        cruise_cvt_ratio=float(np.mean(result["cvt_ratio"][tail])))
+    return result
+
+
+SCENARIOS = {"launch": launch, "drag": drag, "hill": hill, "load_step": load_step,
+             "throttle": throttle, "cruise": cruise}
+
+
+def run_scenario(setup, name, *, duration=None, distance=None, grade=None, throttle_table=None,
+                 step_time=None, step_grade=None, speed=None, shift_model="force",
+                 **options) -> SimulationResult:
+    """Run the scenario ``name`` (module docstring) on ``setup``.
+
+    Parameters
+    ----------
+    setup : Setup
+    name : {"launch", "drag", "hill", "load_step", "throttle", "cruise"}
+    duration : float or str, optional
+        Run length (s); each scenario has a default.
+    distance : float or str, optional
+        ``drag``: the distance (m or ``"660 ft"``).
+    grade : float or str, optional
+        ``hill``: its grade; other scenarios: the base road grade.
+    throttle_table : sequence of (time, throttle), optional
+        ``throttle``.
+    step_time, step_grade : optional
+        ``load_step`` (``step_force=`` may be passed too).
+    speed : float or str, optional
+        ``cruise`` (and ``load_step`` under cruise control).
+    shift_model : str
+        ``force`` (default), ``quasi_static``, ``lag`` or ``fixed``.
+    **options
+        Further :func:`~cvtlab.solvers.simulate.simulate` options (``sheave_damping``,
+        ``shift_time_constant``, ``sheave_mass``, ``extra_mass``, ``rtol``, ...).
+
+    Raises
+    ------
+    SetupError
+        Unknown scenario (the message lists the known ones) or bad options.
+    """
+    if name not in SCENARIOS:
+        raise SetupError(f"unknown scenario; known: {', '.join(SCENARIOS)}", key="scenario",
+                         value=name)
+    kwargs = dict(options, shift_model=shift_model)
+    if duration is not None:
+        kwargs["duration"] = duration
+    given = {"distance": distance, "throttle_table": throttle_table, "step_time": step_time,
+             "step_grade": step_grade, "speed": speed}
+    accepted = {"drag": ("distance",), "throttle": ("throttle_table",),
+                "load_step": ("step_time", "step_grade", "speed"), "cruise": ("speed",)}
+    for key, value in given.items():
+        if value is None:
+            continue
+        if key not in accepted.get(name, ()):
+            raise SetupError(f"the {name} scenario takes no {key}", key=key, value=value)
+        kwargs[key] = value
+    if grade is not None:
+        kwargs["grade"] = _si(grade, "angle", "grade")
+    return SCENARIOS[name](setup, **kwargs)

@@ -1,0 +1,698 @@
+"""The time-domain CVT model: states, hybrid modes and the right-hand side.
+
+This module holds the physics of :mod:`cvtlab.solvers.simulate` (the integrator loop, the
+result and the summary live there). Everything is plain SI floats.
+
+States (``y``)
+--------------
+``omega_e`` engine (= primary) speed, rad/s; ``omega_s`` secondary speed, rad/s (the vehicle
+is geared rigidly to it: ``v = omega_s r_w / G``); ``s`` primary sheave travel, m, between the
+ratio stops ``low_travel .. high_travel``; ``s_dot`` sheave speed, m/s (a state only with a
+moving-sheave mass); distance, m; five energy integrals, J (engine work, road-load work, belt
+slip loss, driveline loss, shift work); the integral of the cruise controller.
+
+Inertias
+--------
+``J_e(s) = J_engine + J_primary + J_fw(s)``: the flyweights' moment of inertia about the
+shaft from the CvtModel table (``flyweight_inertia``), so their angular momentum changes as
+they fly out: ``d(J_e omega_e)/dt = T_e - tau_b``, i.e. ``J_e omega_e' = T_e - tau_b -
+J_fw'(s) s' omega_e``. The energy they hand to the sheave, ``(1/2) J_fw' s' omega_e^2`` (the
+energy form of the flyweight force ``F_fw = (1/2) omega^2 dJ/ds``, DESIGN.md), is booked as
+*shift work*. ``J_v = J_secondary + (J_driveline + m r_w^2) / G^2`` on the secondary shaft.
+The belt (mass ``m_b``) moves along its path at ``v_b = omega_s r_s`` in every mode (the
+belt slips on the primary, never on the secondary); its momentum ``m_b v_b`` has no
+variable-inertia term: ``m_b v_b' = f_p - f_s`` with the friction pulls ``f_p`` (primary)
+and ``f_s`` (secondary). Kinetic energy:
+``KE = (1/2) J_e(s) omega_e^2 + (1/2) J_v omega_s^2 + (1/2) m_b (omega_s r_s)^2``.
+
+Belt: hybrid stick/slip
+-----------------------
+*Slipping* (engagement, overload): the primary passes its kinetic-friction capacity
+``tau_b = sigma cap``, ``cap = 2 mu r_p max(F_avail, 0) / cos(beta)``
+(:meth:`CvtModel.primary_capacity`), ``sigma`` the sign of the slip ``omega_e - R omega_s``::
+
+    J_e omega_e'                 = T_e - tau_b - J_fw' s' omega_e
+    (J_v + m_b r_s^2) omega_s'   = R tau_b - T_load - m_b r_s r_s' s' omega_s
+
+Before engagement ``F_avail < 0``: the clutch is open, ``cap = 0``, no torque passes (the same
+equations). The belt locks when the slip speed crosses zero and the torque it must then
+carry is within the capacity (Karnopp stick test); otherwise it keeps slipping with the sign
+of that torque. *Locked*: ``omega_e = R(s) omega_s`` so
+``omega_e' = R a + R'(s) s' omega_s`` (``a = omega_s'``; the ``R' s'`` term is the moving
+ratio). With ``f_s r_s = J_v a + T_load`` and ``f_p = m_b (r_s a + r_s' s' omega_s) + f_s``,
+the engine equation gives one speed DOF::
+
+    (J_e R + m_b r_p r_s + J_v / R) a = T_e - T_load / R - K s',
+    K = omega_s (J_e R' + J_fw' R + m_b r_p r_s')
+    tau_b = f_p r_p = (m_b r_p r_s + J_v / R) a + m_b r_p r_s' omega_s s' + T_load / R
+
+It unlocks when ``|tau_b|`` exceeds the capacity. With a massless sheave the shift speed
+depends on the belt torque, so the stick test can contradict itself (locking needs more than
+the capacity, slipping would reverse the slip at once); the belt then stays at zero slip with
+``tau_b = sigma cap`` and the ratio moving as fast as that allows, ``s' = (sigma cap - tau_0)
+/ g`` (belt mode ``limit``, left when the sheave law's own rate needs no more than the capacity,
+or when slipping becomes consistent). The road-load torque on the secondary is
+``T_load = F_road r_w / (G eta)`` (:meth:`Drive.load_torque`): the driveline efficiency
+``eta`` enters as a torque loss, booked as the driveline loss ``(1/eta - 1) F_road v``.
+A vehicle at rest whose drive torque cannot beat the standstill load (grade) is *held*
+(brakes, static friction: it does not roll back) until ``R tau_b > T_load(0)``.
+
+Shift dynamics (``shift_model``)
+--------------------------------
+``"force"`` (default): an overdamped, massless moving sheave, ``c s' = F_avail - F_req``,
+``F_req = CvtModel.primary_required(tau_b, omega_e, s, sign(s'))``. When locked, ``tau_b``
+itself depends on ``s'`` (the engine's inertia torque through the moving ratio), so ``s'``
+solves ``c s' = F_avail - F_req(tau_0 + g s')`` with ``tau_0`` the belt torque at ``s' = 0``
+and ``g = W - Q K / P``: exact for the ``uniform`` closure (piecewise linear in torque), two
+secant steps for ``creep``. The engine inertia adds an effective damping ``g dF_req/dtau``,
+often larger than ``c``. With helix friction ``F_req(+1) > F_req(-1)``: between the two
+the sheave sticks (``s' = 0``, the upshift/backshift hysteresis). The stops are events; at a
+stop ``s' = 0`` until the force pulls the sheave off it.
+``"quasi_static"``: the same with ``c`` set for a 1 ms time constant against the sheave's
+force stiffness (its overdamped limit: locked, the sheave then sits on its force balance with
+the actual belt torque, the lag set by the inertias alone); stiff, integrated with LSODA.
+``"lag"``: ``s' = (s_eq - s) / T`` toward the equilibrium travel ``s_eq``: locked, the
+balance at the current *vehicle* speed with the engine at ``R(s) omega_s`` giving its torque
+(the quasi-static ``accelerate`` curve's definition; at fixed engine speed part of the balance
+is unstable where the flyweight coefficient rises steeply, and the lag would slide on it);
+slipping, the balance at the current engine speed with the belt carrying its capacity. The
+first root from ``s`` in the direction of the force; a root search per call.
+``"fixed"``: the sheave held at ``fixed_travel`` (default: the low stop), a fixed ratio.
+``sheave_mass > 0`` (with ``"force"``): ``m s'' + c s' = F_avail - F_req``, ``s'`` a state,
+plastic impacts at the stops.
+
+Fast path
+---------
+:class:`FastPieces` tabulates what the right-hand side needs on the CvtModel's travel grid
+(radii, wraps, secondary travel, flyweight coefficient and inertia, spring force) as Python
+lists and evaluates with :mod:`math`: linear interpolation exactly like ``np.interp``, the
+helix law (angle, twist, torsion) exactly at the interpolated secondary travel, the belt
+closure (``uniform`` in closed form, ``creep`` by the same safeguarded Halley iteration as
+:func:`cvtlab.physics.belt.solve_tensions`), the engine table and the road load. It agrees
+with the vectorised :class:`~cvtlab.physics.cvt.CvtModel` / :class:`Drive` methods to
+rounding (tests: 1e-9); :class:`ModelPieces` calls those methods directly (``pieces="model"``),
+~20x slower, kept as the reference path.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections import namedtuple
+
+import numpy as np
+from scipy.optimize import brentq
+
+from cvtlab.errors import SetupError, SolverError
+from cvtlab.solvers.simulate_pieces import FastPieces, ModelPieces
+
+RPM = math.pi / 30.0
+INF = math.inf
+
+# state indices
+W_E, W_S, TRAVEL, SHEAVE_SPEED, DISTANCE = 0, 1, 2, 3, 4
+E_ENGINE, E_ROAD, E_SLIP, E_DRIVELINE, E_SHIFT, CONTROL = 5, 6, 7, 8, 9, 10
+N_STATES = 11
+STATE_NAMES = ("engine_speed", "secondary_speed", "sheave_travel", "sheave_speed", "distance",
+               "engine_work", "road_work", "slip_loss", "driveline_loss", "shift_work",
+               "controller_integral")
+
+SLIP, LOCK, LIMIT = "slip", "lock", "limit"
+FREE, LOW, HIGH, STUCK, FIXED = "free", "low", "high", "stuck", "fixed"
+SHIFT_MODELS = ("force", "quasi_static", "lag", "fixed")
+
+#: Default overdamped sheave damping c, N s/m: a 25-45 ms time constant against the
+#: 35-65 kN/m force stiffness of the bundled examples (calibrate on logs).
+SHEAVE_DAMPING = 1500.0
+#: Time constant the ``quasi_static`` model sets c for, s.
+QUASI_STATIC_TIME_CONSTANT = 1e-3
+#: Idle governor: P control of the throttle from 0 at the idle speed to IDLE_THROTTLE at
+#: IDLE_BAND below it (an idle air valve: enough to hold idle, not to drive the vehicle).
+IDLE_BAND = 0.05
+IDLE_THROTTLE = 0.15
+
+Mode = namedtuple("Mode", "belt sign held sheave direction case")
+Mode.__doc__ = """Hybrid mode of a segment: belt ``slip``/``lock``, slip sign (+1/-1), vehicle
+held at rest, sheave ``free``/``low``/``high``/``stuck``/``fixed``, sheave direction for the
+moving-mass model, load case index."""
+
+Aux = namedtuple("Aux", "we ws s R v r_p r_s throttle T_e T_L T_L0 F_road F_av cap cap_signed "
+                        "tau_b slip sd a F_req F_s force_up force_down tau_demand dslip")
+
+
+class SimulationModel:
+    """The hybrid ODE of a CVT-driven vehicle (module docstring): parameters, the right-hand
+    side per mode, mode decisions and the event functions.
+
+    Parameters
+    ----------
+    setup : Setup
+    loads : sequence of (grade rad, extra force N)
+        Load cases; ``schedule`` says from when each applies.
+    schedule : sequence of float
+        Start time of each load case (the first is 0).
+    throttle : float, sequence of (time, throttle) or callable
+        Constant, a piecewise-linear table, or ``f(t) -> throttle``.
+    cruise : (speed m/s, kp, ki) or None
+        PI speed controller instead of ``throttle``: ``u = kp e + ki int e``, clipped to
+        [0, 1], back-calculation anti-windup with a 1 s time constant.
+    shift_model : {"force", "quasi_static", "lag", "fixed"}
+    sheave_damping : float
+        c, N s/m (``force``; ``quasi_static`` derives its own).
+    shift_time_constant : float
+        T of the ``lag`` model, s.
+    sheave_mass : float
+        Moving-sheave mass for ``force``, kg (0: overdamped, massless).
+    fixed_travel : float, optional
+        Travel of the ``fixed`` model, m (default the low stop).
+    belt_slip : bool
+        False: an ideal belt that never slips (the thesis's Adams models).
+    engine_torque : float or callable, optional
+        Constant torque (N m) or ``f(omega)`` instead of the engine curve x throttle.
+    extra_mass, extra_inertia : float
+        Payload (kg, on the mass and the road load) and inertia at the wheel axle (kg m^2,
+        e.g. an inertia dyno drum).
+    snow_condition : str, optional
+    idle_control : bool
+        Idle governor: below the idle speed the throttle rises (P control) to at most
+        :data:`IDLE_THROTTLE`; no engine braking is modelled (closed throttle = no torque).
+    pieces : {"fast", "model"}
+    """
+
+    def __init__(self, setup, *, loads=((None, 0.0),), schedule=(0.0,), throttle=1.0,
+                 cruise=None, shift_model="force", sheave_damping=SHEAVE_DAMPING,
+                 shift_time_constant=0.1, sheave_mass=0.0, fixed_travel=None, belt_slip=True,
+                 engine_torque=None, extra_mass=0.0, extra_inertia=0.0, snow_condition=None,
+                 idle_control=True, pieces="fast"):
+        from cvtlab.api import cvt_model, drive_for
+
+        if shift_model not in SHIFT_MODELS:
+            raise SetupError(f"unknown shift model; expected one of {', '.join(SHIFT_MODELS)}",
+                             key="shift_model", value=shift_model)
+        for key, value, positive in (("sheave_damping", sheave_damping, True),
+                                     ("shift_time_constant", shift_time_constant, True),
+                                     ("sheave_mass", sheave_mass, False),
+                                     ("extra_mass", extra_mass, False),
+                                     ("extra_inertia", extra_inertia, False)):
+            ok = isinstance(value, int | float) and math.isfinite(value) and (
+                value > 0 if positive else value >= 0)
+            if not ok:
+                raise SetupError(f"expected a finite number {'>' if positive else '>='} 0",
+                                 key=key, value=value)
+        if sheave_mass > 0 and shift_model not in ("force", "quasi_static"):
+            raise SetupError("a moving-sheave mass needs shift_model 'force' or 'quasi_static'",
+                             key="sheave_mass", value=sheave_mass)
+        self.setup = setup
+        self.model = model = cvt_model(setup)
+        self.low, self.high = model.low_travel, model.high_travel
+        self.travel_tolerance = 1e-9 * (self.high - self.low)
+        self.shift_model = shift_model
+        self.sheave_mass = float(sheave_mass)
+        self.shift_time_constant = float(shift_time_constant)
+        self.belt_slip = bool(belt_slip)
+        if fixed_travel is None:
+            fixed_travel = self.low
+        if not self.low <= fixed_travel <= self.high:
+            raise SetupError(f"fixed travel must lie between the stops {self.low:.6g} and "
+                             f"{self.high:.6g} m", key="fixed_travel", value=fixed_travel)
+        self.fixed_travel = float(fixed_travel)
+        grade0 = setup.vehicle.grade
+        self.loads = [(grade0 if g is None else float(g), float(f)) for g, f in loads]
+        self.schedule = [float(t) for t in schedule]
+        self.extra_mass = float(extra_mass)
+        self.snow_condition = snow_condition
+        self.drives = [drive_for(setup, grade=g, extra_mass=extra_mass,
+                                 snow_condition=snow_condition) for g, _ in self.loads]
+        if pieces == "fast":
+            self.pieces = FastPieces(model, setup, [(g, f, extra_mass, snow_condition)
+                                                    for g, f in self.loads])
+        elif pieces == "model":
+            self.pieces = ModelPieces(model, self.drives, [f for _, f in self.loads])
+        else:
+            raise SetupError("expected 'fast' or 'model'", key="pieces", value=pieces)
+        driveline, vehicle = setup.driveline, setup.vehicle
+        G, r_w = driveline.reduction, driveline.wheel_radius
+        self.reduction, self.wheel_radius = G, r_w
+        self.rw_over_G = r_w / G
+        self.load_factor = r_w / (G * driveline.efficiency)
+        self.J0 = setup.engine.inertia + setup.primary.inertia
+        self.Jv = setup.secondary.inertia + (driveline.inertia + extra_inertia + (
+            vehicle.mass + extra_mass) * r_w ** 2) / G ** 2
+        self.belt_mass = setup.belt.mass
+        self.k_cap = 2.0 * model.belt_friction / math.cos(model.primary_half_angle)
+        self.helix_friction = model.helix_friction
+        for direction in (1, -1):  # a self-locking helix raises SetupError here, not mid-run
+            model.secondary_clamp(0.0, model.travel, direction)
+        self.idle_speed = setup.engine.idle_speed
+        self.idle_control = bool(idle_control) and engine_torque is None
+        self.engine_override = engine_torque
+        if engine_torque is not None and not callable(engine_torque):
+            self._constant_torque = float(engine_torque)
+        self._set_throttle(throttle, cruise)
+        if shift_model == "quasi_static":
+            self.damping = QUASI_STATIC_TIME_CONSTANT * self._force_stiffness()
+        else:
+            self.damping = float(sheave_damping)
+
+    # ---- inputs -----------------------------------------------------------------------------
+    def _set_throttle(self, throttle, cruise):
+        self.cruise = None
+        self._throttle_table = None
+        self._throttle_fn = None
+        self._throttle_const = 1.0
+        if cruise is not None:
+            speed, kp, ki = (float(c) for c in cruise)
+            if not (speed > 0 and kp > 0 and ki > 0):
+                raise SetupError("cruise needs speed, kp and ki > 0", key="cruise", value=cruise)
+            self.cruise = (speed, kp, ki)
+        elif callable(throttle):
+            self._throttle_fn = throttle
+        elif isinstance(throttle, int | float):
+            if not 0.0 <= throttle <= 1.0:
+                raise SetupError("throttle must be in [0, 1]", key="throttle", value=throttle)
+            self._throttle_const = float(throttle)
+        else:
+            table = [(float(t), float(u)) for t, u in throttle]
+            times = [t for t, _ in table]
+            if not table or any(b <= a for a, b in zip(times, times[1:], strict=False)) or \
+                    any(not 0.0 <= u <= 1.0 for _, u in table):
+                raise SetupError("a throttle table needs increasing times and throttles in "
+                                 "[0, 1]", key="throttle_table", value=throttle)
+            self._throttle_table = (times, [u for _, u in table])
+
+    @property
+    def breakpoints(self):
+        """Times where an input changes its law (segment boundaries)."""
+        points = list(self.schedule[1:])
+        if self._throttle_table is not None:
+            points += self._throttle_table[0]
+        return sorted(p for p in set(points) if p > 0.0)
+
+    def case_at(self, t):
+        return max(bisect.bisect_right(self.schedule, t) - 1, 0)
+
+    def throttle_at(self, t, v, integral):
+        """Throttle command and the controller integral's rate."""
+        if self.cruise is not None:
+            speed, kp, ki = self.cruise
+            error = speed - v
+            raw = kp * error + ki * integral
+            u = 0.0 if raw < 0.0 else (1.0 if raw > 1.0 else raw)
+            return u, error + (u - raw) / ki
+        if self._throttle_table is not None:
+            times, values = self._throttle_table
+            if t <= times[0]:
+                return values[0], 0.0
+            if t >= times[-1]:
+                return values[-1], 0.0
+            k = bisect.bisect_right(times, t) - 1
+            f = (t - times[k]) / (times[k + 1] - times[k])
+            return values[k] + f * (values[k + 1] - values[k]), 0.0
+        if self._throttle_fn is not None:
+            return float(self._throttle_fn(t)), 0.0
+        return self._throttle_const, 0.0
+
+    def engine_torque(self, we, throttle):
+        if self.engine_override is not None:
+            if callable(self.engine_override):
+                return float(self.engine_override(we))
+            return self._constant_torque
+        if self.idle_control:
+            # idle governor: P control up to IDLE_THROTTLE at IDLE_BAND below idle
+            idle = IDLE_THROTTLE * (self.idle_speed - we) / (IDLE_BAND * self.idle_speed)
+            if idle > throttle:
+                throttle = IDLE_THROTTLE if idle > IDLE_THROTTLE else idle
+        return self.pieces.engine_torque(we, throttle)
+
+    def _force_stiffness(self):
+        """Largest |d(F_avail - F_req)/ds| over the travel at the governed speed, N/m."""
+        P = self.pieces
+        w = self.setup.engine.top_speed
+        s = np.linspace(self.low, self.high, 41).tolist()
+        f = []
+        for x in s:
+            geo = P.at(x)
+            f.append(P.available(w, x, geo) - P.required(0.0, w, x, 1, geo))
+        return max(abs((b - a) / (y - x)) for a, b, x, y in zip(f, f[1:], s, s[1:],
+                                                                strict=False))
+
+    # ---- the right-hand side ----------------------------------------------------------------
+    def kinetic_energy(self, we, ws, s):
+        geo = self.pieces.at(s)
+        return 0.5 * ((self.J0 + geo[7]) * we * we + (self.Jv + self.belt_mass * geo[1] ** 2)
+                      * ws * ws)
+
+    def _rate_overdamped(self, F_av, tau0, g, we, s, geo):
+        """Sheave speed of ``c s' = F_av - F_req(tau0 + g s', sign(s'))`` (dead band between
+        the upshift and backshift clamps), and the belt torque."""
+        P = self.pieces
+        c = self.damping
+        for direction in ((1, -1) if self.helix_friction > 0.0 else (1,)):
+            lin = P.required_linear(we, s, direction, geo)
+            if lin is not None:
+                A, B = lin
+                sd = (F_av - A - B * tau0) / (c + B * g)
+                if tau0 + g * sd < 0.0:  # on the torque < 0 piece F_req = A
+                    sd = (F_av - A) / c
+            else:
+                sd = self._rate_nonlinear(F_av, tau0, g, we, s, direction, geo)
+            if direction * sd > 0.0 or self.helix_friction == 0.0:
+                return sd, tau0 + g * sd
+        return 0.0, tau0
+
+    def _rate_nonlinear(self, F_av, tau0, g, we, s, direction, geo):
+        """``c x = F_av - F_req(tau0 + g x)`` by a Newton step then two secant steps."""
+        P = self.pieces
+        c = self.damping
+        f0 = P.required(tau0, we, s, direction, geo)
+        if g == 0.0:
+            return (F_av - f0) / c
+        delta = 1e-6 * max(abs(tau0), 1.0)
+        slope = (P.required(tau0 + delta, we, s, direction, geo) - f0) / delta
+        x0, h0 = 0.0, f0 - F_av
+        x1 = -h0 / (c + g * slope)
+        for _ in range(2):
+            h1 = c * x1 + P.required(tau0 + g * x1, we, s, direction, geo) - F_av
+            if h1 == h0 or x1 == x0:
+                break
+            x0, x1, h0 = x1, x1 - h1 * (x1 - x0) / (h1 - h0), h1
+        return x1
+
+    def _slip_rate(self, we, s, sign, F_av, tau_b, geo):
+        """Sheave speed with the belt slipping (transmitting ``tau_b``)."""
+        if self.shift_model == "lag":
+            P = self.pieces
+            k_cap = self.k_cap * sign
+
+            def residual(x, direction):
+                gx = P.at(x)
+                f = P.available(we, x, gx)
+                return f - P.required(k_cap * gx[0] * f if f > 0.0 else 0.0, we, x, direction,
+                                      gx)
+
+            return (self._nearest_root(residual, s) - s) / self.shift_time_constant
+        return self._rate_overdamped(F_av, tau_b, 0.0, we, s, geo)[0]
+
+    def _locked_equilibrium(self, ws, s, throttle):
+        """``lag``, belt locked: the travel of the quasi-static balance at the current vehicle
+        speed, engine at ``R(s) omega_s`` giving its torque (the ``accelerate`` shift curve's
+        definition; at fixed vehicle speed the speed-sensing primary makes it stable)."""
+        P = self.pieces
+
+        def residual(x, direction):
+            gx = P.at(x)
+            w = gx[1] / gx[0] * ws
+            return P.available(w, x, gx) - P.required(self.engine_torque(w, throttle), w, x,
+                                                      direction, gx)
+
+        return self._nearest_root(residual, s)
+
+    def _nearest_root(self, residual, s):
+        """The first root of ``residual(x, direction)`` from ``s`` in the direction it
+        pushes (the stop if none). The balance can have several roots, some a fraction of a
+        millimetre apart, so the search steps geometrically from one travel-grid spacing
+        (h, 2h, 4h, ...) and then brentq."""
+        up = residual(s, 1)
+        if up > 0.0:
+            direction, end, f0 = 1, self.high, up
+        else:
+            down = residual(s, -1) if self.helix_friction > 0.0 else up
+            if down >= 0.0:
+                return s  # inside the helix-friction dead band (or balanced)
+            direction, end, f0 = -1, self.low, down
+        step = direction * (self.high - self.low) / (self.model.travel.size - 1)
+        a = s
+        while True:
+            b = a + step
+            if direction * (b - end) >= 0.0:
+                b = end
+            fb = residual(b, direction)
+            if (fb > 0.0) != (f0 > 0.0) or fb == 0.0:
+                lo, hi = (a, b) if a < b else (b, a)
+                return brentq(residual, lo, hi, args=(direction,), xtol=1e-13, rtol=1e-12)
+            if b == end:
+                return end
+            a, f0 = b, fb
+            step *= 2.0
+
+    def evaluate(self, t, y, mode):
+        """Derivatives (list) and auxiliary values (:data:`Aux`) at ``(t, y)`` in ``mode``."""
+        we, ws, s, sd, x, _, _, _, _, _, integral = y
+        belt, sign, held, sheave, direction, case = mode
+        P = self.pieces
+        geo = P.at(s)
+        r_p, r_s, jfw, drp, drs, djfw = geo[0], geo[1], geo[7], geo[8], geo[9], geo[10]
+        R = r_s / r_p
+        dR = (drs * r_p - r_s * drp) / (r_p * r_p)
+        v = ws * self.rw_over_G
+        F_road = P.road_load(v, case)
+        T_L = F_road * self.load_factor
+        locked = belt != SLIP
+        if locked:
+            we = R * ws
+        throttle, d_integral = self.throttle_at(t, v, integral)
+        T_e = self.engine_torque(we, throttle)
+        F_av = P.available(we, s, geo)
+        cap_signed = self.k_cap * r_p * F_av if self.belt_slip else INF
+        cap = cap_signed if cap_signed > 0.0 else 0.0
+        J_e = self.J0 + jfw
+        m_b = self.belt_mass
+        Jv = self.Jv
+        c = self.damping
+        mass = self.sheave_mass
+        model = self.shift_model
+        sdd = 0.0
+        force_up = force_down = math.nan
+        frozen = sheave != FREE  # low, high, stuck or fixed: s' = 0
+        if frozen:
+            sd = 0.0
+        elif model == "lag":
+            sd = None  # below
+        elif mass == 0.0:
+            sd = None  # overdamped: below
+        a = 0.0
+        tau_demand = dslip = math.nan
+        if not locked:
+            tau_b = sign * cap
+            if sd is None:
+                sd = self._slip_rate(we, s, sign, F_av, tau_b, geo)
+            dwe = (T_e - tau_b - djfw * sd * we) / J_e
+            if not held:
+                a = (R * tau_b - T_L - m_b * r_s * drs * sd * ws) / (Jv + m_b * r_s * r_s)
+            p_slip = tau_b * (we - R * ws)
+            dslip = dwe - R * a - dR * sd * ws
+        else:
+            K = ws * (J_e * dR + djfw * R + m_b * r_p * drs)
+            Pm = J_e * R + m_b * r_p * r_s + Jv / R
+            Q = m_b * r_p * r_s + Jv / R
+            W = m_b * r_p * drs * ws
+            rhs0 = T_e - T_L / R
+            if held:
+                sd = 0.0
+                tau_b = T_e
+                dwe = 0.0
+            else:
+                tau0 = Q * rhs0 / Pm + T_L / R  # belt torque at s' = 0
+                g = W - Q * K / Pm  # d tau_b / d s' through the engine's inertia
+                if sd is None:
+                    if model == "lag":
+                        sd = (self._locked_equilibrium(ws, s, throttle) - s) \
+                            / self.shift_time_constant
+                    else:
+                        sd, _ = self._rate_overdamped(F_av, tau0, g, we, s, geo)
+                if belt == LIMIT:
+                    # zero slip with the belt at its capacity: the ratio moves as fast as the
+                    # capacity lets it; the demanded rate (and torque) decide when to relock
+                    tau_demand = tau0 + g * sd
+                    sd = (sign * cap - tau0) / g
+                    alt = self._slip_rate(we, s, sign, F_av, sign * cap, geo)
+                    dslip = ((T_e - sign * cap - djfw * alt * we) / J_e
+                             - R * (R * sign * cap - T_L - m_b * r_s * drs * alt * ws)
+                             / (Jv + m_b * r_s * r_s) - dR * alt * ws)
+                a = (rhs0 - K * sd) / Pm
+                tau_b = Q * a + W * sd + T_L / R
+                dwe = R * a + dR * sd * ws
+            p_slip = 0.0
+        d_req = direction if mass > 0.0 else (1 if sd >= 0.0 else -1)
+        if mass > 0.0 and not frozen:
+            F_req = P.required(tau_b, we, s, d_req, geo)
+            sdd = (F_av - F_req - c * sd) / mass
+        else:
+            F_req = P.required(tau_b, we, s, d_req, geo)
+        if sheave in (LOW, STUCK):
+            force_up = F_av - (F_req if d_req == 1 else P.required(tau_b, we, s, 1, geo))
+        if sheave in (HIGH, STUCK):
+            force_down = F_av - (F_req if d_req == -1 else P.required(tau_b, we, s, -1, geo))
+        F_s = P.secondary_clamp(R * tau_b, s, d_req, geo)
+        p_road = F_road * v
+        dy = [dwe, a, sd, sdd, v, T_e * we, p_road, p_slip, T_L * ws - p_road,
+              0.5 * djfw * sd * we * we, d_integral]
+        T_L0 = P.road_load(0.0, case) * self.load_factor
+        aux = Aux(we, ws, s, R, v, r_p, r_s, throttle, T_e, T_L, T_L0, F_road, F_av, cap,
+                  cap_signed, tau_b, we - R * ws, sd, a, F_req, F_s, force_up, force_down,
+                  tau_demand, dslip)
+        return dy, aux
+
+    # ---- modes ------------------------------------------------------------------------------
+    def initial_state(self, engine_speed=None, controller=0.0):
+        y = [0.0] * N_STATES
+        y[W_E] = self.idle_speed if engine_speed is None else float(engine_speed)
+        y[TRAVEL] = self.fixed_travel if self.shift_model == "fixed" else self.low
+        y[CONTROL] = controller
+        return y
+
+    def decide(self, t, y, previous=None, event=None):
+        """The mode to continue in from state ``y`` at ``t`` (after ``event``), and ``y``
+        with its jumps applied (sheave on a stop at rest, locked engine speed = R omega_s)."""
+        y = list(y)
+        case = self.case_at(t)
+        if event in ("low_stop", "high_stop"):
+            y[TRAVEL] = self.low if event == "low_stop" else self.high
+            y[SHEAVE_SPEED] = 0.0
+        if event == "stopped" or y[W_S] < 0.0:
+            y[W_S] = 0.0
+        direction = previous.direction if previous is not None else 1
+        sheave = self._sheave_candidate(y, previous, event)
+        if self.sheave_mass > 0.0 and sheave == FREE and y[SHEAVE_SPEED] != 0.0:
+            direction = 1 if y[SHEAVE_SPEED] > 0.0 else -1
+        mode = None
+        for _ in range(3):
+            belt, sign, held = self._belt_mode(t, y, sheave, direction, case, event, previous)
+            mode = Mode(belt, sign, held, sheave, direction, case)
+            new_sheave, direction = self._sheave_final(t, y, mode, event)
+            if new_sheave == sheave and direction == mode.direction:
+                break
+            sheave = new_sheave
+            mode = Mode(belt, sign, held, sheave, direction, case)
+        if mode.belt != SLIP:
+            geo = self.pieces.at(y[TRAVEL])
+            y[W_E] = geo[1] / geo[0] * y[W_S]
+        if mode.sheave != FREE or self.sheave_mass == 0.0:
+            y[SHEAVE_SPEED] = 0.0
+        return mode, y
+
+    def _sheave_candidate(self, y, previous, event):
+        if self.shift_model == "fixed":
+            return FIXED
+        if self.shift_model == "lag":
+            return FREE
+        if event in ("leave_low", "leave_high", "unstick_up", "unstick_down"):
+            return FREE
+        s = y[TRAVEL]
+        if event == "low_stop" or s <= self.low + self.travel_tolerance:
+            y[TRAVEL] = self.low
+            return LOW
+        if event == "high_stop" or s >= self.high - self.travel_tolerance:
+            y[TRAVEL] = self.high
+            return HIGH
+        if self.sheave_mass > 0.0 and (event == "reverse" or y[SHEAVE_SPEED] == 0.0):
+            y[SHEAVE_SPEED] = 0.0
+            return STUCK
+        if previous is not None and previous.sheave == STUCK and event is not None:
+            return STUCK
+        return FREE
+
+    def _belt_mode(self, t, y, sheave, direction, case, event, previous):
+        ws = y[W_S]
+        if not self.belt_slip:
+            if ws <= 0.0 and event != "release":
+                probe = self.evaluate(t, y, Mode(LOCK, 1, True, sheave, direction, case))[1]
+                if probe.R * probe.T_e - probe.T_L0 <= 0.0:
+                    return LOCK, 1, True
+            return LOCK, 1, False
+        if ws <= 0.0 and y[W_E] > 0.0 and event != "release":
+            probe = self.evaluate(t, y, Mode(SLIP, 1, True, sheave, direction, case))[1]
+            if probe.R * probe.cap - probe.T_L0 <= 0.0:
+                return SLIP, 1, True
+        geo = self.pieces.at(y[TRAVEL])
+        slip = y[W_E] - geo[1] / geo[0] * y[W_S]
+        if event == "relock":
+            return LOCK, 1, False
+        if event == "slip_out":
+            return SLIP, previous.sign, False
+        if event == "unlock" or event == "lock" or abs(slip) <= 1e-10 * max(
+                abs(y[W_E]), 1.0) or (previous is not None and previous.belt != SLIP):
+            probe = self.evaluate(t, y, Mode(LOCK, 1, False, sheave, direction, case))[1]
+            # Karnopp stick test (after an unlock event only a clear margin keeps it locked:
+            # the event located a torque crossing, or a jump of the demanded torque)
+            margin = 1.0 - 1e-6 if event == "unlock" else 1.0
+            if abs(probe.tau_b) <= probe.cap * margin:
+                return LOCK, 1, False
+            sign = 1 if probe.tau_b >= 0.0 else -1
+            if sheave == FREE and self.sheave_mass == 0.0:
+                # the sheave speed depends on the belt torque: slipping is consistent only if
+                # the slip then grows; else the belt stays at zero slip, torque-limited
+                slipping = self.evaluate(t, y, Mode(SLIP, sign, False, sheave, direction,
+                                                    case))[1]
+                if sign * slipping.dslip <= 0.0:
+                    return LIMIT, sign, False
+            return SLIP, sign, False
+        return SLIP, (1 if slip > 0.0 else -1), False
+
+    def _sheave_final(self, t, y, mode, event):
+        sheave, direction = mode.sheave, mode.direction
+        if event in ("leave_low", "unstick_up"):
+            return FREE, 1
+        if event in ("leave_high", "unstick_down"):
+            return FREE, -1
+        if sheave in (FREE, FIXED) and not (self.sheave_mass > 0.0 and sheave == FREE
+                                            and y[SHEAVE_SPEED] == 0.0):
+            return sheave, direction
+        aux = self.evaluate(t, y, mode._replace(sheave=STUCK if sheave == FREE else sheave))[1]
+        if sheave == LOW:
+            if event == "low_stop" or aux.force_up <= 0.0:
+                return LOW, 1
+            return FREE, 1
+        if sheave == HIGH:
+            if event == "high_stop" or aux.force_down >= 0.0:
+                return HIGH, -1
+            return FREE, -1
+        # stuck (moving-mass model, s' = 0 inside the travel)
+        if aux.force_up > 0.0:
+            return FREE, 1
+        if aux.force_down < 0.0:
+            return FREE, -1
+        return STUCK, direction
+
+    def events(self, mode, stop_distance=None):
+        """``[(kind, g(aux, y), direction)]`` for a segment in ``mode``."""
+        found = []
+        if stop_distance is not None:
+            found.append(("distance", lambda aux, y: y[DISTANCE] - stop_distance, 1))
+        if mode.held:
+            if mode.belt == SLIP:
+                found.append(("release", lambda aux, y: aux.R * aux.cap_signed - aux.T_L0, 1))
+            else:
+                found.append(("release", lambda aux, y: aux.R * aux.T_e - aux.T_L0, 1))
+        else:
+            found.append(("stopped", lambda aux, y: aux.ws, -1))
+            if mode.belt == SLIP:
+                sign = mode.sign
+                found.append(("lock", lambda aux, y: sign * aux.slip, -1))
+            elif mode.belt == LIMIT:
+                sign = mode.sign
+                found.append(("relock", lambda aux, y: aux.cap - sign * aux.tau_demand, 1))
+                found.append(("slip_out", lambda aux, y: sign * aux.dslip, 1))
+            elif self.belt_slip:
+                found.append(("unlock", lambda aux, y: aux.cap - abs(aux.tau_b), -1))
+        if mode.sheave == FREE and self.shift_model in ("force", "quasi_static"):
+            low, high = self.low, self.high
+            found.append(("low_stop", lambda aux, y: aux.s - low, -1))
+            found.append(("high_stop", lambda aux, y: aux.s - high, 1))
+            if self.sheave_mass > 0.0 and self.helix_friction > 0.0:
+                d = mode.direction
+                found.append(("reverse", lambda aux, y: d * aux.sd, -1))
+        elif mode.sheave == LOW:
+            found.append(("leave_low", lambda aux, y: aux.force_up, 1))
+        elif mode.sheave == HIGH:
+            found.append(("leave_high", lambda aux, y: aux.force_down, -1))
+        elif mode.sheave == STUCK:
+            found.append(("unstick_up", lambda aux, y: aux.force_up, 1))
+            found.append(("unstick_down", lambda aux, y: aux.force_down, -1))
+        return found
+
+    def check_finite(self, t, y, mode):
+        if not all(math.isfinite(v) for v in y):
+            names = [n for n, v in zip(STATE_NAMES, y, strict=True) if not math.isfinite(v)]
+            raise SolverError(f"non-finite state ({', '.join(names)}) at t = {t:.6g} s in mode "
+                              f"{mode}")
