@@ -370,15 +370,10 @@ COMPARE_METRICS = ("engagement_speed_rpm", "launch_speed_rpm", "shift_out_speed_
                    "power_band_share")
 
 
-def run_compare(args) -> int:
+def _compare_curves(args, specs):
     from cvtlab.api import shift_curve
 
-    if len(args.setups) == 1 and not args.overrides_b:
-        raise SetupError("compare needs two setups, or one setup and --set-b overrides",
-                         file="command line", key="setups", value=args.setups)
-    specs = list(args.setups) if len(args.setups) > 1 else args.setups * 2
     options = load_options(args)
-    _check_outputs(args.plot, (".png", ".html"), "--plot")
     curves, labels = [], []
     for index, spec in enumerate(specs):
         overrides = list(args.overrides) + (list(args.overrides_b) if index > 0 else [])
@@ -397,6 +392,21 @@ def run_compare(args) -> int:
     if args.plot:
         curves[0].plot(args.plot, overlays=curves[1:], labels=labels[1:],
                        title="compare: " + " vs ".join(labels))
+    return rows, labels
+
+
+def run_compare(args) -> int:
+    if len(args.setups) == 1 and not args.overrides_b:
+        raise SetupError("compare needs two setups, or one setup and --set-b overrides",
+                         file="command line", key="setups", value=args.setups)
+    specs = list(args.setups) if len(args.setups) > 1 else args.setups * 2
+    _check_outputs(args.plot, (".png", ".html"), "--plot")
+    if args.scenario:
+        from cvtlab.cli.sim_commands import compare_scenario
+
+        rows, labels = compare_scenario(args, specs)
+    else:
+        rows, labels = _compare_curves(args, specs)
     if args.json:
         from cvtlab.results import _jsonable
 

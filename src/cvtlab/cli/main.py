@@ -40,8 +40,18 @@ def _add_load_options(parser):
                         help="upshift (default) or backshift (helix friction hysteresis)")
 
 
+def _add_log_options(parser):
+    parser.add_argument("--window", help="start,end in the log's time units (default: the log's "
+                                         "row in a tunes.csv beside it, else the whole log)")
+    parser.add_argument("--engine", default="RPM3", help="engine speed channel (Terps format)")
+    parser.add_argument("--wheel", default="RPM2", help="wheel speed channel (Terps format)")
+    parser.add_argument("--map", help="generic CSV: column mapping, e.g. "
+                                      "time=t_ms,engine_speed=rpm,wheel_speed=wheel_rpm")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from cvtlab import __version__
+    from cvtlab.cli.sim_commands import add_scenario_options
 
     parser = _Parser(prog="cvtlab", description="Model, simulate and tune rubber V-belt CVTs.")
     parser.add_argument("--version", action="version", version=f"cvtlab {__version__}")
@@ -94,8 +104,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set-b", dest="overrides_b", action="append", default=[],
                    metavar="KEY=VALUE", help="override applied to the second (and later) setups")
     _add_load_options(p)
-    p.add_argument("--plot", help="write the overlaid shift curves (.png or .html)")
+    add_scenario_options(p, load_options=False)
+    p.add_argument("--plot", help="write the overlaid shift curves, or with --scenario the "
+                                  "overlaid runs (.png or .html)")
     p.add_argument("--json", action="store_true", help="print the comparison as JSON")
+
+    p = sub.add_parser("simulate", help="time-domain run: launch, drag race, hill, load step, "
+                                        "throttle table or cruise, with a shifting, slipping "
+                                        "CVT")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    _add_set(p)
+    add_scenario_options(p, default="launch")
+    p.add_argument("--csv", help="write the time series (10 ms) to this CSV file")
+    p.add_argument("--plot", help="write the 2x2 run plot (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print summary and metadata as JSON")
+    p.add_argument("--compare-log", action="append", default=[], metavar="LOG",
+                   help="overlay a logged run and compare its metrics (repeatable)")
+    _add_log_options(p)
 
     p = sub.add_parser("gearbox", help="the same engine and vehicle with an N-speed gearbox, "
                                        "against the CVT (thesis section 2.1.2)")
@@ -113,12 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("log-metrics", help="launch metrics of a logged run (the same ones as "
                                            "a simulation's)")
     p.add_argument("logs", nargs="+", help="logger files (Terps format, or CSV with --map)")
-    p.add_argument("--window", help="start,end in the log's time units (default: the log's "
-                                    "row in a tunes.csv beside it, else the whole log)")
-    p.add_argument("--engine", default="RPM3", help="engine speed channel (Terps format)")
-    p.add_argument("--wheel", default="RPM2", help="wheel speed channel (Terps format)")
-    p.add_argument("--map", help="generic CSV: column mapping, e.g. "
-                                 "time=t_ms,engine_speed=rpm,wheel_speed=wheel_rpm")
+    _add_log_options(p)
     p.add_argument("--reduction", default="8.32", help="secondary-to-wheel reduction "
                                                        "(for the CVT ratio)")
     p.add_argument("--ratio-range", default=None,
@@ -140,9 +160,10 @@ def main(argv=None) -> int:
     from cvtlab.errors import CvtError
 
     try:
-        from cvtlab.cli import commands
+        from cvtlab.cli import commands, sim_commands
 
-        handler = getattr(commands, "run_" + args.command.replace("-", "_"))
+        name = "run_" + args.command.replace("-", "_")
+        handler = getattr(sim_commands, name, None) or getattr(commands, name)
         return handler(args) or EXIT_OK
     except CvtError as exc:
         _print_error(str(exc))

@@ -61,6 +61,11 @@ class Primary:
         "`length` and `force`; more than two points make a progressive spring (linear "
         "between points, extended with the end slopes).", {"length": "length", "force": "force"},
         required=("length", "force"))
+    sheave_damping: float | None = quantity(
+        "linear_damping", "Viscous damping c of the moving sheave in the time-domain force "
+        "model, c ds/dt = F_available - F_required (default 1500 N*s/m: a 25-45 ms shift "
+        "time constant; a calibration parameter).", minimum=0.0, exclusive_minimum=True,
+        unit="N*s/m", optional=True)
     sheave_friction: float = quantity(
         "force", "Sliding friction of the moving sheave on its shaft/rollers: opposes the "
         "flyweights when upshifting and the belt when backshifting.", default=0.0,

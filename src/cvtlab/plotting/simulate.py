@@ -28,7 +28,26 @@ def _shade_slip(ax, result):
                    label="belt slipping" if k == 0 else None)
 
 
-def plot_simulation(result, path=None, *, shift_curve=None, title=None):
+def _overlay_columns(run, meta):
+    """Time, engine rpm, wheel rpm, speed (m/s) and ratio of an overlaid run: another
+    simulation, or a logged run (speed and ratio then from the wheel speed and the plotted
+    setup's wheel radius and reduction, the ratio only where the wheel turns at 50 rpm+)."""
+    columns = getattr(run, "columns", run)
+    time = np.asarray(columns["time_s"], float)
+    engine = np.asarray(columns["engine_speed_rpm"], float)
+    wheel = np.asarray(columns["wheel_speed_rpm"], float)
+    speed = columns.get("vehicle_speed_mps") if hasattr(columns, "get") else None
+    if speed is None and meta.get("wheel_radius_m"):
+        speed = wheel * np.pi / 30 * meta["wheel_radius_m"]
+    ratio = columns.get("cvt_ratio") if hasattr(columns, "get") else None
+    if ratio is None and meta.get("reduction"):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(wheel >= 50.0, engine / (wheel * meta["reduction"]), np.nan)
+    return time, engine, wheel, speed, ratio
+
+
+def plot_simulation(result, path=None, *, shift_curve=None, title=None, overlays=(),
+                    labels=()):
     """Draw a simulation result as a 2x2 figure (module docstring).
 
     Parameters
@@ -40,6 +59,12 @@ def plot_simulation(result, path=None, *, shift_curve=None, title=None):
         The quasi-static curve for the last panel; default: computed from the result's setup
         (full throttle, the run's grade and payload). False: leave it out.
     title : str, optional
+    overlays : sequence, optional
+        Further runs drawn over this one: simulations or logged runs
+        (:class:`~cvtlab.io.logs.LogRun`; anything with ``time_s``, ``engine_speed_rpm``,
+        ``wheel_speed_rpm`` columns).
+    labels : sequence of str, optional
+        One label per overlay.
 
     Returns
     -------
@@ -51,6 +76,7 @@ def plot_simulation(result, path=None, *, shift_curve=None, title=None):
         Unsupported extension (nothing is written) or the file cannot be written.
     """
     check_path(path)
+    labels = list(labels) + [f"run {k + 2}" for k in range(len(labels), len(overlays))]
     fig, axes = new_figure(2, 2, size=(12, 8.5))
     (ax_rpm, ax_speed), (ax_ratio, ax_path) = axes
     meta, summary = result.meta, result.summary
@@ -131,6 +157,24 @@ def plot_simulation(result, path=None, *, shift_curve=None, title=None):
                              textcoords="offset points", ha="right", fontsize=7)
     ax_path.plot(v, result["engine_speed_rpm"], color="blue", linestyle=":", linewidth=1.8,
                  label="this run")
+    for k, (run, label) in enumerate(zip(overlays, labels, strict=False)):
+        color = f"C{(k + 5) % 10}"
+        t_o, engine_o, wheel_o, speed_o, ratio_o = _overlay_columns(run, meta)
+        ax_rpm.plot(t_o, engine_o, color=color, linewidth=1.0, label=f"{label}: engine")
+        ax_rpm.plot(t_o, wheel_o, color=color, linewidth=0.8, linestyle="--",
+                    label=f"{label}: wheel")
+        if speed_o is not None:
+            ax_speed.plot(t_o, speed_o, color=color, linewidth=1.0, label=label)
+            ax_path.plot(np.asarray(speed_o) / MPH, engine_o, color=color, linewidth=1.0,
+                         label=label)
+            v_max = max(v_max, float(np.nanmax(speed_o)) / MPH * 1.05)
+        if ratio_o is not None:
+            ax_ratio.plot(t_o, ratio_o, color=color, linewidth=1.0, label=label)
+    if overlays:
+        ax_rpm.legend(loc="lower right", fontsize=7)
+        ax_speed.legend(loc="lower right", fontsize=8)
+        ax_ratio.legend(loc="upper right", fontsize=8)
+        ax_rpm.set_xlim(left=min(0.0, float(time[0])))
     ax_path.set_xlim(0, v_max)
     ax_path.set_ylim(0, float(result["engine_speed_rpm"].max()) * 1.15)
     ax_path.set_xlabel("vehicle speed (mph)")

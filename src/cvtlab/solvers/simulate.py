@@ -215,7 +215,7 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
              cruise_gains=(0.25, 0.05), grade: float | None = None, extra_force: float = 0.0,
              load_steps=(), extra_mass: float = 0.0, extra_inertia: float = 0.0,
              snow_condition: str | None = None, stop_distance: float | None = None,
-             shift_model: str = "force", sheave_damping: float = SHEAVE_DAMPING,
+             shift_model: str = "force", sheave_damping: float | None = None,
              shift_time_constant: float = 0.1, sheave_mass: float = 0.0,
              fixed_travel: float | None = None, belt_slip: bool = True, engine_torque=None,
              initial_engine_speed: float | None = None, idle_control: bool = True,
@@ -250,8 +250,9 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
         End the run when the vehicle has covered this distance, m (drag race).
     shift_model : {"force", "quasi_static", "lag", "fixed"}
         See :mod:`cvtlab.solvers.simulate_model`.
-    sheave_damping : float
-        c of the force-driven sheave, N s/m.
+    sheave_damping : float, optional
+        c of the force-driven sheave, N s/m; default ``primary.sheave_damping`` of the setup,
+        else :data:`~cvtlab.solvers.simulate_model.SHEAVE_DAMPING`.
     shift_time_constant : float
         Time constant of the ``lag`` model, s.
     sheave_mass : float
@@ -324,6 +325,8 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
         loads.append((loads[-1][0] + g, loads[-1][1] + f))
         schedule.append(t)
     cruise = None if cruise_speed is None else (cruise_speed, *cruise_gains)
+    if sheave_damping is None:
+        sheave_damping = setup.primary.sheave_damping or SHEAVE_DAMPING
     model = SimulationModel(
         setup, loads=loads, schedule=schedule, throttle=throttle, cruise=cruise,
         shift_model=shift_model, sheave_damping=sheave_damping,
@@ -487,9 +490,8 @@ def _summary(model, segments, transitions, result, stop_distance, last_event):
     summary["held_shift_spread_rpm"] = (float(np.percentile(rpm[inside], 90)
                                               - np.percentile(rpm[inside], 10))
                                         if inside.any() else None)
-    start = next(((t, m) for t, e, m in transitions if e == "release"), None)
-    if start is None and not transitions[0][2].held:
-        start = (0.0, transitions[0][2])  # the clutch drags at idle: moves from t = 0
+    # the vehicle starts with the first segment not held (t = 0 if the clutch drags at idle)
+    start = next(((t, m) for t, _, m in transitions if not m.held), None)
     summary["vehicle_start_time_s"] = start[0] if start else None
     if start:
         k = max(bisect.bisect_right([seg.t0 for seg in segments], start[0]) - 1, 0)

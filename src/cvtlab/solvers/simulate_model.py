@@ -131,10 +131,10 @@ QUASI_STATIC_TIME_CONSTANT = 1e-3
 IDLE_BAND = 0.05
 IDLE_THROTTLE = 0.15
 
-Mode = namedtuple("Mode", "belt sign held sheave direction case")
+Mode = namedtuple("Mode", "belt sign held sheave direction case engaged", defaults=(True,))
 Mode.__doc__ = """Hybrid mode of a segment: belt ``slip``/``lock``, slip sign (+1/-1), vehicle
 held at rest, sheave ``free``/``low``/``high``/``stuck``/``fixed``, sheave direction for the
-moving-mass model, load case index."""
+moving-sheave model, load case index, clutch engaged (False: open in its dead zone)."""
 
 Aux = namedtuple("Aux", "we ws s R v r_p r_s throttle T_e T_L T_L0 F_road F_av cap cap_signed "
                         "tau_b slip sd a F_req F_s force_up force_down tau_demand dslip")
@@ -249,6 +249,7 @@ class SimulationModel:
         if engine_torque is not None and not callable(engine_torque):
             self._constant_torque = float(engine_torque)
         self._set_throttle(throttle, cruise)
+        self.engage_speed = engagement_speed(setup.primary)
         if shift_model == "quasi_static":
             self.damping = QUASI_STATIC_TIME_CONSTANT * self._force_stiffness()
         else:
@@ -438,7 +439,7 @@ class SimulationModel:
     def evaluate(self, t, y, mode):
         """Derivatives (list) and auxiliary values (:data:`Aux`) at ``(t, y)`` in ``mode``."""
         we, ws, s, sd, x, _, _, _, _, _, integral = y
-        belt, sign, held, sheave, direction, case = mode
+        belt, sign, held, sheave, direction, case, engaged = mode
         P = self.pieces
         geo = P.at(s)
         r_p, r_s, jfw, drp, drs, djfw = geo[0], geo[1], geo[7], geo[8], geo[9], geo[10]
@@ -453,6 +454,8 @@ class SimulationModel:
         throttle, d_integral = self.throttle_at(t, v, integral)
         T_e = self.engine_torque(we, throttle)
         F_av = P.available(we, s, geo)
+        if not engaged and F_av > 0.0:
+            F_av = 0.0  # open in its dead zone: the sheave has not reached the belt
         cap_signed = self.k_cap * r_p * F_av if self.belt_slip else INF
         cap = cap_signed if cap_signed > 0.0 else 0.0
         J_e = self.J0 + jfw
@@ -463,7 +466,7 @@ class SimulationModel:
         model = self.shift_model
         sdd = 0.0
         force_up = force_down = math.nan
-        frozen = sheave != FREE  # low, high, stuck or fixed: s' = 0
+        frozen = sheave != FREE or not engaged  # low, high, stuck, fixed or open: s' = 0
         if frozen:
             sd = 0.0
         elif model == "lag":
@@ -552,18 +555,30 @@ class SimulationModel:
         if event == "stopped" or y[W_S] < 0.0:
             y[W_S] = 0.0
         direction = previous.direction if previous is not None else 1
+        if self.engage_speed is None or event == "engage":
+            engaged = True
+        elif event == "disengage":
+            engaged = False
+        elif previous is not None:
+            engaged = previous.engaged
+        else:
+            engaged = y[W_E] >= self.engage_speed
         sheave = self._sheave_candidate(y, previous, event)
+        if not engaged and sheave != FIXED:
+            y[TRAVEL] = self.low
+            sheave = LOW
         if self.sheave_mass > 0.0 and sheave == FREE and y[SHEAVE_SPEED] != 0.0:
             direction = 1 if y[SHEAVE_SPEED] > 0.0 else -1
         mode = None
         for _ in range(3):
-            belt, sign, held = self._belt_mode(t, y, sheave, direction, case, event, previous)
-            mode = Mode(belt, sign, held, sheave, direction, case)
+            belt, sign, held = self._belt_mode(t, y, sheave, direction, case, event, previous,
+                                               engaged)
+            mode = Mode(belt, sign, held, sheave, direction, case, engaged)
             new_sheave, direction = self._sheave_final(t, y, mode, event)
             if new_sheave == sheave and direction == mode.direction:
                 break
             sheave = new_sheave
-            mode = Mode(belt, sign, held, sheave, direction, case)
+            mode = Mode(belt, sign, held, sheave, direction, case, engaged)
         if mode.belt != SLIP:
             geo = self.pieces.at(y[TRAVEL])
             y[W_E] = geo[1] / geo[0] * y[W_S]
@@ -592,16 +607,17 @@ class SimulationModel:
             return STUCK
         return FREE
 
-    def _belt_mode(self, t, y, sheave, direction, case, event, previous):
+    def _belt_mode(self, t, y, sheave, direction, case, event, previous, engaged=True):
         ws = y[W_S]
         if not self.belt_slip:
             if ws <= 0.0 and event != "release":
-                probe = self.evaluate(t, y, Mode(LOCK, 1, True, sheave, direction, case))[1]
+                probe = self.evaluate(t, y, Mode(LOCK, 1, True, sheave, direction, case,
+                                                 engaged))[1]
                 if probe.R * probe.T_e - probe.T_L0 <= 0.0:
                     return LOCK, 1, True
             return LOCK, 1, False
         if ws <= 0.0 and y[W_E] > 0.0 and event != "release":
-            probe = self.evaluate(t, y, Mode(SLIP, 1, True, sheave, direction, case))[1]
+            probe = self.evaluate(t, y, Mode(SLIP, 1, True, sheave, direction, case, engaged))[1]
             if probe.R * probe.cap - probe.T_L0 <= 0.0:
                 return SLIP, 1, True
         geo = self.pieces.at(y[TRAVEL])
@@ -612,7 +628,7 @@ class SimulationModel:
             return SLIP, previous.sign, False
         if event == "unlock" or event == "lock" or abs(slip) <= 1e-10 * max(
                 abs(y[W_E]), 1.0) or (previous is not None and previous.belt != SLIP):
-            probe = self.evaluate(t, y, Mode(LOCK, 1, False, sheave, direction, case))[1]
+            probe = self.evaluate(t, y, Mode(LOCK, 1, False, sheave, direction, case, engaged))[1]
             # Karnopp stick test (after an unlock event only a clear margin keeps it locked:
             # the event located a torque crossing, or a jump of the demanded torque)
             margin = 1.0 - 1e-6 if event == "unlock" else 1.0
@@ -623,7 +639,7 @@ class SimulationModel:
                 # the sheave speed depends on the belt torque: slipping is consistent only if
                 # the slip then grows; else the belt stays at zero slip, torque-limited
                 slipping = self.evaluate(t, y, Mode(SLIP, sign, False, sheave, direction,
-                                                    case))[1]
+                                                    case, engaged))[1]
                 if sign * slipping.dslip <= 0.0:
                     return LIMIT, sign, False
             return SLIP, sign, False
@@ -660,7 +676,9 @@ class SimulationModel:
         if stop_distance is not None:
             found.append(("distance", lambda aux, y: y[DISTANCE] - stop_distance, 1))
         if mode.held:
-            if mode.belt == SLIP:
+            if not mode.engaged:
+                pass  # an open clutch passes no torque: the "engage" event comes first
+            elif mode.belt == SLIP:
                 found.append(("release", lambda aux, y: aux.R * aux.cap_signed - aux.T_L0, 1))
             else:
                 found.append(("release", lambda aux, y: aux.R * aux.T_e - aux.T_L0, 1))
@@ -675,6 +693,11 @@ class SimulationModel:
                 found.append(("slip_out", lambda aux, y: sign * aux.dslip, 1))
             elif self.belt_slip:
                 found.append(("unlock", lambda aux, y: aux.cap - abs(aux.tau_b), -1))
+        if not mode.engaged:
+            speed = self.engage_speed
+            found.append(("engage", lambda aux, y: aux.we - speed, 1))
+        elif self.engage_speed is not None and mode.sheave == LOW:
+            found.append(("disengage", lambda aux, y: aux.F_av, -1))
         if mode.sheave == FREE and self.shift_model in ("force", "quasi_static"):
             low, high = self.low, self.high
             found.append(("low_stop", lambda aux, y: aux.s - low, -1))
@@ -696,3 +719,27 @@ class SimulationModel:
             names = [n for n, v in zip(STATE_NAMES, y, strict=True) if not math.isfinite(v)]
             raise SolverError(f"non-finite state ({', '.join(names)}) at t = {t:.6g} s in mode "
                               f"{mode}")
+
+
+def engagement_speed(primary, points=201):
+    """Engine speed that closes a primary with a dead zone, rad/s (None without one).
+
+    Open at rest, the moving sheave must cross the dead zone ``0..deadzone`` before it
+    touches the belt; the flyweights move it only where their force beats the spring all the
+    way, ``omega^2 >= max over s of F_spring(s) / C(s)`` (``C`` the flyweight coefficient,
+    ``F_fw = C omega^2``). Where ``F_spring / C`` falls along the dead zone (a ramp that
+    steepens) the sheave then snaps onto the belt with a clamp of ``C(d) omega^2 - F_spring(d)``:
+    the "grab" of a Baja or snowmobile clutch. It opens again only when that clamp reaches
+    zero (DESIGN.md's engagement, ``F_fw = F_spring`` at the dead zone), a lower speed: the
+    engagement hysteresis.
+    """
+    if primary.deadzone <= 0.0:
+        return None
+    travel = np.linspace(0.0, primary.deadzone, points)
+    coefficient = np.asarray(primary.flyweights().coefficient(travel), float)
+    spring = np.asarray(primary.spring_force(travel), float)
+    if np.any(coefficient <= 0.0):
+        raise SetupError("the flyweights push no sheave force somewhere in the dead zone, so "
+                         "the clutch could never close", key="primary.deadzone",
+                         value=primary.deadzone)
+    return float(math.sqrt(max(float(np.max(spring / coefficient)), 0.0)))

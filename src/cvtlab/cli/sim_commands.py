@@ -1,0 +1,220 @@
+"""``cvtlab simulate`` and the time-domain side of ``cvtlab compare``. Public API only."""
+
+from __future__ import annotations
+
+import json
+
+from rich.markup import escape
+from rich.table import Table
+
+from cvtlab.cli.commands import (
+    _check_outputs,
+    _print_summary,
+    console,
+    load,
+    parse_fraction,
+    parse_grade,
+    parse_option,
+    read_log,
+)
+from cvtlab.errors import SetupError
+
+SCENARIO_NAMES = ("launch", "drag", "hill", "load-step", "throttle", "cruise")
+SHIFT_MODELS = ("force", "quasi_static", "lag", "fixed")
+
+#: Summary keys of a run, in the order ``simulate`` prints them first and ``compare
+#: --scenario`` tabulates them.
+SIMULATION_METRICS = (
+    "engagement_speed_rpm", "vehicle_start_time_s", "lock_up_time_s", "shift_out_time_s",
+    "held_shift_speed_rpm", "held_shift_spread_rpm", "shift_end_time_s", "time_to_5_mps_s",
+    "time_to_10_mps_s", "time_to_15_mps_s", "distance_at_1_s_m", "distance_at_2_s_m",
+    "distance_at_5_s_m", "distance_at_10_s_m", "elapsed_time_s", "trap_speed_mps",
+    "max_vehicle_speed_mps", "max_slip_speed_mps", "slip_energy_j",
+    "energy_balance_residual")
+
+
+def add_scenario_options(parser, *, default=None, load_options=True):
+    """The options that choose and shape a time-domain scenario (``load_options``: also
+    ``--grade``, ``--throttle`` and ``--payload``, which ``compare`` has already)."""
+    parser.add_argument("--scenario", choices=SCENARIO_NAMES, default=default,
+                        help="time-domain scenario" + (f" (default {default})" if default
+                                                       else ": compare runs instead of shift "
+                                                            "curves"))
+    parser.add_argument("--duration", help='run time, e.g. "30 s" (default: per scenario)')
+    parser.add_argument("--distance", help='drag: distance, e.g. "500 ft" (default 500 ft)')
+    if load_options:
+        parser.add_argument("--grade", help='hill: grade, e.g. "15 %%" or "8 deg" (default '
+                                            "15 %%); other scenarios: the road grade")
+        parser.add_argument("--throttle", default="1",
+                            help='constant throttle, e.g. 0.8 or "80 %%" (default 1)')
+        parser.add_argument("--extra-mass", help='payload on the vehicle, e.g. "200 lb"')
+    parser.add_argument("--speed", help='cruise (and load-step under cruise): target speed, '
+                                        'e.g. "20 mph"')
+    parser.add_argument("--step-time", help='load-step: when the step comes (default 10 s)')
+    parser.add_argument("--step-grade", help='load-step: extra grade (default 20 %%)')
+    parser.add_argument("--step-force", help='load-step: extra resistance, e.g. "300 N"')
+    parser.add_argument("--throttle-table", help="throttle: TIME:THROTTLE pairs, e.g. "
+                                                 '"0 s:1,3 s:0.4,6 s:1"')
+    parser.add_argument("--shift-model", choices=SHIFT_MODELS, default="force",
+                        help="shift dynamics (default force: the force-driven sheave)")
+    parser.add_argument("--shift-time-constant", help='lag model: time constant, e.g. "0.1 s"')
+
+
+def _throttle_table(text):
+    table = []
+    for item in text.split(","):
+        when, sep, value = item.rpartition(":")
+        if not sep:
+            raise SetupError("expected TIME:THROTTLE pairs, e.g. '0 s:1,3 s:0.4'",
+                             file="command line", key="--throttle-table", value=text)
+        throttle = parse_fraction(value, "--throttle-table")
+        if not 0.0 <= throttle <= 1.0:
+            raise SetupError("expected throttles in [0, 1]", file="command line",
+                             key="--throttle-table", value=text)
+        table.append((parse_option(when.strip(), "time", "--throttle-table"), throttle))
+    return table
+
+
+def scenario_arguments(args) -> tuple[str, dict]:
+    """(scenario name for :func:`run_scenario`, its keyword arguments) from the options;
+    every quantity is parsed here so a bad one names its option."""
+    name = args.scenario.replace("-", "_")
+    kwargs = {"shift_model": args.shift_model}
+    duration = parse_option(args.duration, "time", "--duration")
+    if duration is not None:
+        if duration <= 0:
+            raise SetupError("expected a duration > 0", file="command line", key="--duration",
+                             value=args.duration)
+        kwargs["duration"] = duration
+    per_scenario = {
+        "distance": ("drag", lambda: parse_option(args.distance, "length", "--distance")),
+        "speed": (("cruise", "load_step"),
+                  lambda: parse_option(args.speed, "speed", "--speed")),
+        "step_time": ("load_step", lambda: parse_option(args.step_time, "time", "--step-time")),
+        "step_grade": ("load_step", lambda: _grade(args.step_grade, "--step-grade")),
+        "step_force": ("load_step", lambda: parse_option(args.step_force, "force",
+                                                         "--step-force")),
+        "throttle_table": ("throttle", lambda: _throttle_table(args.throttle_table)),
+    }
+    for key, (scenarios, parse) in per_scenario.items():
+        if getattr(args, key) is None:
+            continue
+        if name not in (scenarios if isinstance(scenarios, tuple) else (scenarios,)):
+            option = "--" + key.replace("_", "-")
+            raise SetupError(f"the {args.scenario} scenario takes no {option}",
+                             file="command line", key=option, value=getattr(args, key))
+        kwargs[key] = parse()
+    if args.grade is not None:
+        kwargs["grade"] = _grade(args.grade, "--grade")
+    throttle = parse_fraction(args.throttle, "--throttle")
+    if not 0.0 < throttle <= 1.0:
+        raise SetupError("expected a throttle in (0, 1]", file="command line",
+                         key="--throttle", value=args.throttle)
+    if throttle != 1.0:
+        if name in ("throttle", "cruise"):
+            raise SetupError(f"the {args.scenario} scenario sets its own throttle",
+                             file="command line", key="--throttle", value=args.throttle)
+        kwargs["throttle"] = throttle
+    if args.shift_time_constant is not None:
+        tau = parse_option(args.shift_time_constant, "time", "--shift-time-constant")
+        if tau <= 0:
+            raise SetupError("expected a time constant > 0", file="command line",
+                             key="--shift-time-constant", value=args.shift_time_constant)
+        kwargs["shift_time_constant"] = tau
+    if args.extra_mass is not None:
+        kwargs["extra_mass"] = parse_option(args.extra_mass, "mass", "--extra-mass")
+    return name, kwargs
+
+
+def _grade(text, option):
+    try:
+        return parse_grade(text)
+    except SetupError as exc:
+        raise SetupError(exc.detail, file="command line", key=option, value=text) from None
+
+
+def run_scenario_for(setup, args):
+    """Run the scenario the options describe on ``setup``."""
+    from cvtlab.solvers.scenarios import run_scenario
+
+    name, kwargs = scenario_arguments(args)
+    return run_scenario(setup, name, **kwargs)
+
+
+def _log_label(path):
+    from pathlib import Path
+
+    return "measured " + Path(path).stem
+
+
+def run_simulate(args) -> int:
+    from cvtlab.metrics import format_metrics, run_metrics
+
+    setup = load(args.setup, args.overrides)
+    _check_outputs(args.plot, (".png", ".html"), "--plot")
+    _check_outputs(args.csv, (".csv",), "--csv")
+    logs = [read_log(path, args) for path in args.compare_log]
+    result = run_scenario_for(setup, args)
+    if args.csv:
+        result.to_csv(args.csv)
+    if args.plot:
+        result.plot(args.plot, overlays=logs, labels=[_log_label(p) for p in args.compare_log])
+    ratio_range = (setup.ratio_range.low_ratio, setup.ratio_range.high_ratio)
+    reduction = setup.driveline.reduction
+    measured = {path: run_metrics(log, reduction=reduction, ratio_range=ratio_range)
+                for path, log in zip(args.compare_log, logs, strict=True)}
+    if args.json:
+        from cvtlab.results import _jsonable
+
+        document = result.to_dict(include_columns=False)
+        if measured:
+            document["simulated_metrics"] = run_metrics(result, reduction=reduction,
+                                                        ratio_range=ratio_range)
+            document["measured_metrics"] = measured
+        print(json.dumps(_jsonable(document), indent=1))
+        return 0
+    first = {k: result.summary.get(k) for k in SIMULATION_METRICS if k in result.summary}
+    rest = {k: v for k, v in result.summary.items() if k not in first}
+    _print_summary(f"{args.scenario} on {setup.name or args.setup} "
+                   f"({args.shift_model} shift model)", {**first, **rest})
+    if measured:
+        simulated = run_metrics(result, reduction=reduction, ratio_range=ratio_range)
+        table = Table(title="simulated vs measured (same metrics, cvtlab.metrics)")
+        table.add_column("metric")
+        table.add_column("simulated", justify="right")
+        for path in measured:
+            table.add_column(escape(_log_label(path)), justify="right")
+        sim_rows = format_metrics(simulated)
+        log_rows = [dict(format_metrics(m)) for m in measured.values()]
+        for label, text in sim_rows:
+            table.add_row(label, text, *(rows.get(label, "—") for rows in log_rows))
+        console.print(table)
+    for path in (args.csv, args.plot):
+        if path:
+            console.print(f"wrote {path}")
+    return 0
+
+
+def compare_scenario(args, specs) -> int:
+    """``cvtlab compare --scenario``: the same run on every setup, a table of differences."""
+    runs, labels = [], []
+    for index, spec in enumerate(specs):
+        overrides = list(args.overrides) + (list(args.overrides_b) if index > 0 else [])
+        setup = load(spec, overrides)
+        runs.append(run_scenario_for(setup, args))
+        label = setup.name or spec
+        if index > 0 and args.overrides_b:
+            label += " + " + ", ".join(args.overrides_b)
+        labels.append(label)
+    rows = []
+    for metric in SIMULATION_METRICS:
+        values = [run.summary.get(metric) for run in runs]
+        if all(v is None for v in values):
+            continue
+        base = values[0]
+        deltas = [None if v is None or base is None else v - base for v in values[1:]]
+        rows.append({"metric": metric, "values": values, "differences": deltas})
+    if args.plot:
+        runs[0].plot(args.plot, overlays=runs[1:], labels=labels[1:],
+                     title=f"compare ({args.scenario}): " + " vs ".join(labels))
+    return rows, labels
