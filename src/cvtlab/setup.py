@@ -29,6 +29,9 @@ class Setup:
         The file it was read from (for relative paths and messages).
     annotations : dict
         Per-field provenance ``{"primary.spring_rate": {"source": ..., "estimated": ...}}``.
+    calibration : dict
+        The ``[calibration]`` record of a calibrated setup (what was fitted, to which logs,
+        the residuals; text only), empty otherwise.
     """
 
     engine: Engine
@@ -43,7 +46,7 @@ class Setup:
     source: str = ""
     path: Path | None = None
     annotations: dict = field(default_factory=dict, compare=False)
-    history: tuple = ()
+    calibration: dict = field(default_factory=dict, compare=False)
 
     @cached_property
     def ratio_range(self) -> geometry.RatioRange:

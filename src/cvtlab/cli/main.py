@@ -145,6 +145,31 @@ def build_parser() -> argparse.ArgumentParser:
                    help="CVT ratio range for the shifting band, e.g. 3.9,0.9")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
 
+    p = sub.add_parser("calibrate", help="fit uncertain physical parameters to logged "
+                                         "launches and write the calibrated setup")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    p.add_argument("logs", nargs="+", help="logged runs (Terps format, or CSV with --map); a "
+                                           "tunes.csv beside them gives each its window and "
+                                           "tune")
+    p.add_argument("--fit", required=True, metavar="KEY[,KEY...]",
+                   help="parameters to fit, e.g. belt.friction,primary.deadzone "
+                        "(see the README for the list)")
+    p.add_argument("--bounds", action="append", default=[], metavar="KEY=LOW,HIGH",
+                   help='bounds with units, e.g. "primary.deadzone=0 mm,6 mm" (repeatable)')
+    p.add_argument("-o", "--output", required=True, help="calibrated setup to write (.toml)")
+    p.add_argument("--plot", help="measured vs simulated runs (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print the fit as JSON")
+    p.add_argument("--max-evaluations", type=int, default=200,
+                   help="limit on model evaluations (default 200)")
+    p.add_argument("--no-tunes", action="store_true",
+                   help="ignore a tunes.csv beside the logs (all runs use the setup as given)")
+    _add_set(p)
+    _add_log_options(p)
+
+    p = sub.add_parser("example-logs", help="the bundled calibration logs (Terps Racing 2024): "
+                                            "list them, or copy them to a folder")
+    p.add_argument("-o", "--output", help="folder to copy them to")
+
     p = sub.add_parser("demo", help="run the main job on a bundled example into a folder")
     p.add_argument("-o", "--output", default="cvtlab-demo", help="folder (default cvtlab-demo)")
     p.add_argument("--example", default="thesis-arctic-cat-2004", help="bundled example")
@@ -160,10 +185,11 @@ def main(argv=None) -> int:
     from cvtlab.errors import CvtError
 
     try:
-        from cvtlab.cli import commands, sim_commands
+        from cvtlab.cli import commands, sim_commands, tune_commands
 
         name = "run_" + args.command.replace("-", "_")
-        handler = getattr(sim_commands, name, None) or getattr(commands, name)
+        handler = next(getattr(module, name) for module in (sim_commands, tune_commands,
+                                                            commands) if hasattr(module, name))
         return handler(args) or EXIT_OK
     except CvtError as exc:
         _print_error(str(exc))

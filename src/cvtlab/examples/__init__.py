@@ -42,3 +42,13 @@ def example(name: str, overrides=()):
     from cvtlab.io.setup_file import load_setup
 
     return load_setup(example_path(name), overrides)
+
+
+def example_logs(name: str = "terps-2024") -> Path:
+    """Folder of a bundled set of logged runs (``terps-2024``: the four Terps Racing 2024
+    calibration launches, trimmed to their windows; see its README)."""
+    folder = _folder() / "logs" / name
+    if not folder.is_dir():
+        raise SetupError(f"no bundled logs named {name!r}; available: terps-2024",
+                         key="logs", value=name)
+    return folder

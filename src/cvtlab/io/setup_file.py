@@ -22,6 +22,9 @@ from cvtlab.setup import Setup
 from cvtlab.units import example_unit, format_quantity, to_si
 
 TOP_LEVEL_TEXT = ("name", "description", "source")
+#: Keys of the optional ``[calibration]`` record (written by ``cvtlab calibrate``): text or
+#: lists of text; numbers there are text with their units, like everywhere.
+CALIBRATION_KEYS = ("method", "date", "fitted", "logs", "residuals", "metrics", "note")
 PROVENANCE_KEYS = ("source", "estimated", "note")
 
 
@@ -297,14 +300,28 @@ def check_geometry(setup: Setup, file: str) -> None:
                          value=f"{setup.layout.center_distance / 0.0254:.4g} in") from None
 
 
+def _read_calibration(raw, file: str) -> dict:
+    if not isinstance(raw, dict):
+        raise SetupError("expected a table", file=file, key="calibration", value=raw)
+    for key, value in raw.items():
+        if key not in CALIBRATION_KEYS:
+            raise _unknown(file, f"calibration.{key}", key, CALIBRATION_KEYS)
+        items = value if isinstance(value, list) else [value]
+        if not all(isinstance(item, str) for item in items):
+            raise SetupError("expected text or a list of text (numbers as text with units)",
+                             file=file, key=f"calibration.{key}", value=value)
+    return dict(raw)
+
+
 def setup_from_dict(data: dict, *, file: str = "<setup>", base_dir: Path | None = None,
                     path: Path | None = None) -> Setup:
     """Validate a parsed TOML document and build a :class:`Setup`."""
     if not isinstance(data, dict):
         raise SetupError("a setup is a TOML table", file=file)
     for key in data:
-        if key not in SECTIONS and key not in TOP_LEVEL_TEXT:
-            raise _unknown(file, key, key, [*SECTIONS, *TOP_LEVEL_TEXT])
+        if key not in SECTIONS and key not in TOP_LEVEL_TEXT and key != "calibration":
+            raise _unknown(file, key, key, [*SECTIONS, *TOP_LEVEL_TEXT, "calibration"])
+    calibration = _read_calibration(data.get("calibration", {}), file)
     for key in TOP_LEVEL_TEXT:
         if key in data and not isinstance(data[key], str):
             raise SetupError("expected a text string", file=file, key=key, value=data[key])
@@ -315,7 +332,8 @@ def setup_from_dict(data: dict, *, file: str = "<setup>", base_dir: Path | None 
             raise SetupError(f"missing section [{section}]", file=file, key=section)
         parts[section] = _build_part(section, data[section], file, base_dir, annotations)
     setup = Setup(**parts, name=data.get("name", ""), description=data.get("description", ""),
-                  source=data.get("source", ""), path=path, annotations=annotations)
+                  source=data.get("source", ""), path=path, annotations=annotations,
+                  calibration=calibration)
     check_geometry(setup, file)
     return setup
 

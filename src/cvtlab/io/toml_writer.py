@@ -100,6 +100,9 @@ def setup_to_toml(setup) -> str:
                 text = "{ " + ", ".join(items) + " }"
             lines.append(f"{field.name} = {text}")
         lines += curve_lines
+    if setup.calibration:
+        lines += ["", "[calibration]"]
+        lines += [f"{key} = {_toml_value(value)}" for key, value in setup.calibration.items()]
     return "\n".join(lines).lstrip("\n") + "\n"
 
 

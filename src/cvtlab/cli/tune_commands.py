@@ -1,0 +1,129 @@
+"""``cvtlab calibrate`` and ``cvtlab example-logs``. Public API only."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+from rich.table import Table
+
+from cvtlab.cli.commands import _check_outputs, console, load, read_log
+from cvtlab.errors import SetupError
+
+
+def _tune_row(path: Path):
+    """The row of a ``tunes.csv`` beside ``path`` that names it, or None."""
+    from cvtlab.io.logs import read_tunes
+
+    tunes = path.parent / "tunes.csv"
+    if not tunes.is_file():
+        return None
+    return next((row for row in read_tunes(tunes) if Path(row["path"]).name == path.name),
+                None)
+
+
+def _bounds(items) -> dict:
+    """``KEY=LOW,HIGH`` (quantities in the parameter's dimension) -> {key: (lo, hi)} SI."""
+    from cvtlab.cli.commands import parse_option
+    from cvtlab.tuning.parameters import parameter
+
+    found = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        low_text, comma, high_text = text.partition(",")
+        if not sep or not comma:
+            raise SetupError("expected KEY=LOW,HIGH, e.g. 'primary.deadzone=0 mm,6 mm'",
+                             file="command line", key="--bounds", value=item)
+        p = parameter(key)
+        values = []
+        for part in (low_text, high_text):
+            part = part.strip()
+            if p.dimension == "dimensionless":
+                try:
+                    values.append(float(part))
+                except ValueError:
+                    raise SetupError("expected a number", file="command line",
+                                     key=f"--bounds {key}", value=part) from None
+            else:
+                values.append(parse_option(part, p.dimension, f"--bounds {key}"))
+        found[key] = tuple(values)
+    return found
+
+
+def run_calibrate(args) -> int:
+    from cvtlab.io.toml_writer import setup_to_toml
+    from cvtlab.tuning.calibrate import LoggedRun, calibrate, calibrated_setup, tune_overrides
+
+    setup = load(args.setup, args.overrides)
+    keys = [k.strip() for k in args.fit.split(",") if k.strip()]
+    bounds = _bounds(args.bounds)
+    _check_outputs(args.output, (".toml",), "--output")
+    _check_outputs(args.plot, (".png", ".html"), "--plot")
+    runs = []
+    for spec in args.logs:
+        path = Path(spec)
+        if not path.is_file():
+            raise SetupError("log file not found", file=spec)
+        row = None if args.no_tunes or args.map else _tune_row(path)
+        overrides = tune_overrides(row, setup) if row else []
+        runs.append(LoggedRun(read_log(spec, args), path.name, overrides))
+        if overrides:
+            console.print(f"{path.name}: tune from tunes.csv ({'; '.join(overrides)})")
+    result = calibrate(setup, runs, keys, bounds=bounds, progress=not args.json,
+                       max_evaluations=args.max_evaluations)
+    record = calibrated_setup(result)
+    from cvtlab.io.atomic import write_text
+
+    write_text(args.output, setup_to_toml(record))
+    if args.plot:
+        result.plot(args.plot)
+    if args.json:
+        from cvtlab.results import _jsonable
+
+        print(json.dumps(_jsonable({"summary": result.summary, "meta": result.meta,
+                                    "calibration": record.calibration}), indent=1))
+        return 0
+    table = Table(title=f"calibration of {setup.name or args.setup} on {len(runs)} logs")
+    for column in ("parameter", "start", "fitted", "std error", "bounds"):
+        table.add_column(column, justify="left" if column == "parameter" else "right")
+    from cvtlab.tuning.parameters import PARAMETERS
+
+    for k, key in enumerate(result.meta["keys"]):
+        p = PARAMETERS[key]
+        low, high = result["low_bound"][k], result["high_bound"][k]
+        error = result["std_error"][k]
+        table.add_row(key, p.text(result["initial"][k]), p.text(result["fitted"][k]),
+                      "on bound" if result["on_bound"][k] else p.text(error, 2),
+                      f"{p.text(low, 3)} .. {p.text(high, 3)}")
+    console.print(table)
+    for line in record.calibration["residuals"]:
+        console.print("  " + line)
+    console.print(f"residual rms {result.summary['residual_rms']:.4g} after "
+                  f"{result.summary['evaluations']} evaluations "
+                  f"({result.summary['optimizer_message']})")
+    for path in (args.output, args.plot):
+        if path:
+            console.print(f"wrote {path}")
+    return 0
+
+
+def run_example_logs(args) -> int:
+    from cvtlab.examples import example_logs
+
+    folder = example_logs()
+    files = sorted(p for p in folder.iterdir() if p.is_file())
+    if not args.output:
+        for path in files:
+            console.print(str(path))
+        return 0
+    target = Path(args.output)
+    target.mkdir(parents=True, exist_ok=True)
+    from cvtlab.io.atomic import atomic_path
+
+    for path in files:
+        with atomic_path(target / path.name) as tmp:
+            shutil.copyfile(path, tmp)
+    console.print(f"wrote {len(files)} files to {target}/ ({', '.join(p.name for p in files)})")
+    return 0

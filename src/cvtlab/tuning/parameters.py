@@ -1,0 +1,110 @@
+"""The setup values a calibration may fit, their default bounds, and how to set them.
+
+Only physical quantities that cannot be measured on the bench (or that the bench measured
+poorly) are listed; tune hardware (helix angle, springs, flyweights, preload) is not, so a
+calibration never absorbs a tune into a fudge factor and a calibrated setup predicts other
+tunes without refitting.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from cvtlab.errors import SetupError
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A fittable setup value: key, dimension, default SI bounds, display unit, why."""
+
+    key: str
+    dimension: str
+    low: float
+    high: float
+    unit: str
+    log_scale: bool
+    meaning: str
+
+    def display(self, value: float) -> float:
+        """SI value -> number in :attr:`unit`."""
+        if self.dimension == "dimensionless":
+            return float(value)
+        from cvtlab.units import DIMENSIONS, Q_
+
+        return float(Q_(value, DIMENSIONS[self.dimension]).to(self.unit).magnitude)
+
+    def text(self, value: float, digits: int = 4) -> str:
+        """SI value -> quantity string for a setup file (``"3.2 mm"``)."""
+        from cvtlab.units import format_quantity
+
+        return format_quantity(value, self.dimension, self.unit or None, digits)
+
+
+PARAMETERS = {p.key: p for p in (
+    Parameter("belt.friction", "dimensionless", 0.1, 1.2, "", False,
+              "belt-sheave friction coefficient: engagement slip, clamp capacity"),
+    Parameter("primary.deadzone", "length", 0.0, 8e-3, "mm", False,
+              "sheave travel before the faces touch the belt: when and how hard it grabs"),
+    Parameter("primary.sheave_damping", "linear_damping", 100.0, 3e4, "N*s/m", True,
+              "moving-sheave damping of the force-driven shift: shift rate"),
+    Parameter("primary.sheave_friction", "force", 0.0, 300.0, "lbf", False,
+              "moving-sheave sliding friction: upshift/backshift hysteresis"),
+    Parameter("engine.torque_scale", "dimensionless", 0.5, 1.5, "", False,
+              "the whole engine torque curve x this (restrictor, air, wear)"),
+    Parameter("engine.inertia", "inertia", 5e-3, 0.15, "kg*m^2", True,
+              "engine rotating inertia: how fast the engine spins up"),
+    Parameter("vehicle.rolling_resistance", "dimensionless", 0.0, 0.2, "", False,
+              "rolling resistance coefficient (surface, tyres)"),
+    Parameter("vehicle.drag_coefficient", "dimensionless", 0.0, 2.0, "", False,
+              "aerodynamic drag coefficient"),
+    Parameter("driveline.efficiency", "dimensionless", 0.5, 1.0, "", False,
+              "gearbox and axle efficiency"),
+    Parameter("secondary.helix_friction", "dimensionless", 0.0, 0.4, "", False,
+              "cam button friction on the helix: shift hysteresis"),
+    Parameter("secondary.helix_radius", "length", 0.025, 0.06, "mm", False,
+              "radius of the helix cam buttons (hard to measure: 36.96 vs 46.04 mm on a GX9)"),
+    Parameter("secondary.torque_share", "dimensionless", 0.05, 1.0, "", False,
+              "share of the belt torque through the moving sheave and helix"),
+)}
+
+
+def parameter(key: str, bounds=None) -> Parameter:
+    """The :class:`Parameter` for ``key``, optionally with other SI ``bounds``."""
+    if key not in PARAMETERS:
+        raise SetupError("not a calibration parameter; fittable: " + ", ".join(PARAMETERS),
+                         key="--fit", value=key)
+    found = PARAMETERS[key]
+    if bounds is None:
+        return found
+    low, high = (float(b) for b in bounds)
+    if not (math.isfinite(low) and math.isfinite(high) and low < high):
+        raise SetupError("expected bounds low < high", key=f"{key} bounds", value=bounds)
+    if found.log_scale and low <= 0:
+        raise SetupError("a log-scaled parameter needs bounds > 0", key=f"{key} bounds",
+                         value=bounds)
+    return dataclasses.replace(found, low=low, high=high)
+
+
+def value_of(setup, key: str) -> float:
+    """Current SI value of ``section.field`` (with the simulation's defaults filled in)."""
+    section, name = key.split(".", 1)
+    value = getattr(getattr(setup, section), name)
+    if value is None and key == "primary.sheave_damping":
+        from cvtlab.solvers.simulate_model import SHEAVE_DAMPING
+
+        return SHEAVE_DAMPING
+    return float(value)
+
+
+def with_values(setup, values: dict):
+    """A copy of ``setup`` with SI ``values`` ``{"belt.friction": 0.6, ...}`` set; parts
+    are rebuilt with :func:`dataclasses.replace`, so their own checks run again."""
+    changes: dict = {}
+    for key, value in values.items():
+        section, name = key.split(".", 1)
+        changes.setdefault(section, {})[name] = float(value)
+    parts = {section: dataclasses.replace(getattr(setup, section), **fields)
+             for section, fields in changes.items()}
+    return dataclasses.replace(setup, **parts)
