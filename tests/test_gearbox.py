@@ -64,7 +64,14 @@ def run_synthetic(gearbox, *, inertia_engine=0.0, duration=10.0, dt=1e-3, drive=
 
 @pytest.fixture(scope="module")
 def baja():
-    setup = cvtlab.example("baja-gx9-ch440")
+    # The Baja car before calibration (its hardware with the pre-calibration belt friction,
+    # no dead zone, the sheet's torque, the team's rolling resistance and the 36.96 mm
+    # helix radius): its shift curve holds the power peak as a tuned CVT should. The
+    # calibrated example's curve rises ~800 rpm across the shift (a known model limitation,
+    # README "Calibrate to your own vehicle"), which a gearbox comparison would only blur.
+    setup = cvtlab.example("baja-gx9-ch440", overrides=[
+        "belt.friction=0.5", "primary.deadzone=0 mm", "engine.torque_scale=1",
+        "vehicle.rolling_resistance=0.02", "secondary.helix_radius=36.96 mm"])
     drive, curve = drive_for(setup), shift_curve(setup)
     inertias = dict(inertia_engine=setup.engine.inertia + setup.primary.inertia,
                     inertia_vehicle_at_wheel=setup.driveline.inertia, mass=setup.vehicle.mass)

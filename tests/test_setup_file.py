@@ -250,8 +250,11 @@ def test_torque_curve_csv_and_power_band(tmp_path, thesis_document, write_setup)
     # Kohler CH440 restricted sheet (validation/terps-2024/README.md): power peak
     # 9.5 hp at 3000 rpm. Independent check: 16.6 lbf*ft * 3000 rpm / 5252.113 = 9.482 hp.
     baja = cvtlab.example("baja-gx9-ch440")
-    speed, power = baja.engine.power_peak()
+    speed, power = baja.engine.curve.power_peak()  # the sheet's curve, before torque_scale
     assert power / 745.699872 == pytest.approx(9.5, abs=0.05)
+    # the calibrated car scales the whole curve: the peak power scales with it
+    assert baja.engine.power_peak()[1] == pytest.approx(power * baja.engine.torque_scale,
+                                                        rel=1e-12)
     assert speed / RPM == pytest.approx(3000, abs=60)
     low, high = baja.engine.power_band()
     assert low < speed < high

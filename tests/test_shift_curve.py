@@ -40,7 +40,7 @@ def test_point_mass_engagement_by_hand():
     # w = sqrt(F_spring(s0) / (n m r(s0) k)).
     setup = cvtlab.example("baja-gx9-ch440", overrides=[
         "primary.flyweight_model=point_mass", "primary.flyweight_radius_start=40 mm",
-        "primary.flyweight_radius_end=56 mm"])
+        "primary.flyweight_radius_end=56 mm", "primary.deadzone=0 mm"])
     model = cvt_model(setup)
     n, m = setup.primary.flyweight_count, setup.primary.flyweight_mass
     k = (0.056 - 0.040) / setup.primary.max_travel

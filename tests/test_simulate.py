@@ -235,7 +235,9 @@ def test_slow_launch_follows_the_quasi_static_accelerate_curve(name):
 def test_lag_model_shift_limited_by_the_belt_capacity(baja):
     """With the lag model the prescribed shift speed can need more torque than the belt
     holds: the belt then stays at zero slip at its capacity (mode ``limit``) and relocks."""
-    run = simulate(baja, duration=8.0, shift_model="lag", output_step=0.001)
+    # the belt friction before calibration (0.5) leaves the belt short of capacity
+    weak_belt = cvtlab.example("baja-gx9-ch440", ["belt.friction=0.5"])
+    run = simulate(weak_belt, duration=8.0, shift_model="lag", output_step=0.001)
     transitions = run.meta["transitions"]
     windows = [(a["time_s"], b["time_s"])
                for a, b in zip(transitions, transitions[1:], strict=False) if "limit" in a["mode"]]
@@ -255,7 +257,8 @@ def test_lag_model_shift_limited_by_the_belt_capacity(baja):
 def test_belt_lock_is_located_by_its_event(baja_launch):
     events = [(d["time_s"], d["event"]) for d in baja_launch.meta["transitions"]]
     kinds = [e for _, e in events]
-    assert kinds.index("release") < kinds.index("lock")
+    # the open clutch closes ("engage", the grab across its dead zone), then the belt locks
+    assert kinds.index("engage") < kinds.index("lock")
     t_lock = dict((e, t) for t, e in reversed(events))["lock"]
     y = baja_launch.states_at([t_lock])[0][:, 0]
     model = api.cvt_model(baja_launch.setup)
@@ -372,7 +375,10 @@ def test_drag_stops_at_the_distance(baja):
     assert short.summary["elapsed_time_s"] is None
 
 
-def test_hill_holds_the_vehicle_until_the_drive_beats_the_grade(baja):
+def test_hill_holds_the_vehicle_until_the_drive_beats_the_grade():
+    # without the dead zone the clutch drags from its engagement speed on, so the hold
+    # (vehicle at rest until the belt torque beats the grade) is what decides the start
+    baja = cvtlab.example("baja-gx9-ch440", ["primary.deadzone=0 mm"])
     flat = run_scenario(baja, "launch", duration=6.0)
     hill = run_scenario(baja, "hill", grade="20 %", duration=6.0)
     assert hill.summary["vehicle_start_time_s"] > flat.summary["vehicle_start_time_s"]

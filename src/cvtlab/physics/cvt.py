@@ -79,6 +79,8 @@ class CvtModel:
     high_limited_by: str
     thrust_model: str = "creep"
     sheave_friction: float = 0.0
+    deadzone_coefficient: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    deadzone_spring: np.ndarray = field(default_factory=lambda: np.zeros(0))
     ratio: np.ndarray = field(init=False)
 
     def __post_init__(self):
@@ -109,6 +111,24 @@ class CvtModel:
         """Flyweight force minus pressure-spring force, N (thesis eq 14)."""
         return (self._at(self.flyweight_coefficient, s) * np.square(omega)
                 - self._at(self.spring_force, s))
+
+    def closing_speed(self) -> float:
+        """Primary speed (rad/s) at which an open clutch closes across its dead zone.
+
+        Open at rest, the moving sheave must cross the dead zone ``0..s_low`` before it
+        touches the belt; the flyweights move it only where their force beats the spring
+        all the way, ``omega^2 >= max over the dead zone of F_spring(s) / C(s)``. Where that
+        ratio falls along the dead zone (a ramp that steepens) the sheave then snaps onto the
+        belt with a clamp of ``C(s_low) omega^2 - F_spring(s_low)``: the "grab" of a Baja or
+        snowmobile clutch. It opens again only when that clamp is gone (the engagement of
+        DESIGN.md, ``F_fw = F_spring`` at the dead zone), a lower speed. Without a dead zone
+        (or a ramp that flattens across it) this is that engagement speed.
+        """
+        at_stop = self.spring_force[0] / self.flyweight_coefficient[0]
+        if self.deadzone_coefficient.size == 0:
+            return float(math.sqrt(at_stop))
+        crossing = self.deadzone_spring / self.deadzone_coefficient
+        return float(math.sqrt(max(float(np.max(crossing)), at_stop)))
 
     def flyweight_speed_for_clamp(self, clamp, s):
         """Primary speed (rad/s) at which the available clamp equals ``clamp``."""
@@ -276,7 +296,17 @@ def build_cvt_model(setup, points: int = 801) -> CvtModel:
                   max(rr.low_secondary_radius, rr.high_secondary_radius))
     th_p, th_s = geometry.wrap_angles(r_p, r_s, setup.layout.center_distance)
     flyweights = primary.flyweights()
+    deadzone = np.linspace(0.0, primary.deadzone, 41) if primary.deadzone > 0 else np.zeros(0)
+    dz_coefficient = np.asarray(flyweights.coefficient(deadzone), float)
+    if np.any(dz_coefficient <= 0.0):
+        from cvtlab.errors import SetupError
+
+        raise SetupError("the flyweights push no sheave force somewhere in the dead zone, so "
+                         "the clutch could never close", key="primary.deadzone",
+                         value=primary.deadzone)
     return CvtModel(
+        deadzone_coefficient=dz_coefficient,
+        deadzone_spring=np.asarray(primary.spring_force(deadzone), float),
         travel=travel, primary_radius=r_p, secondary_radius=r_s, primary_wrap=th_p,
         secondary_wrap=th_s, secondary_travel=2.0 * tan_s * (secondary.max_pitch_radius - r_s),
         flyweight_coefficient=flyweights.coefficient(travel),

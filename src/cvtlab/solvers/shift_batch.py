@@ -64,6 +64,15 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
         rate = _column(spring_rate, base_rate, count)
         preload = _column(spring_preload, base_spring[0, 0] - base_rate * s[0, 0], count)
         spring = preload + rate * s
+    engage_squared = spring[:, 0] / coefficient[:, 0]
+    if model.deadzone_coefficient.size:  # an open clutch closes across its dead zone
+        dz_travel = np.linspace(0.0, model.low_travel, model.deadzone_coefficient.size)
+        if spring_rate is None and spring_preload is None:
+            dz_spring = np.broadcast_to(model.deadzone_spring, (count, dz_travel.size))
+        else:
+            dz_spring = preload + rate * dz_travel[None, :]
+        crossing = dz_spring / (scale * model.deadzone_coefficient[None, :])
+        engage_squared = np.maximum(engage_squared, crossing.max(axis=1))
     spring = spring + model.sheave_friction  # upshift: friction opposes the flyweights
     theta = _column(helix_angle, model.helix.angle(0.0), count)
     kappa = _column(torsion_rate, model.torsion_rate, count)
@@ -135,7 +144,7 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
         return np.where(any_found, values[rows, index], np.nan)
 
     return {
-        "engagement_speed_rpm": np.sqrt(spring[:, 0] / coefficient[:, 0]) / RPM,
+        "engagement_speed_rpm": np.sqrt(engage_squared) / RPM,
         "shift_out_speed_rpm": pick(omega, first) / RPM,
         "shift_out_vehicle_speed_mps": pick(speed, first),
         "shift_out_travel_mm": np.where(any_found, s[0, first] * 1e3, np.nan),

@@ -120,7 +120,7 @@ def _slip_speed(model: CvtModel, drive: Drive, demand, v):
     def gap(omega, speeds):
         return model.primary_capacity(omega, s0) - demand(omega, speeds, ratio)
 
-    omega_lo = np.full_like(v, float(model.flyweight_speed_for_clamp(0.0, s0)))
+    omega_lo = np.full_like(v, model.closing_speed())
     omega_hi = np.full_like(v, drive.governed_speed * 1.03)
     g_lo, g_hi = gap(omega_lo, v), gap(omega_hi, v)
     result = np.where(g_lo >= 0, omega_lo, np.nan)  # no demand: holds at engagement
@@ -159,7 +159,7 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
     demand = _torque_demand(drive, mode, throttle)
     s0, s1 = model.low_travel, model.high_travel
     ratio_low, ratio_high = float(model.ratio_at(s0)), float(model.ratio_at(s1))
-    omega_engage = float(model.flyweight_speed_for_clamp(0.0, s0))
+    omega_engage = model.closing_speed()  # F_fw = F_spring at s0, or across a dead zone
     if omega_engage >= drive.governed_speed:
         raise SolverError(
             f"the clutch never engages: the flyweights balance the spring preload at "

@@ -287,8 +287,9 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
     SimulationResult
         ``summary`` keys: ``time_to_X_mps_s`` (X = 5, 10, 15; 20, 25, 30 where reached),
         ``distance_at_T_s_m`` (T = 1, 2, 5, 10), ``elapsed_time_s`` and ``trap_speed_mps``
-        (with ``stop_distance``: time and speed at the line), ``held_shift_speed_rpm``
-        (median engine speed while locked with the ratio strictly between its stops),
+        (with ``stop_distance``: time and speed at the line), ``held_shift_speed_rpm``,
+        ``held_shift_band``, ``launch_speed_rpm`` (as :func:`cvtlab.metrics.run_metrics`
+        defines them, the same as for a logged run),
         ``engagement_speed_rpm`` (engine speed when the vehicle starts to move),
         ``vehicle_start_time_s``, ``lock_up_time_s``, ``shift_out_time_s``,
         ``shift_end_time_s``, ``max_slip_speed_mps`` (while the belt is clamped),
@@ -481,12 +482,23 @@ def _summary(model, segments, transitions, result, stop_distance, last_event):
     finished = stop_distance is not None and last_event == "distance"
     summary["elapsed_time_s"] = t_final if finished else None
     summary["trap_speed_mps"] = float(v[-1]) if finished else None
-    # held shift: locked, ratio strictly inside its stops
+    # held shift: the one definition of cvtlab.metrics (median engine speed while the ratio
+    # is inside the band 10 % within its range), so a run and a log compare like for like
+    from cvtlab.metrics import run_metrics
+
     s = result["sheave_travel_mm"] / 1e3
     margin = 1e-4 * (model.high - model.low)
-    inside = (result["belt_locked"] == 1) & (s > model.low + margin) & (s < model.high - margin)
     rpm = result["engine_speed_rpm"]
-    summary["held_shift_speed_rpm"] = float(np.median(rpm[inside])) if inside.any() else None
+    setup = model.setup
+    metrics = run_metrics(result, reduction=model.reduction, ratio_range=(
+        setup.ratio_range.low_ratio, setup.ratio_range.high_ratio))
+    held = metrics["held_shift_speed_rpm"]
+    summary["held_shift_speed_rpm"] = held if np.isfinite(held) else None
+    summary["held_shift_band"] = metrics["held_shift_band"]
+    summary["launch_speed_rpm"] = metrics["launch_speed_rpm"] if np.isfinite(
+        metrics["launch_speed_rpm"]) else None
+    inside = (result["cvt_ratio"] <= max(metrics["held_shift_band"])) & (
+        result["cvt_ratio"] >= min(metrics["held_shift_band"])) & (time > 0)
     summary["held_shift_spread_rpm"] = (float(np.percentile(rpm[inside], 90)
                                               - np.percentile(rpm[inside], 10))
                                         if inside.any() else None)

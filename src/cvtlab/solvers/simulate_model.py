@@ -249,7 +249,8 @@ class SimulationModel:
         if engine_torque is not None and not callable(engine_torque):
             self._constant_torque = float(engine_torque)
         self._set_throttle(throttle, cruise)
-        self.engage_speed = engagement_speed(setup.primary)
+        # an open clutch (dead zone) first closes at the model's closing speed
+        self.engage_speed = model.closing_speed() if setup.primary.deadzone > 0 else None
         if shift_model == "quasi_static":
             self.damping = QUASI_STATIC_TIME_CONSTANT * self._force_stiffness()
         else:
@@ -720,26 +721,3 @@ class SimulationModel:
             raise SolverError(f"non-finite state ({', '.join(names)}) at t = {t:.6g} s in mode "
                               f"{mode}")
 
-
-def engagement_speed(primary, points=201):
-    """Engine speed that closes a primary with a dead zone, rad/s (None without one).
-
-    Open at rest, the moving sheave must cross the dead zone ``0..deadzone`` before it
-    touches the belt; the flyweights move it only where their force beats the spring all the
-    way, ``omega^2 >= max over s of F_spring(s) / C(s)`` (``C`` the flyweight coefficient,
-    ``F_fw = C omega^2``). Where ``F_spring / C`` falls along the dead zone (a ramp that
-    steepens) the sheave then snaps onto the belt with a clamp of ``C(d) omega^2 - F_spring(d)``:
-    the "grab" of a Baja or snowmobile clutch. It opens again only when that clamp reaches
-    zero (DESIGN.md's engagement, ``F_fw = F_spring`` at the dead zone), a lower speed: the
-    engagement hysteresis.
-    """
-    if primary.deadzone <= 0.0:
-        return None
-    travel = np.linspace(0.0, primary.deadzone, points)
-    coefficient = np.asarray(primary.flyweights().coefficient(travel), float)
-    spring = np.asarray(primary.spring_force(travel), float)
-    if np.any(coefficient <= 0.0):
-        raise SetupError("the flyweights push no sheave force somewhere in the dead zone, so "
-                         "the clutch could never close", key="primary.deadzone",
-                         value=primary.deadzone)
-    return float(math.sqrt(max(float(np.max(spring / coefficient)), 0.0)))
