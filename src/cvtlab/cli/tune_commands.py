@@ -69,7 +69,7 @@ def run_calibrate(args) -> int:
         row = None if args.no_tunes or args.map else _tune_row(path)
         overrides = tune_overrides(row, setup) if row else []
         runs.append(LoggedRun(read_log(spec, args), path.name, overrides))
-        if overrides:
+        if overrides and not args.json:
             console.print(f"{path.name}: tune from tunes.csv ({'; '.join(overrides)})")
     result = calibrate(setup, runs, keys, bounds=bounds, progress=not args.json,
                        max_evaluations=args.max_evaluations)

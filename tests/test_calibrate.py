@@ -1,0 +1,210 @@
+"""Calibration (cvtlab.tuning): recovery of known parameters, the shipped calibrated car,
+predictions for other tunes, the written record, and the command.
+
+References:
+- A simulated "log" with known parameters and added noise (seeded) is the independent truth
+  for the recovery test; the tolerance is 3 standard errors and 5 % of the true value.
+- /work/shared/validation/terps-2024 (bundled as cvtlab.examples.example_logs()): the four
+  measured runs; issue 5's targets per run: held shift rpm within 50 rpm, time to 300 wheel
+  rpm within 0.15 s, launch rpm within 150 rpm.
+- Tuner's expectations (issue 5, validation README): a lower helix angle raises the held rpm,
+  more torsion preload raises it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cvtlab
+from cvtlab.cli.main import main
+from cvtlab.errors import SetupError
+from cvtlab.examples import example_logs
+from cvtlab.io.logs import calibration_logs
+from cvtlab.metrics import run_metrics
+from cvtlab.solvers.scenarios import run_scenario
+from cvtlab.tuning.calibrate import LoggedRun, calibrate, calibrated_setup, tune_overrides
+
+FULL_LOGS = Path(__file__).resolve().parents[2] / "shared" / "validation" / "terps-2024"
+HELD_TOLERANCE_RPM = 50.0
+T300_TOLERANCE_S = 0.15
+LAUNCH_TOLERANCE_RPM = 150.0
+
+
+def _metrics(setup, run):
+    return run_metrics(run, reduction=setup.driveline.reduction, ratio_range=(
+        setup.ratio_range.low_ratio, setup.ratio_range.high_ratio))
+
+
+@pytest.fixture(scope="module")
+def measured():
+    return calibration_logs(example_logs())
+
+
+def _synthetic_log(setup, seed, duration=5.0, noise=True):
+    """A launch of ``setup`` sampled like a logger at 100 Hz, with rpm noise (seeded)."""
+    run = run_scenario(setup, "launch", duration=duration)
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, duration, 0.01)
+    engine = np.interp(t, run["time_s"], run["engine_speed_rpm"])
+    wheel = np.interp(t, run["time_s"], run["wheel_speed_rpm"])
+    if noise:
+        engine = engine + rng.normal(0, 20, t.size)
+        wheel = np.maximum(wheel + rng.normal(0, 3, t.size), 0.0)
+    return {"time_s": t, "engine_speed_rpm": engine, "wheel_speed_rpm": wheel}
+
+
+@pytest.mark.parametrize("noise, tolerance", [(False, 1e-4), (True, 0.05)])
+def test_calibration_recovers_known_parameters_from_a_simulated_log(noise, tolerance):
+    # Noise-free, the fit must return the truth (to the optimizer's xtol); with 20 rpm / 3 rpm
+    # of noise on 100 Hz samples within 5 %: the noise biases the threshold metrics (the
+    # wheels "start to turn" early in noise), which the Jacobian's error bars do not include.
+    truth = {"belt.friction": 0.7, "vehicle.rolling_resistance": 0.04}
+    true_setup = cvtlab.example("baja-gx9-ch440", [f"{k}={v}" for k, v in truth.items()])
+    logs = [(_synthetic_log(true_setup, seed, noise=noise), []) for seed in (1, 2)]
+    start = cvtlab.example("baja-gx9-ch440", ["belt.friction=0.5",
+                                              "vehicle.rolling_resistance=0.02"])
+    result = calibrate(start, logs, list(truth))
+    for k, key in enumerate(truth):
+        fitted, error = result["fitted"][k], result["std_error"][k]
+        print(f"\nnoise {noise}, {key}: true {truth[key]}, fitted {fitted:.6g} +- {error:.2g}")
+        assert fitted == pytest.approx(truth[key], rel=tolerance)
+        assert np.isfinite(error) and error >= 0
+    assert result.summary["cost"] < result.summary["initial_cost"]
+    corr = np.array(result.meta["correlation"])
+    assert corr.shape == (2, 2) and corr[0, 0] == pytest.approx(1.0)
+    assert result.setup.belt.friction == pytest.approx(result["fitted"][0])
+
+
+def test_calibration_errors():
+    setup = cvtlab.example("baja-gx9-ch440")
+    log = _synthetic_log(setup, 0, duration=2.0)
+    with pytest.raises(SetupError, match="fittable"):
+        calibrate(setup, [(log, [])], ["secondary.helix_angle"])  # a tune, never fitted
+    with pytest.raises(SetupError, match="outside the bounds"):
+        calibrate(setup, [(log, [])], ["belt.friction"], bounds={"belt.friction": (0.2, 0.5)})
+    with pytest.raises(SetupError, match="low < high"):
+        calibrate(setup, [(log, [])], ["belt.friction"], bounds={"belt.friction": (0.9, 0.2)})
+    with pytest.raises(SetupError, match="at least one log"):
+        calibrate(setup, [], ["belt.friction"])
+    with pytest.raises(SetupError):
+        calibrate(setup, [(log, [])], [])
+
+
+def test_shipped_calibrated_car_reproduces_each_calibration_run(measured):
+    setup = cvtlab.example("baja-gx9-ch440")
+    assert setup.calibration["fitted"] and len(setup.calibration["logs"]) == 4
+    print("\nrun                    held (sim/meas)   t300 (sim/meas)   launch (sim/meas)")
+    for log, tune in measured:
+        tuned = cvtlab.example("baja-gx9-ch440", tune_overrides(tune, setup))
+        sim = _metrics(tuned, run_scenario(tuned, "launch", duration=6.0))
+        meas = _metrics(tuned, log)
+        print(f"{tune['logfile']:22s} {sim['held_shift_speed_rpm']:5.0f} / "
+              f"{meas['held_shift_speed_rpm']:5.0f}     {sim['time_to_300_wheel_rpm_s']:.2f} / "
+              f"{meas['time_to_300_wheel_rpm_s']:.2f}       {sim['launch_speed_rpm']:5.0f} / "
+              f"{meas['launch_speed_rpm']:5.0f}")
+        assert abs(sim["held_shift_speed_rpm"] - meas["held_shift_speed_rpm"]) \
+            < HELD_TOLERANCE_RPM
+        assert abs(sim["time_to_300_wheel_rpm_s"] - meas["time_to_300_wheel_rpm_s"]) \
+            < T300_TOLERANCE_S
+        assert abs(sim["launch_speed_rpm"] - meas["launch_speed_rpm"]) < LAUNCH_TOLERANCE_RPM
+
+
+def _hole(n):
+    return f"{(0.5 + (n - 4)) * 24:g} deg"  # validation/terps-2024/README.md
+
+
+def test_tune_changes_predict_the_direction_a_tuner_expects():
+    held = {}
+    print()
+    for helix, hole in ((28, 4), (28, 6), (38, 4), (38, 6)):
+        setup = cvtlab.example("baja-gx9-ch440", [f"secondary.helix_angle={helix} deg",
+                                                  f"secondary.torsion_preload={_hole(hole)}"])
+        m = _metrics(setup, run_scenario(setup, "launch", duration=6.0))
+        held[helix, hole] = m["held_shift_speed_rpm"]
+        print(f"helix {helix} deg, hole {hole}: held {m['held_shift_speed_rpm']:.0f} rpm, "
+              f"300 wheel rpm at {m['time_to_300_wheel_rpm_s']:.2f} s")
+    assert held[28, 4] > held[38, 4] and held[28, 6] > held[38, 6]  # lower helix: higher
+    assert held[28, 6] > held[28, 4] and held[38, 6] > held[38, 4]  # more preload: higher
+
+
+@pytest.mark.skipif(not FULL_LOGS.is_dir(), reason="full validation logs not available")
+def test_bundled_trimmed_logs_measure_like_the_full_files(measured):
+    full = calibration_logs(FULL_LOGS)
+    setup = cvtlab.example("baja-gx9-ch440")
+    for (trimmed, _), (original, _) in zip(measured, full, strict=True):
+        a, b = _metrics(setup, trimmed), _metrics(setup, original)
+        for key in ("launch_speed_rpm", "held_shift_speed_rpm", "time_to_300_wheel_rpm_s"):
+            assert a[key] == b[key]
+
+
+def test_calibrated_setup_records_the_fit_and_round_trips(tmp_path):
+    setup = cvtlab.example("baja-gx9-ch440")
+    log = _synthetic_log(setup, 3, duration=3.0)
+    result = calibrate(setup, [LoggedRun(log, "synthetic.log", [])], ["belt.friction"],
+                       max_evaluations=10)
+    record = calibrated_setup(result, date="2026-12-15")
+    assert record.calibration["logs"] == ["synthetic.log"]
+    assert record.calibration["fitted"][0].startswith("belt.friction = ")
+    assert "synthetic.log" in record.annotations["belt.friction"]["source"]
+    target = tmp_path / "calibrated.toml"
+    cvtlab.save_setup(record, target)
+    again = cvtlab.load_setup(target)
+    assert again.calibration == record.calibration
+    assert again.belt.friction == pytest.approx(record.belt.friction, rel=1e-12)
+    text = target.read_text()
+    bad = text.replace('[calibration]\n', '[calibration]\nresidual_rms = 0.2\n')
+    (tmp_path / "bad.toml").write_text(bad)
+    with pytest.raises(SetupError, match="residual_rms"):
+        cvtlab.load_setup(tmp_path / "bad.toml")
+    bad = text.replace('[calibration]\n', '[calibration]\nnote = 3\n')
+    (tmp_path / "bad.toml").write_text(bad)
+    with pytest.raises(SetupError, match="calibration.note"):
+        cvtlab.load_setup(tmp_path / "bad.toml")
+
+
+def test_calibrate_command_writes_the_setup_and_the_plot(tmp_path, capsys):
+    assert main(["example-logs", "-o", str(tmp_path / "logs")]) == 0
+    logs = sorted(str(p) for p in (tmp_path / "logs").glob("*.log"))
+    assert len(logs) == 4 and (tmp_path / "logs" / "tunes.csv").is_file()
+    capsys.readouterr()
+    out, plot = tmp_path / "cal.toml", tmp_path / "cal.png"
+    assert main(["calibrate", "baja-gx9-ch440", logs[0], "--fit",
+                 "vehicle.rolling_resistance", "--max-evaluations", "8", "-o", str(out),
+                 "--plot", str(plot), "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["calibration"]["logs"] == [Path(logs[0]).name]
+    written = tomllib.loads(out.read_text())
+    assert "vehicle.rolling_resistance" in written["calibration"]["fitted"][0]
+    assert cvtlab.load_setup(out).calibration == written["calibration"]
+    assert plot.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--fit", "secondary.helix_angle"], "--fit"),
+    (["--fit", "belt.friction", "--bounds", "belt.friction=0.2"], "--bounds"),
+    (["--fit", "primary.deadzone", "--bounds", "primary.deadzone=0 kg,6 mm"], "deadzone"),
+    (["--fit", "belt.friction", "-o", "out.txt"], "--output"),
+])
+def test_calibrate_command_errors_exit_2(arguments, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    log = str(example_logs() / "8-6-24-tune1-2.log")
+    output = [] if "-o" in arguments else ["-o", "out.toml"]
+    assert main(["calibrate", "baja-gx9-ch440", log, *arguments, *output]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "out.toml").exists()
+
+
+def test_unit_helpers():
+    from cvtlab.tuning.parameters import PARAMETERS
+
+    deadzone = PARAMETERS["primary.deadzone"]
+    assert deadzone.display(2.5e-3) == pytest.approx(2.5)
+    assert deadzone.text(2.5e-3) == "2.5 mm"
+    assert PARAMETERS["belt.friction"].text(0.9) == "0.9"
+    assert math.isclose(PARAMETERS["primary.sheave_friction"].display(4.4482216152605), 1.0)
