@@ -26,6 +26,7 @@ from rich.console import Console
 from rich.table import Table
 
 TIMES = (0.5, 1, 2, 3, 5, 8, 10, 30)
+TIMINGS: dict = {}
 RPM = 30 / math.pi
 PEER_CASE = Path(__file__).resolve().parents[2] / "shared" / "peers" / "cinder-cvt" / \
     "reference_b.json"
@@ -67,12 +68,21 @@ def run_cvtlab(shift_model: str) -> tuple[dict, float]:
     import cvtlab
     from cvtlab.solvers.scenarios import run_scenario
 
+    imported = time.perf_counter()
     setup = cvtlab.example("peer-reference-b")
+    loaded = time.perf_counter()
     result = run_scenario(setup, "launch", duration=30.0, shift_model=shift_model)
     wall = time.perf_counter() - start
+    run_scenario(setup, "launch", duration=30.0, shift_model=shift_model)  # warm
+    warm = time.perf_counter() - start - wall
+    TIMINGS.update(import_s=imported - start, load_s=loaded - imported,
+                   first_run_s=start + wall - loaded, warm_run_s=warm, total_s=wall)
     out = {name: result[name] for name in ("time_s", "engine_speed_rpm", "vehicle_speed_mps",
                                            "cvt_ratio", "distance_m", "slip_speed_mps",
                                            "sheave_travel_mm")}
+    # slip counts once the sheave clamps the belt (cinder reports contact slip only)
+    out["slip_speed_mps"] = np.where(result["primary_capacity_nm"] > 0,
+                                     np.abs(out["slip_speed_mps"]), 0.0)
     out["shift_mm"] = out.pop("sheave_travel_mm")
     return out, wall
 
@@ -129,8 +139,13 @@ def main():
     console.print(f"shift-out time: cvtlab {shift_out_time(ours)}, cinder "
                   f"{shift_out_time(peer)} s")
     ratio = peer_wall / our_wall if math.isfinite(peer_wall) else float("nan")
+    t = TIMINGS
+    console.print(f"cvtlab wall: import {t['import_s']:.3f} s + load {t['load_s']:.3f} s + "
+                  f"first 30 s launch {t['first_run_s']:.3f} s (a second one "
+                  f"{t['warm_run_s']:.3f} s)")
     console.print(f"wall time, 30 s launch (import + load + solve): cvtlab {our_wall:.3f} s, "
-                  f"cinder {peer_wall:.1f} s -> {ratio:.0f}x")
+                  f"cinder {peer_wall:.1f} s -> {ratio:.0f}x (solve only: "
+                  f"{peer_wall / t['first_run_s']:.0f}x)")
 
 
 if __name__ == "__main__":

@@ -278,8 +278,26 @@ def run_demo(args) -> int:
                   f"{rpm('launch_speed_rpm')}, shifts out {rpm('shift_out_speed_rpm')}, holds "
                   f"{rpm('held_shift_speed_rpm')}, top speed {s['top_vehicle_speed_mph']:.1f} "
                   f"mph at {rpm('top_speed_engine_rpm')}")
+    from cvtlab.solvers.scenarios import run_scenario
+
+    launch = run_scenario(setup, "launch")
+    launch.to_csv(folder / "launch.csv")
+    launch.to_json(folder / "launch.json", include_columns=False)
+    launch.plot(folder / "launch.png", shift_curve=curve)
+    launch.plot(folder / "launch.html", shift_curve=curve)
+    ls = launch.summary
+
+    def value(key, scale=1.0, unit="rpm", digits=0):
+        return "—" if ls.get(key) is None else f"{ls[key] * scale:.{digits}f} {unit}"
+
+    console.print(f"30 s launch: engages {value('engagement_speed_rpm')}, belt locks at "
+                  f"{value('lock_up_time_s', unit='s', digits=2)}, holds "
+                  f"{value('held_shift_speed_rpm')}, 0-10 m/s in "
+                  f"{value('time_to_10_mps_s', unit='s', digits=2)}, "
+                  f"{value('distance_at_10_s_m', unit='m', digits=1)} in 10 s (energy balance "
+                  f"{ls['energy_balance_residual']:.1e}, {ls['wall_time_s'] * 1e3:.0f} ms)")
     console.print(f"wrote {folder}/ (check.json, fixed-ratio-*, shift-curve.*, force-map.png, "
-                  "belt.png)")
+                  "belt.png, launch.*)")
     return 0
 
 
