@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from cvtlab.errors import SetupError
+from cvtlab.examples import example_logs
 from cvtlab.io.logs import (
     DROPOUT_FRACTION,
     LogRun,
@@ -20,8 +21,15 @@ from cvtlab.io.logs import (
 )
 from cvtlab.units import to_si
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "validation" / "terps-2024"
+FULL_DATA = Path(__file__).resolve().parents[2] / "shared" / "validation" / "terps-2024"
+# the full files where the shared folder is beside the checkout, else the bundled copy of
+# their launch windows (scripts/trim_terps_logs.py; the same metrics, test_calibrate.py)
+DATA = FULL_DATA if (FULL_DATA / "tunes.csv").is_file() else example_logs()
 LOGS = [f"8-6-24-tune1-{n}.log" for n in (2, 3, 4, 5)]
+needs_full_data = pytest.mark.skipif(
+    not (FULL_DATA / "tunes.csv").is_file(),
+    reason="the whole logger files (with drop-outs outside the launch windows) are not "
+           f"at {FULL_DATA}; the bundled copy holds the windows only")
 needs_data = pytest.mark.skipif(
     not (DATA / "tunes.csv").is_file(),
     reason=f"Terps 2024 calibration logs not found at {DATA} (expected a copy of shared/ "
@@ -50,6 +58,7 @@ def test_header_channels_and_rates():
     assert run.meta["source"].endswith(LOGS[0])
 
 
+@needs_full_data
 @needs_data
 @pytest.mark.parametrize("name", LOGS)
 def test_dropouts_removed_over_whole_file(name):

@@ -33,7 +33,8 @@ from scipy.optimize import brentq
 
 from cvtlab.errors import CvtError, SetupError, SolverError
 from cvtlab.results import Result
-from cvtlab.solvers.simulate_model import (
+from cvtlab.solvers.simulate_model import SHEAVE_DAMPING, SimulationModel
+from cvtlab.solvers.simulate_state import (
     CONTROL,
     DISTANCE,
     E_DRIVELINE,
@@ -46,12 +47,10 @@ from cvtlab.solvers.simulate_model import (
     LOCK,
     LOW,
     N_STATES,
-    SHEAVE_DAMPING,
     SLIP,
     TRAVEL,
     W_E,
     W_S,
-    SimulationModel,
 )
 
 RPM = math.pi / 30.0
