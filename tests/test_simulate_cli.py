@@ -112,3 +112,20 @@ def test_compare_scenario_tabulates_run_differences(tmp_path, capsys):
     assert main(["compare", "baja-gx9-ch440", "--set-b", "secondary.helix_angle=30 deg",
                  "--scenario", "launch", "--duration", "8 s"]) == 0
     assert "held_shift_speed_rpm" in capsys.readouterr().out
+
+
+def test_sled_running_into_powder_backshifts(capsys):
+    # SNOW_RESISTANCE (cvtlab.parts.driveline): powder resists more than the packed trail of
+    # the thesis example; at top speed the step must slow the sled and move the ratio back
+    # toward low (a backshift), with the energy still balanced.
+    assert main(["simulate", "thesis-arctic-cat-2004", "--scenario", "load-step",
+                 "--step-time", "25 s", "--step-snow", "powder", "--duration", "40 s",
+                 "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    s = document["summary"]
+    assert document["meta"]["step_force_n"] > 0
+    assert s["backshift"] > 0
+    assert s["min_vehicle_speed_after_step_mps"] < s["vehicle_speed_before_step_mps"]
+    assert s["energy_balance_residual"] < 5e-3
+    assert main(["simulate", "thesis-arctic-cat-2004", "--step-snow", "powder"]) == 2
+    assert "--step-snow" in capsys.readouterr().err

@@ -48,11 +48,15 @@ def add_scenario_options(parser, *, default=None, load_options=True):
         parser.add_argument("--throttle", default="1",
                             help='constant throttle, e.g. 0.8 or "80 %%" (default 1)')
         parser.add_argument("--extra-mass", help='payload on the vehicle, e.g. "200 lb"')
+        parser.add_argument("--snow", choices=("none", "groomed", "packed", "powder"),
+                            help="snowmobiles: snow condition (default: setup)")
     parser.add_argument("--speed", help='cruise (and load-step under cruise): target speed, '
                                         'e.g. "20 mph"')
     parser.add_argument("--step-time", help='load-step: when the step comes (default 10 s)')
     parser.add_argument("--step-grade", help='load-step: extra grade (default 20 %%)')
     parser.add_argument("--step-force", help='load-step: extra resistance, e.g. "300 N"')
+    parser.add_argument("--step-snow", choices=("none", "groomed", "packed", "powder"),
+                        help="load-step: the snow the sled runs into (snowmobiles)")
     parser.add_argument("--throttle-table", help="throttle: TIME:THROTTLE pairs, e.g. "
                                                  '"0 s:1,3 s:0.4,6 s:1"')
     parser.add_argument("--shift-model", choices=SHIFT_MODELS, default="force",
@@ -95,6 +99,7 @@ def scenario_arguments(args) -> tuple[str, dict]:
         "step_force": ("load_step", lambda: parse_option(args.step_force, "force",
                                                          "--step-force")),
         "throttle_table": ("throttle", lambda: _throttle_table(args.throttle_table)),
+        "step_snow": ("load_step", lambda: args.step_snow),
     }
     for key, (scenarios, parse) in per_scenario.items():
         if getattr(args, key) is None:
@@ -123,6 +128,8 @@ def scenario_arguments(args) -> tuple[str, dict]:
         kwargs["shift_time_constant"] = tau
     if args.extra_mass is not None:
         kwargs["extra_mass"] = parse_option(args.extra_mass, "mass", "--extra-mass")
+    if args.snow is not None:
+        kwargs["snow_condition"] = args.snow
     return name, kwargs
 
 

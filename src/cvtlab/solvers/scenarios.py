@@ -10,7 +10,8 @@ launch     full throttle from rest for ``duration`` (default 30 s)
 drag       launch over a distance (default 500 ft): ``elapsed_time_s``, ``trap_speed_mps``
 hill       launch on a grade (default 15 %)
 load_step  full throttle (or cruise at ``speed``), then at ``step_time`` an extra grade
-           (``step_grade``, default 20 %) and/or force (``step_force``): the backshift
+           (``step_grade``, default 20 %), force (``step_force``) and/or snow
+           (``step_snow="powder"``): the backshift
 throttle   a throttle-vs-time table ``[(t, throttle), ...]`` (piecewise linear)
 cruise     hold ``speed`` with a PI throttle controller
 ========== ====================================================================================
@@ -92,16 +93,30 @@ def hill(setup, *, grade=DEFAULT_HILL_GRADE, duration=30.0, **options):
     return result
 
 
-def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, duration=None,
-              speed=None, **options):
-    """A resistance step at ``step_time``: extra grade and/or extra force (N); full throttle,
-    or cruise control at ``speed``. Summary: the state just before the step and at the end,
+def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, step_snow=None,
+              duration=None, speed=None, **options):
+    """A resistance step at ``step_time``: extra grade, extra force (N) and/or a change of
+    snow (``step_snow="powder"``: the sled runs from its snow into powder; the difference of
+    the two resistance coefficients x weight x cos(grade) is added); full throttle, or
+    cruise control at ``speed``. Summary: the state just before the step and at the end,
     ``backshift`` (ratio change) and the lowest speed after the step."""
+    from cvtlab.parts.driveline import GRAVITY, SNOW_RESISTANCE
+
     step_time = _si(step_time, "time", "step_time")
-    if step_grade is None and step_force is None:
+    if step_grade is None and step_force is None and step_snow is None:
         step_grade = DEFAULT_STEP_GRADE
     grade = _si(step_grade, "angle", "step_grade") or 0.0
     force = _si(step_force, "force", "step_force") or 0.0
+    if step_snow is not None:
+        if step_snow not in SNOW_RESISTANCE:
+            raise SetupError(f"expected one of {', '.join(SNOW_RESISTANCE)}", key="step_snow",
+                             value=step_snow)
+        vehicle = setup.vehicle
+        base = options.get("snow_condition") or vehicle.snow_condition
+        weight = (vehicle.mass + options.get("extra_mass", 0.0)) * GRAVITY
+        base_grade = options.get("grade", vehicle.grade) or 0.0
+        force += (SNOW_RESISTANCE[step_snow] - SNOW_RESISTANCE[base]) * weight * math.cos(
+            base_grade)
     duration = step_time + 20.0 if duration is None else _si(duration, "time", "duration")
     if not 0.0 < step_time < duration:
         raise SetupError("the step must fall inside the run (0 < step_time < duration)",
@@ -110,7 +125,7 @@ def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, durati
     result = simulate(setup, duration=duration, load_steps=[(step_time, grade, force)],
                       cruise_speed=speed, name="load_step", **options)
     result.meta.update(scenario="load_step", step_time_s=step_time, step_grade_rad=grade,
-                       step_force_n=force)
+                       step_force_n=force, step_snow=step_snow)
     t = result["time_s"]
     before = max(int(np.searchsorted(t, step_time)) - 1, 0)
     after = t >= step_time
