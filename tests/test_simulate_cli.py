@@ -19,7 +19,8 @@ TERPS = Path("/work/shared/validation/terps-2024")
 REQUIRED_COLUMNS = ("time_s", "engine_speed_rpm", "secondary_speed_rpm", "cvt_ratio",
                     "sheave_travel_mm", "vehicle_speed_mps", "distance_m", "wheel_speed_rpm",
                     "slip_speed_mps", "primary_clamp_n", "secondary_clamp_n",
-                    "engine_power_kw", "ground_power_kw", "slip_loss_kw")
+                    "engine_power_kw", "ground_power_kw", "slip_loss_kw", "belt_pull_n",
+                    "belt_tight_tension_n", "belt_slack_tension_n")
 
 
 def test_simulate_launch_writes_csv_plot_and_json(tmp_path, capsys):
@@ -37,6 +38,10 @@ def test_simulate_launch_writes_csv_plot_and_json(tmp_path, capsys):
     assert float(rows[0]["engine_speed_rpm"]) == pytest.approx(1980.0, abs=1e-6)
     assert float(rows[0]["wheel_speed_rpm"]) == 0.0
     assert float(rows[-1]["time_s"]) == pytest.approx(6.0, abs=1e-9)
+    for row in rows[::50]:  # the tensions differ by the pull, T1 - T2 = belt torque / r_p
+        pull = abs(float(row["belt_pull_n"]))
+        difference = float(row["belt_tight_tension_n"]) - float(row["belt_slack_tension_n"])
+        assert difference == pytest.approx(pull, rel=1e-9, abs=1e-9)
     assert png.stat().st_size > 10_000
     assert main(["simulate", "baja-gx9-ch440", "--duration", "2 s", "--plot", str(page)]) == 0
     assert "<img" in page.read_text()
