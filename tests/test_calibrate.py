@@ -102,7 +102,8 @@ def test_shipped_calibrated_car_reproduces_each_calibration_run(measured):
     print("\nrun                    held (sim/meas)   t300 (sim/meas)   launch (sim/meas)")
     for log, tune in measured:
         tuned = cvtlab.example("baja-gx9-ch440", tune_overrides(tune, setup))
-        sim = _metrics(tuned, run_scenario(tuned, "launch", duration=6.0))
+        duration = float(np.nanmax(log["time_s"]))  # the same time span as the log
+        sim = _metrics(tuned, run_scenario(tuned, "launch", duration=duration))
         meas = _metrics(tuned, log)
         print(f"{tune['logfile']:22s} {sim['held_shift_speed_rpm']:5.0f} / "
               f"{meas['held_shift_speed_rpm']:5.0f}     {sim['time_to_300_wheel_rpm_s']:.2f} / "

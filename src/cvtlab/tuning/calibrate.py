@@ -34,8 +34,11 @@ from cvtlab.tuning.parameters import parameter, value_of, with_values
 SIGMAS = {"engine_rpm": 50.0, "wheel_rpm": 10.0, "launch_rpm": 50.0, "held_rpm": 15.0,
           "t300_s": 0.05}
 #: Finite-difference step of the Jacobian, as a fraction of each parameter's bound range:
-#: wide enough to step over the small kinks that mode changes leave in the residuals.
+#: wide enough to step over the small kinks that mode changes leave in the residuals (a
+#: first pass), then finer to polish.
 DIFF_STEP = 2e-2
+#: The polishing pass that follows, from the coarse optimum.
+FINE_DIFF_STEP = 1e-3
 #: metric key of run_metrics -> sigma key
 METRICS = {"launch_speed_rpm": "launch_rpm", "held_shift_speed_rpm": "held_rpm",
            "time_to_300_wheel_rpm_s": "t300_s"}
@@ -154,6 +157,19 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
         Unknown parameter, bad bounds, a start value outside them, no usable log.
     SolverError
         A simulation failed during the fit (with the parameter values).
+
+    Examples
+    --------
+    A simulated "log" of the Baja car with 0.04 rolling resistance, fitted from 0.02:
+
+    >>> import cvtlab
+    >>> from cvtlab.solvers.scenarios import run_scenario
+    >>> truth = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.04"])
+    >>> log = run_scenario(truth, "launch", duration=4.0)
+    >>> start = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.02"])
+    >>> fit = calibrate(start, [(log, [])], ["vehicle.rolling_resistance"])
+    >>> round(float(fit["fitted"][0]), 4)
+    0.04
     """
     from scipy.optimize import least_squares
 
@@ -180,7 +196,13 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     ratio = (setup.ratio_range.low_ratio, setup.ratio_range.high_ratio)
     reduction = setup.driveline.reduction
     measured = [run_metrics(run.log, reduction=reduction, ratio_range=ratio) for run in runs]
-    durations = [float(np.nanmax(np.asarray(run.log["time_s"], float))) + 0.05 for run in runs]
+    # each run lasts as long as its log: the held-shift median and the other metrics then
+    # cover the same time span on both sides
+    durations = [float(np.nanmax(np.asarray(run.log["time_s"], float))) for run in runs]
+    for run, duration in zip(runs, durations, strict=True):
+        if not duration > 0:
+            raise SetupError("the log has no samples after time 0 (the throttle opening)",
+                             key="logs", value=run.label)
 
     def to_x(values):
         return np.array([_unit(p, v) for p, v in zip(params, values, strict=True)])
@@ -221,6 +243,13 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     try:
         solution = least_squares(residuals, x0, bounds=(0.0, 1.0), diff_step=DIFF_STEP,
                                  x_scale=1.0, max_nfev=max_evaluations, method="trf")
+        left = max_evaluations - solution.nfev
+        if left > 2 * len(params):  # polish with a finer Jacobian from the coarse optimum
+            fine = least_squares(residuals, solution.x, bounds=(0.0, 1.0),
+                                 diff_step=FINE_DIFF_STEP, x_scale=1.0, max_nfev=left,
+                                 method="trf")
+            if fine.cost <= solution.cost:
+                solution = fine
     finally:
         tracker.close()
     fitted = to_values(solution.x)
