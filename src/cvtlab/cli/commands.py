@@ -388,25 +388,35 @@ COMPARE_METRICS = ("engagement_speed_rpm", "launch_speed_rpm", "shift_out_speed_
                    "power_band_share")
 
 
-def _compare_curves(args, specs):
-    from cvtlab.api import shift_curve
-
-    options = load_options(args)
-    curves, labels = [], []
+def compare_runs(args, specs, run, metrics, *, skip_empty=False):
+    """Load every setup (``--set`` on all, ``--set-b`` on the second and later), ``run``
+    each, and tabulate ``metrics`` of their summaries against the first."""
+    results, labels = [], []
     for index, spec in enumerate(specs):
         overrides = list(args.overrides) + (list(args.overrides_b) if index > 0 else [])
         setup = load(spec, overrides)
-        curves.append(shift_curve(setup, **options))
+        results.append(run(setup))
         label = setup.name or spec
         if index > 0 and args.overrides_b:
             label += " + " + ", ".join(args.overrides_b)
         labels.append(label)
     rows = []
-    for metric in COMPARE_METRICS:
-        values = [c.summary.get(metric) for c in curves]
+    for metric in metrics:
+        values = [result.summary.get(metric) for result in results]
+        if skip_empty and all(v is None for v in values):
+            continue
         base = values[0]
         deltas = [None if v is None or base is None else v - base for v in values[1:]]
         rows.append({"metric": metric, "values": values, "differences": deltas})
+    return results, labels, rows
+
+
+def _compare_curves(args, specs):
+    from cvtlab.api import shift_curve
+
+    options = load_options(args)
+    curves, labels, rows = compare_runs(args, specs, lambda setup: shift_curve(setup, **options),
+                                        COMPARE_METRICS)
     if args.plot:
         curves[0].plot(args.plot, overlays=curves[1:], labels=labels[1:],
                        title="compare: " + " vs ".join(labels))

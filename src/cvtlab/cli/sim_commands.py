@@ -10,6 +10,7 @@ from rich.table import Table
 from cvtlab.cli.commands import (
     _check_outputs,
     _print_summary,
+    compare_runs,
     console,
     load,
     parse_fraction,
@@ -202,25 +203,10 @@ def run_simulate(args) -> int:
     return 0
 
 
-def compare_scenario(args, specs) -> int:
+def compare_scenario(args, specs):
     """``cvtlab compare --scenario``: the same run on every setup, a table of differences."""
-    runs, labels = [], []
-    for index, spec in enumerate(specs):
-        overrides = list(args.overrides) + (list(args.overrides_b) if index > 0 else [])
-        setup = load(spec, overrides)
-        runs.append(run_scenario_for(setup, args))
-        label = setup.name or spec
-        if index > 0 and args.overrides_b:
-            label += " + " + ", ".join(args.overrides_b)
-        labels.append(label)
-    rows = []
-    for metric in SIMULATION_METRICS:
-        values = [run.summary.get(metric) for run in runs]
-        if all(v is None for v in values):
-            continue
-        base = values[0]
-        deltas = [None if v is None or base is None else v - base for v in values[1:]]
-        rows.append({"metric": metric, "values": values, "differences": deltas})
+    runs, labels, rows = compare_runs(args, specs, lambda setup: run_scenario_for(setup, args),
+                                      SIMULATION_METRICS, skip_empty=True)
     if args.plot:
         runs[0].plot(args.plot, overlays=runs[1:], labels=labels[1:],
                      title=f"compare ({args.scenario}): " + " vs ".join(labels))
