@@ -98,7 +98,8 @@ class CalibrationResult(Result):
         return getattr(self, "_runs", [])
 
 
-def _simulate(setup, run, duration):
+def _simulate(setup, duration):
+    """A logged launch is simulated as the ``launch`` scenario over the log's time span."""
     from cvtlab.solvers.scenarios import run_scenario
 
     return run_scenario(setup, "launch", duration=duration)
@@ -210,7 +211,7 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     def to_values(x):
         return [_from_unit(p, u) for p, u in zip(params, x, strict=True)]
 
-    state = {"evaluations": 0, "last": None}
+    state = {"evaluations": 0}
     tracker = _Progress(progress, max_evaluations)
 
     def simulate_all(values):
@@ -218,7 +219,7 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
         for base, run, duration in zip(bases, runs, durations, strict=True):
             trial = with_values(base, dict(zip(keys, values, strict=True)))
             try:
-                sims.append(_simulate(trial, run, duration))
+                sims.append(_simulate(trial, duration))
             except SolverError as exc:
                 shown = ", ".join(f"{k}={v:.6g}" for k, v in zip(keys, values, strict=True))
                 raise SolverError(f"calibration: the run for {run.label} failed at {shown}: "
