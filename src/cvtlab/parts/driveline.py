@@ -70,6 +70,15 @@ class Vehicle:
         snow = self.snow_condition if snow_condition is None else snow_condition
         return self.rolling_resistance + SNOW_RESISTANCE[snow]
 
+    def snow_change_force(self, new_snow: str, snow_condition: str | None = None, *,
+                          grade: float | None = None, extra_mass: float = 0.0) -> float:
+        """Extra resistance (N) when the vehicle runs from ``snow_condition`` (default its
+        own) into ``new_snow``: the change of resistance coefficient x weight x cos(grade)."""
+        grade = self.grade if grade is None else grade
+        weight = (self.mass + extra_mass) * GRAVITY
+        return (self.resistance_coefficient(new_snow)
+                - self.resistance_coefficient(snow_condition)) * weight * math.cos(grade)
+
     def road_load(self, speed, grade: float | None = None, *, extra_mass: float = 0.0,
                   snow_condition: str | None = None):
         """Resisting force (N) at vehicle speed ``speed`` (m/s >= 0).

@@ -100,7 +100,7 @@ def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, step_s
     the two resistance coefficients x weight x cos(grade) is added); full throttle, or
     cruise control at ``speed``. Summary: the state just before the step and at the end,
     ``backshift`` (ratio change) and the lowest speed after the step."""
-    from cvtlab.parts.driveline import GRAVITY, SNOW_RESISTANCE
+    from cvtlab.parts.driveline import SNOW_RESISTANCE
 
     step_time = _si(step_time, "time", "step_time")
     if step_grade is None and step_force is None and step_snow is None:
@@ -111,12 +111,9 @@ def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, step_s
         if step_snow not in SNOW_RESISTANCE:
             raise SetupError(f"expected one of {', '.join(SNOW_RESISTANCE)}", key="step_snow",
                              value=step_snow)
-        vehicle = setup.vehicle
-        base = options.get("snow_condition") or vehicle.snow_condition
-        weight = (vehicle.mass + options.get("extra_mass", 0.0)) * GRAVITY
-        base_grade = options.get("grade", vehicle.grade) or 0.0
-        force += (SNOW_RESISTANCE[step_snow] - SNOW_RESISTANCE[base]) * weight * math.cos(
-            base_grade)
+        force += setup.vehicle.snow_change_force(
+            step_snow, options.get("snow_condition"), grade=options.get("grade"),
+            extra_mass=options.get("extra_mass", 0.0))
     duration = step_time + 20.0 if duration is None else _si(duration, "time", "duration")
     if not 0.0 < step_time < duration:
         raise SetupError("the step must fall inside the run (0 < step_time < duration)",
