@@ -1,6 +1,6 @@
 """Make the bundled copy of the Terps Racing 2024 calibration logs.
 
-The four logs in ``shared/validation/terps-2024`` (MIT licence, copyright 2024 Yehoshua
+The calibration logs in ``shared/validation/terps-2024`` (MIT licence, copyright 2024 Yehoshua
 Halle) are 1-1.4 MB each; the package ships only their launch windows: every row whose
 ``Interval`` (ms) lies within ``t_start - 2000 .. t_end + 1000`` of ``tunes.csv``, the
 header line unchanged, byte for byte. ``tunes.csv`` and ``LICENSE`` are copied as they are

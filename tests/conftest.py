@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import copy
+import os
 import tomllib
 
 import pytest
+from hypothesis import settings
 
 from cvtlab.examples import example_path
 from cvtlab.io.toml_writer import dumps_toml
+
+# The property tests run on a fixed set of examples, so that a red build always reproduces;
+# HYPOTHESIS_PROFILE=explore draws new examples on every run (for hunting edge cases).
+settings.register_profile("fixed", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
 
 
 @pytest.fixture

@@ -167,8 +167,10 @@ def test_solve_tensions_residual_and_reference(f, frac, th, b, mu, tc):
     assert back == pytest.approx(f, rel=1e-12)
     assert s.tight_tension - s.slack_tension == pytest.approx(d, rel=1e-12, abs=1e-9)
     if d > 0:
+        # the test's own T - T_c loses ~T_c / (T2 - T_c) ulps to cancellation
+        cancellation = 1.0 + tc / (s.slack_tension - tc)
         assert (s.tight_tension - tc) / (s.slack_tension - tc) == pytest.approx(
-            math.exp(mu_eff * s.active_arc), rel=1e-12)
+            math.exp(mu_eff * s.active_arc), rel=1e-12 * cancellation)
         assume(s.active_arc > 1e-3)  # bisection resolves alpha to ~1e-16 rad absolute
         ref = bisect_active_arc(2 * math.tan(b) * f, d, th, mu_eff)
         assert s.active_arc == pytest.approx(float(ref), rel=1e-11)

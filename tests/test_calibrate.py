@@ -30,7 +30,8 @@ from cvtlab.metrics import run_metrics
 from cvtlab.solvers.scenarios import run_scenario
 from cvtlab.tuning.calibrate import LoggedRun, calibrate, calibrated_setup, tune_overrides
 
-FULL_LOGS = Path(__file__).resolve().parents[2] / "shared" / "validation" / "terps-2024"
+from shared_data import HAS_TERPS_FULL, TERPS_FULL
+
 HELD_TOLERANCE_RPM = 50.0
 T300_TOLERANCE_S = 0.15
 LAUNCH_TOLERANCE_RPM = 150.0
@@ -98,9 +99,12 @@ def test_calibration_errors():
 
 def test_shipped_calibrated_car_reproduces_each_calibration_run(measured):
     setup = cvtlab.example("baja-gx9-ch440")
-    assert setup.calibration["fitted"] and len(setup.calibration["logs"]) == 4
+    fitted_on = setup.calibration["logs"]
+    assert setup.calibration["fitted"] and fitted_on
     print("\nrun                    held (sim/meas)   t300 (sim/meas)   launch (sim/meas)")
     for log, tune in measured:
+        if tune["logfile"] not in fitted_on:  # the runs its [calibration] record names
+            continue
         tuned = cvtlab.example("baja-gx9-ch440", tune_overrides(tune, setup))
         duration = float(np.nanmax(log["time_s"]))  # the same time span as the log
         sim = _metrics(tuned, run_scenario(tuned, "launch", duration=duration))
@@ -134,9 +138,9 @@ def test_tune_changes_predict_the_direction_a_tuner_expects():
     assert held[28, 6] > held[28, 4] and held[38, 6] > held[38, 4]  # more preload: higher
 
 
-@pytest.mark.skipif(not FULL_LOGS.is_dir(), reason="full validation logs not available")
+@pytest.mark.skipif(not HAS_TERPS_FULL, reason="full validation logs not available")
 def test_bundled_trimmed_logs_measure_like_the_full_files(measured):
-    full = calibration_logs(FULL_LOGS)
+    full = calibration_logs(TERPS_FULL)
     setup = cvtlab.example("baja-gx9-ch440")
     for (trimmed, _), (original, _) in zip(measured, full, strict=True):
         a, b = _metrics(setup, trimmed), _metrics(setup, original)
@@ -172,7 +176,7 @@ def test_calibrated_setup_records_the_fit_and_round_trips(tmp_path):
 def test_calibrate_command_writes_the_setup_and_the_plot(tmp_path, capsys):
     assert main(["example-logs", "-o", str(tmp_path / "logs")]) == 0
     logs = sorted(str(p) for p in (tmp_path / "logs").glob("*.log"))
-    assert len(logs) == 4 and (tmp_path / "logs" / "tunes.csv").is_file()
+    assert len(logs) == 9 and (tmp_path / "logs" / "tunes.csv").is_file()
     capsys.readouterr()
     out, plot = tmp_path / "cal.toml", tmp_path / "cal.png"
     assert main(["calibrate", "baja-gx9-ch440", logs[0], "--fit",

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from cvtlab.errors import SetupError
-from cvtlab.examples import example_logs
 from cvtlab.io.logs import (
     DROPOUT_FRACTION,
     LogRun,
@@ -21,19 +20,28 @@ from cvtlab.io.logs import (
 )
 from cvtlab.units import to_si
 
-FULL_DATA = Path(__file__).resolve().parents[2] / "shared" / "validation" / "terps-2024"
+from shared_data import HAS_TERPS_FULL, TERPS, TERPS_FULL
+
 # the full files where the shared folder is beside the checkout, else the bundled copy of
 # their launch windows (scripts/trim_terps_logs.py; the same metrics, test_calibrate.py)
-DATA = FULL_DATA if (FULL_DATA / "tunes.csv").is_file() else example_logs()
-LOGS = [f"8-6-24-tune1-{n}.log" for n in (2, 3, 4, 5)]
+DATA = TERPS
+#: validation/terps-2024/README.md: four runs of tune 1 (38 deg / hole 6), five of tune 4
+#: (28 deg / hole 4), all at 1980 rpm idle on tune 1 and 2040-2220 rpm on tune 4
+TUNE1 = [f"8-6-24-tune1-{n}.log" for n in (2, 3, 4, 5)]
+TUNE4 = [f"8-6-24-tune4-{n}.log" for n in (1, 2, 3, 4, 5)]
+LOGS = TUNE1 + TUNE4
+#: tunes.csv: each run's idle, rpm
+IDLE_RPM = dict(zip(LOGS, (1980, 1980, 1980, 1980, 2220, 2100, 2040, 2040, 2040), strict=True))
+#: runs whose whole file holds engine readings below 0.85 x idle (missed-pulse halvings)
+WITH_DROPOUTS = ("8-6-24-tune1-2.log", "8-6-24-tune1-3.log", "8-6-24-tune1-4.log",
+                 "8-6-24-tune4-1.log")
 needs_full_data = pytest.mark.skipif(
-    not (FULL_DATA / "tunes.csv").is_file(),
+    not HAS_TERPS_FULL,
     reason="the whole logger files (with drop-outs outside the launch windows) are not "
-           f"at {FULL_DATA}; the bundled copy holds the windows only")
+           f"at {TERPS_FULL}; the bundled copy holds the windows only")
 needs_data = pytest.mark.skipif(
     not (DATA / "tunes.csv").is_file(),
-    reason=f"Terps 2024 calibration logs not found at {DATA} (expected a copy of shared/ "
-           f"beside the repository)")
+    reason=f"Terps 2024 calibration logs not found at {DATA}")
 
 
 @pytest.fixture(scope="module")
@@ -66,12 +74,13 @@ def test_dropouts_removed_over_whole_file(name):
     meta = run.meta
     print(f"{name}: {meta['dropouts_in_file']} engine drop-outs removed at "
           f"{meta['dropout_times']} ms (floor {meta['dropout_floor_rpm']:.0f} rpm)")
-    assert meta["idle_rpm"] == 1980.0 and meta["idle_source"] == "tunes.csv"
+    idle = IDLE_RPM[name]
+    assert meta["idle_rpm"] == idle and meta["idle_source"] == "tunes.csv"
     assert meta["dropouts_removed"] == meta["dropouts_in_file"] == len(meta["dropout_times"])
-    if name != "8-6-24-tune1-5.log":  # tune1-5 has no reading below idle
+    if name in WITH_DROPOUTS:  # the others have no reading below the floor
         assert meta["dropouts_in_file"] > 0
     engine = run["engine_speed_rpm"]
-    assert np.nanmin(engine) >= DROPOUT_FRACTION * 1980.0
+    assert np.nanmin(engine) >= DROPOUT_FRACTION * idle
     assert meta["time_zero_rule"] == "first sample" and meta["window"] is None
 
 
@@ -93,19 +102,21 @@ def test_tunes_table():
 
 @needs_data
 def test_calibration_windows_start_at_launch(calibration):
-    assert len(calibration) == 4
+    assert [tune["logfile"] for _, tune in calibration] == LOGS
     for run, tune in calibration:
         t = run["time_s"]
         engine, wheel = run["engine_speed_rpm"], run["wheel_speed_rpm"]
-        # a ~5.5 s launch window on a uniform 100 Hz grid, NaN-free after gap handling
-        assert 5.3 <= t[-1] <= 5.6
+        idle = IDLE_RPM[tune["logfile"]]
+        # a 4.9-5.9 s launch window (tunes.csv) on a uniform 100 Hz grid, NaN-free after gap
+        # handling
+        assert 4.8 <= t[-1] <= 5.9
         assert np.allclose(np.diff(t), 0.01)
         assert t[0] == 0.0
         assert np.all(np.isfinite(engine)) and np.all(np.isfinite(wheel))
         assert run.meta["gaps_nan"] == {"engine_speed": [], "wheel_speed": []}
         # time 0 at the launch: engine at idle, wheels still, within 40 ms of the table window
         assert abs(run.meta["time_zero"] - tune["t_start"]) <= 40
-        assert abs(engine[0] - 1980.0) <= 100.0
+        assert abs(engine[0] - idle) <= 100.0
         assert wheel[0] < 5.0
         assert engine[30] > 2300.0  # 0.3 s later the engine is well up
         assert "launch" in run.meta["time_zero_rule"]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,13 +15,14 @@ from cvtlab.io.logs import read_csv_log
 from cvtlab.metrics import format_metrics, moving_median, run_metrics
 from cvtlab.results import Result
 
+from shared_data import TERPS
+
 REDUCTION = 8.32
 RADIUS = 0.3175  # 12.5 in
-DATA = Path(__file__).resolve().parents[2] / "shared" / "validation" / "terps-2024"
+DATA = TERPS
 needs_data = pytest.mark.skipif(
     not (DATA / "tunes.csv").is_file(),
-    reason=f"Terps 2024 calibration logs not found at {DATA} (expected a copy of shared/ "
-           f"beside the repository)")
+    reason=f"Terps 2024 calibration logs not found at {DATA}")
 
 
 def trace(t=None):
@@ -211,15 +211,28 @@ def test_moving_median_keeps_monotone_traces(values, holes, half):
     assert np.array_equal(out[np.isfinite(x)], x[np.isfinite(x)])
 
 
+#: validation/terps-2024/README.md, "What the calibration runs show", per tune: the belt
+#: grabs near 2600-2700 rpm; the engine holds about 3000 rpm (38/6) or 3200 rpm (28/4) while
+#: the ratio falls to about 0.8; 300 wheel rpm ~2.0 s (38/6) or ~2.3 s (28/4) after the
+#: wheels start to turn. Bands: those figures widened by the run-to-run scatter the README
+#: gives (held 15-60 rpm sd, t300 0.05-0.1 s) and by idle (tune4-1 idles at 2220 rpm and
+#: launches at 2820 rpm).
+README_BANDS = {
+    "tune1": {"launch": (2450, 2750), "held": (2900, 3100), "t300": (1.8, 2.3),
+              "ratio": (0.75, 0.85), "max": 3400},
+    "tune4": {"launch": (2450, 2900), "held": (3100, 3350), "t300": (2.15, 2.7),
+              "ratio": (0.8, 0.95), "max": 3600},
+}
+
+
 @needs_data
 def test_calibration_runs_match_the_readme():
-    """README: belt grabs near 2600-2700 rpm; holds about 3000 rpm while the ratio falls from
-    about 3.7 to about 0.8 over ~5 s; wheels reach 300 rpm ~2.0 s after they start to turn."""
     from cvtlab.io.logs import calibration_logs
 
     print()
     print(f"{'run':20s} {'launch':>7s} {'held':>6s} {'held GX9':>8s} {'t300':>6s} "
           f"{'t300 mv':>7s} {'low ratio':>9s}")
+    seen = set()
     for run, tune in calibration_logs(DATA):
         m = run_metrics(run, reduction=REDUCTION)
         gx9 = run_metrics(run, reduction=REDUCTION, ratio_range=GX9)
@@ -227,10 +240,13 @@ def test_calibration_runs_match_the_readme():
               f"{m['held_shift_speed_rpm']:6.0f} {gx9['held_shift_speed_rpm']:8.0f} "
               f"{m['time_to_300_wheel_rpm_s']:6.2f} {m['time_to_300_wheel_rpm_from_move_s']:7.2f} "
               f"{m['lowest_ratio']:9.3f}")
-        assert 2450 <= m["launch_speed_rpm"] <= 2750
-        assert 2900 <= m["held_shift_speed_rpm"] <= 3100
-        assert 2900 <= gx9["held_shift_speed_rpm"] <= 3100
-        assert 1.8 <= m["time_to_300_wheel_rpm_from_move_s"] <= 2.3
-        assert 0.75 <= m["lowest_ratio"] <= 0.85
+        band = README_BANDS[tune["logfile"].split("-")[3]]
+        seen.add(tune["logfile"].split("-")[3])
+        assert band["launch"][0] <= m["launch_speed_rpm"] <= band["launch"][1]
+        assert band["held"][0] <= m["held_shift_speed_rpm"] <= band["held"][1]
+        assert band["held"][0] <= gx9["held_shift_speed_rpm"] <= band["held"][1]
+        assert band["t300"][0] <= m["time_to_300_wheel_rpm_from_move_s"] <= band["t300"][1]
+        assert band["ratio"][0] <= m["lowest_ratio"] <= band["ratio"][1]
         assert 0.1 <= m["move_time_s"] <= 0.35
-        assert m["max_engine_speed_rpm"] < 3400
+        assert m["max_engine_speed_rpm"] < band["max"]
+    assert seen == set(README_BANDS)

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import csv
 import json
-from pathlib import Path
 
 import pytest
 
 from cvtlab.cli.main import main
 
-TERPS = Path("/work/shared/validation/terps-2024")
+from shared_data import TERPS
+
 REQUIRED_COLUMNS = ("time_s", "engine_speed_rpm", "secondary_speed_rpm", "cvt_ratio",
                     "sheave_travel_mm", "vehicle_speed_mps", "distance_m", "wheel_speed_rpm",
                     "slip_speed_mps", "primary_clamp_n", "secondary_clamp_n",
@@ -86,7 +86,6 @@ def test_simulate_bad_options_exit_2_naming_the_option(arguments, option, capsys
     assert list(tmp_path.iterdir()) == []  # nothing half-written
 
 
-@pytest.mark.skipif(not TERPS.is_dir(), reason="validation data not available")
 def test_simulate_compare_log_overlays_and_tabulates(tmp_path, capsys):
     png = tmp_path / "overlay.png"
     log = str(TERPS / "8-6-24-tune1-2.log")
