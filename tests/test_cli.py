@@ -14,9 +14,7 @@ from cvtlab.cli.main import main
 
 
 def test_version(capsys):
-    with pytest.raises(SystemExit) as info:
-        main(["--version"])
-    assert info.value.code == 0
+    assert main(["--version"]) == 0
     assert cvtlab.__version__ in capsys.readouterr().out
 
 
@@ -27,12 +25,10 @@ def test_python_dash_m_works_like_cvtlab():
 
 
 def test_unknown_command_and_option_exit_2(capsys):
-    with pytest.raises(SystemExit) as info:
-        main(["shift-it"])
-    assert info.value.code == 2
-    with pytest.raises(SystemExit) as info:
-        main(["check", "baja-gx9-ch440", "--colour"])
-    assert info.value.code == 2
+    assert main(["shift-it"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+    assert main(["check", "baja-gx9-ch440", "--colour"]) == 2
+    assert "--colour" in capsys.readouterr().err
 
 
 def test_examples_lists_all_three(capsys):

@@ -103,6 +103,8 @@ def parse_quantity(value: object, dimension: str) -> pint.Quantity:
     elif isinstance(value, bool):
         raise UnitError(f"expected a quantity of dimension {dimension}, not a boolean")
     elif isinstance(value, int | float):
+        if not math.isfinite(value):
+            raise UnitError(f"{value!r} is not a finite number")
         if dimension == "dimensionless":
             return Q_(float(value), "")
         raise UnitError(

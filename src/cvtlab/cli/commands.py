@@ -57,7 +57,7 @@ def run_example(args) -> int:
     import re
 
     from cvtlab.examples import example_path
-    from cvtlab.io.atomic import atomic_path
+    from cvtlab.io.atomic import check_output, copy_file, write_text
 
     source = example_path(args.name)
     text = source.read_text(encoding="utf-8")
@@ -67,12 +67,14 @@ def run_example(args) -> int:
     target = Path(args.output)
     if target.is_dir():
         target = target / source.name
-    for data_file in re.findall(r'^torque_curve_file\s*=\s*"([^"]+)"', text, re.M):
-        with atomic_path(target.parent / data_file) as tmp:
-            shutil.copyfile(source.parent / data_file, tmp)
-    with atomic_path(target) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    console.print(f"wrote {target}")
+    check_output(target, (".toml",), "-o")
+    data_files = re.findall(r'^torque_curve_file\s*=\s*"([^"]+)"', text, re.M)
+    for data_file in data_files:
+        check_output(target.parent / data_file, None, "-o")
+    for data_file in data_files:
+        copy_file(source.parent / data_file, target.parent / data_file)
+    write_text(target, text)
+    console.print(f"wrote {target}" + "".join(f", {target.parent / f}" for f in data_files))
     return 0
 
 
@@ -200,16 +202,9 @@ def run_fixed_ratio(args) -> int:
 
 
 def _check_outputs(path: str | None, suffixes: tuple[str, ...], option: str) -> None:
-    if path is None:
-        return
-    target = Path(path)
-    if target.suffix.lower() not in suffixes:
-        raise SetupError(f"expected a file ending in {' or '.join(suffixes)}",
-                         file="command line", key=option, value=path)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise SetupError(f"folder {folder} does not exist", file="command line", key=option,
-                         value=path)
+    from cvtlab.io.atomic import check_output
+
+    check_output(path, suffixes, option)
 
 
 def _print_summary(title: str, summary: dict) -> None:
@@ -224,14 +219,25 @@ def _print_summary(title: str, summary: dict) -> None:
 
 
 def run_demo(args) -> int:
-    from cvtlab.api import fixed_ratio
     from cvtlab.examples import example
+    from cvtlab.io.atomic import atomic_folder
 
-    folder = Path(args.output)
-    folder.mkdir(parents=True, exist_ok=True)
     setup = example(args.example)
-    summary = check_summary(setup)
+    target = Path(args.output)
+    # everything is written into a staging folder and moved into place at the end: a full
+    # disk or an interrupt leaves the target as it was
+    with atomic_folder(target, "-o") as staging:
+        _write_demo(setup, staging)
+    console.print(f"wrote {target}/ (check.json, fixed-ratio-*, shift-curve.*, force-map.png, "
+                  "belt.png, launch.*)")
+    return 0
+
+
+def _write_demo(setup, folder: Path) -> None:
+    from cvtlab.api import fixed_ratio
     from cvtlab.io.atomic import write_text
+
+    summary = check_summary(setup)
 
     write_text(folder / "check.json", json.dumps(summary, indent=2) + "\n")
     console.print(f"[bold]{setup.name}[/]: ratio {summary['low_ratio']:.3f} -> "
@@ -296,9 +302,6 @@ def run_demo(args) -> int:
                   f"{value('time_to_10_mps_s', unit='s', digits=2)}, "
                   f"{value('distance_at_10_s_m', unit='m', digits=1)} in 10 s (energy balance "
                   f"{ls['energy_balance_residual']:.1e}, {ls['wall_time_s'] * 1e3:.0f} ms)")
-    console.print(f"wrote {folder}/ (check.json, fixed-ratio-*, shift-curve.*, force-map.png, "
-                  "belt.png, launch.*)")
-    return 0
 
 
 def parse_fraction(text: str, option: str) -> float:

@@ -20,6 +20,18 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USER)
 
 
+def _positive_int(text: str) -> int:
+    """argparse type: a whole number >= 1 (argparse names the option in its message)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") \
+            from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value}")
+    return value
+
+
 def _add_set(parser):
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
@@ -159,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="calibrated setup to write (.toml)")
     p.add_argument("--plot", help="measured vs simulated runs (.png or .html)")
     p.add_argument("--json", action="store_true", help="print the fit as JSON")
-    p.add_argument("--max-evaluations", type=int, default=200,
+    p.add_argument("--max-evaluations", type=_positive_int, default=200,
                    help="limit on model evaluations (default 200)")
     p.add_argument("--no-tunes", action="store_true",
                    help="ignore a tunes.csv beside the logs (all runs use the setup as given)")
@@ -176,9 +188,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _exit_on_sigterm() -> None:
+    """SIGTERM ends the command like Ctrl-C does: unwinding, so that atomic writers remove
+    their temporary files (exit status 143 = 128 + SIGTERM)."""
+    import signal
+
+    def handler(signum, frame):
+        raise SystemExit(128 + signum)
+
+    try:
+        signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread (embedded use): leave signals alone
+        pass
+
+
 def main(argv=None) -> int:
+    _exit_on_sigterm()
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a usage error (exit 2)
+        return exc.code if isinstance(exc.code, int) else EXIT_USER
     if args.command is None:
         parser.print_help()
         return EXIT_USER

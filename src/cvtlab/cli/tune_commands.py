@@ -118,12 +118,11 @@ def run_example_logs(args) -> int:
         for path in files:
             console.print(str(path))
         return 0
-    target = Path(args.output)
-    target.mkdir(parents=True, exist_ok=True)
-    from cvtlab.io.atomic import atomic_path
+    from cvtlab.io.atomic import atomic_folder
 
-    for path in files:
-        with atomic_path(target / path.name) as tmp:
-            shutil.copyfile(path, tmp)
+    target = Path(args.output)
+    with atomic_folder(target, "-o") as staging:
+        for path in files:
+            shutil.copyfile(path, staging / path.name)
     console.print(f"wrote {len(files)} files to {target}/ ({', '.join(p.name for p in files)})")
     return 0

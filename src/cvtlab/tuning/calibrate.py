@@ -176,6 +176,10 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
 
     from cvtlab.metrics import run_metrics
 
+    if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or \
+            max_evaluations < 1:
+        raise SetupError("expected a whole number >= 1", key="max_evaluations",
+                         value=max_evaluations)
     keys = list(dict.fromkeys(fit))
     if not keys:
         raise SetupError("name at least one parameter to fit", key="--fit")
