@@ -38,6 +38,7 @@ DEG = math.pi / 180.0
 # Tolerances
 ENERGY_TOLERANCE = 5e-3  # relative energy-balance residual (the brief: < 0.5 %)
 PIECES_TOLERANCE = 1e-9  # fast scalar pieces vs CvtModel / Drive methods, relative
+LBF = 4.4482216152605  # N
 QUASI_STATIC_TOLERANCE = 0.01  # engine rpm, slow run vs quasi-static shift curve
 FIXED_RATIO_TOLERANCE = 1e-6  # driver speed, locked fixed ratio vs simulate_fixed_ratio
 CONVERGENCE_TOLERANCE = 1e-3  # speed at 5 s, tolerances halved
@@ -62,6 +63,8 @@ def _variants():
         baja.secondary, helix_angle=None, helix_segments=((40 * DEG, 0.006), (33 * DEG, None)),
         helix_transition=0.002, helix_friction=0.08)
     setups["baja-multi-helix"] = baja.replace(secondary=secondary)
+    setups["baja-sheave-friction"] = baja.replace(primary=dataclasses.replace(
+        baja.primary, sheave_friction=20 * LBF))
     thesis = setups["thesis-arctic-cat-2004"]
     setups["thesis-creep"] = thesis.replace(belt=dataclasses.replace(thesis.belt,
                                                                      thrust_model="creep"))
@@ -108,11 +111,12 @@ def test_fast_pieces_equal_cvt_model_methods(name):
         assert _close(fast.secondary_clamp(tau * geo[1] / geo[0], s, d, geo),
                       float(model.secondary_clamp(tau * geo[1] / geo[0], s, d)))
         assert _close(fast.required(tau, w, s, d, geo),
-                      float(model.primary_required(tau, w, s, d))), (s, w, tau, d)
+                      float(model.sheave_force_required(tau, w, s, d))), (s, w, tau, d)
         linear = fast.required_linear(w, s, d, geo)
         if linear is not None:  # the exact linear form of the uniform closure
             assert _close(linear[0] + linear[1] * max(tau, 0.0),
-                          float(model.primary_required(tau, w, s, d)), tol=1e-12, floor=1e-9)
+                          float(model.sheave_force_required(tau, w, s, d)), tol=1e-12,
+                          floor=1e-9)
         assert _close(fast.engine_torque(w, 0.7), float(drive.engine_torque(w, 0.7)))
     for v in (0.0, 0.01, 0.3, 5.0, 17.0, 40.0):
         assert _close(fast.road_load(v, 0), float(drive.road_load(np.asarray(v)))), v
@@ -210,12 +214,13 @@ def test_locked_fixed_ratio_reproduces_the_fixed_ratio_model(baja):
         assert np.allclose(run["cvt_ratio"], float(model.ratio_at(travel)), rtol=1e-12)
 
 
-@pytest.mark.parametrize("name", ["baja-gx9-ch440", "peer-reference-b"])
+@pytest.mark.parametrize("name", ["baja-gx9-ch440", "peer-reference-b", "baja-sheave-friction"])
 def test_slow_launch_follows_the_quasi_static_accelerate_curve(name):
     """A launch 20x slower (inertia dyno drum at the wheels) follows the quasi-static
     ``accelerate`` curve (belt carries the engine torque; the engine holds its speed in the
-    shift, so the engine's inertia torque vanishes) to 1 % in engine rpm."""
-    setup = cvtlab.example(name)
+    shift, so the engine's inertia torque vanishes) to 1 % in engine rpm; with the moving
+    sheave's mass and sliding friction of the setup acting in both."""
+    setup = VARIANTS[name]
     drum = 20 * api.reflected_driven_inertia(setup) * setup.driveline.reduction ** 2
     run = simulate(setup, duration=200.0, extra_inertia=drum, output_step=0.05)
     curve = api.shift_curve(setup, points=400)
@@ -302,19 +307,6 @@ def test_baja_launch_against_the_measured_runs(baja_launch):
     assert t300 is not None and s["slip_energy_j"] > 0
     assert s["energy_balance_residual"] < ENERGY_TOLERANCE
     assert np.all(np.diff(r["distance_m"]) >= -1e-12)
-
-
-def test_timing_of_30_s_launches():
-    for name in ("baja-gx9-ch440", "peer-reference-b"):
-        setup = cvtlab.example(name)
-        api.cvt_model(setup)  # build the tables first (cached per setup)
-        start = time.perf_counter()
-        run = simulate(setup, duration=30.0)
-        wall = time.perf_counter() - start
-        print(f"\n30 s launch of {name}: {wall:.3f} s wall ({run.meta['rhs_evaluations']} RHS "
-              f"calls, {run.meta['segments']} segments; integration "
-              f"{run.meta['integration_time_s']:.3f} s, 10 ms output "
-              f"{run.meta['output_time_s']:.3f} s)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -450,3 +442,21 @@ def test_bad_options(baja):
         SimulationModel(baja, sheave_damping=0.0)
     with pytest.raises(SetupError):
         simulate(baja, shift_model="lag", sheave_mass=1.0)
+
+
+def test_moving_sheave_mass_and_friction_of_the_setup_act(baja):
+    """A field that is read must act: the peer case's 1.0681 kg moving sheave is the time
+    domain's sheave mass, and sliding friction raises the upshift rpm as it does in the shift
+    curve."""
+    peer = cvtlab.example("peer-reference-b")
+    run = simulate(peer, duration=2.0)
+    assert run.meta["sheave_mass_kg"] == pytest.approx(1.0681)
+    assert simulate(peer, duration=2.0, sheave_mass=0.0).meta["sheave_mass_kg"] == 0.0
+    rough = VARIANTS["baja-sheave-friction"]
+    plain = simulate(baja, duration=6.0).summary["held_shift_speed_rpm"]
+    rubbing = simulate(rough, duration=6.0).summary["held_shift_speed_rpm"]
+    curve_plain = api.shift_curve(baja).summary["held_shift_speed_rpm"]
+    curve_rubbing = api.shift_curve(rough).summary["held_shift_speed_rpm"]
+    print(f"\n20 lbf sheave friction: held {plain:.0f} -> {rubbing:.0f} rpm in time, "
+          f"{curve_plain:.0f} -> {curve_rubbing:.0f} rpm quasi-static")
+    assert rubbing > plain + 10 and curve_rubbing > curve_plain + 10

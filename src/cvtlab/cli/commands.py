@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 from pathlib import Path
 
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from cvtlab.conditions import condition, optional_condition
 from cvtlab.errors import SetupError
 
 RPM = math.pi / 30.0
@@ -168,16 +168,12 @@ def run_fixed_ratio(args) -> int:
     from cvtlab.api import fixed_ratio
 
     setup = load(args.setup, args.overrides)
-    torque = parse_option(args.torque, "torque", "--torque")
-    duration = parse_option(args.duration, "time", "--duration")
-    damping = parse_option(args.driven_damping, "rotational_damping", "--driven-damping")
-    equilibrium = parse_option(args.equilibrium_speed, "angular_speed", "--equilibrium-speed")
-    if duration is not None and duration <= 0:
-        raise SetupError("expected a duration > 0", file="command line", key="--duration",
-                         value=args.duration)
-    if damping is not None and damping < 0:
-        raise SetupError("expected a damping >= 0", file="command line",
-                         key="--driven-damping", value=args.driven_damping)
+    torque = optional_condition("torque", args.torque, option="--torque")
+    duration = optional_condition("duration", args.duration, option="--duration")
+    damping = optional_condition("driven_damping", args.driven_damping,
+                                 option="--driven-damping")
+    equilibrium = optional_condition("engine_speed", args.equilibrium_speed,
+                                     option="--equilibrium-speed")
     if equilibrium is not None and damping is not None:
         raise SetupError("give --driven-damping or --equilibrium-speed, not both",
                          file="command line", key="--equilibrium-speed")
@@ -304,38 +300,12 @@ def _write_demo(setup, folder: Path) -> None:
                   f"{ls['energy_balance_residual']:.1e}, {ls['wall_time_s'] * 1e3:.0f} ms)")
 
 
-def parse_fraction(text: str, option: str) -> float:
-    """``0.8``, ``"80 %"`` or ``"80 percent"`` -> 0.8, with a named error."""
-    raw = text.strip().replace("%", " percent")
-    try:
-        value = float(raw)
-    except ValueError:
-        from cvtlab.units import Q_
-
-        try:
-            value = float(Q_(raw).to("").magnitude)
-        except Exception:  # pint raises many kinds for garbage; all mean "not a fraction"
-            raise SetupError("expected a fraction such as 0.8 or '80 %'", file="command line",
-                             key=option, value=text) from None
-    return value
-
-
-def parse_grade(text: str | None) -> float | None:
-    """A grade as an angle ("5 deg") or a percentage ("10 %" = rise/run) -> rad."""
-    if text is None:
-        return None
-    if "%" in text or "percent" in text:
-        return math.atan(parse_fraction(text, "--grade"))
-    return parse_option(text, "angle", "--grade")
-
-
 def load_options(args) -> dict:
-    throttle = parse_fraction(args.throttle, "--throttle")
-    if not 0 < throttle <= 1:
-        raise SetupError("expected a throttle in (0, 1]", file="command line", key="--throttle",
-                         value=args.throttle)
-    extra = parse_option(args.extra_mass, "mass", "--extra-mass") or 0.0
-    return dict(throttle=throttle, grade=parse_grade(args.grade), extra_mass=extra,
+    """Throttle, grade, payload, snow, mode and direction of a quasi-static run."""
+    return dict(throttle=condition("throttle", args.throttle, option="--throttle"),
+                grade=optional_condition("grade", args.grade, option="--grade"),
+                extra_mass=optional_condition("extra_mass", args.extra_mass,
+                                              option="--extra-mass") or 0.0,
                 snow_condition=args.snow, mode=args.mode, direction=args.direction)
 
 
@@ -476,12 +446,9 @@ def run_gearbox(args) -> int:
         except ValueError:
             raise SetupError("expected comma-separated numbers, e.g. 3.9,2.4,1.5,0.9",
                              file="command line", key="--ratios", value=args.ratios) from None
-    shift_speed = parse_option(args.shift_speed, "angular_speed", "--shift-speed")
-    shift_time = parse_option(args.shift_time, "time", "--shift-time")
-    duration = parse_option(args.duration, "time", "--duration")
-    if duration <= 0 or shift_time < 0:
-        raise SetupError("expected a positive duration and a shift time >= 0",
-                         file="command line", key="--duration", value=args.duration)
+    shift_speed = optional_condition("shift_speed", args.shift_speed, option="--shift-speed")
+    shift_time = condition("shift_time", args.shift_time, option="--shift-time")
+    duration = condition("duration", args.duration, option="--duration")
     _check_outputs(args.plot, (".png", ".html"), "--plot")
     _check_outputs(args.csv, (".csv",), "--csv")
     run, curve, comparison = gearbox_comparison(setup, ratios, shift_speed=shift_speed,

@@ -13,11 +13,9 @@ from cvtlab.cli.commands import (
     compare_runs,
     console,
     load,
-    parse_fraction,
-    parse_grade,
-    parse_option,
     read_log,
 )
+from cvtlab.conditions import condition
 from cvtlab.errors import SetupError
 
 SCENARIO_NAMES = ("launch", "drag", "hill", "load-step", "throttle", "cruise")
@@ -72,73 +70,61 @@ def _throttle_table(text):
         if not sep:
             raise SetupError("expected TIME:THROTTLE pairs, e.g. '0 s:1,3 s:0.4'",
                              file="command line", key="--throttle-table", value=text)
-        throttle = parse_fraction(value, "--throttle-table")
-        if not 0.0 <= throttle <= 1.0:
-            raise SetupError("expected throttles in [0, 1]", file="command line",
-                             key="--throttle-table", value=text)
-        table.append((parse_option(when.strip(), "time", "--throttle-table"), throttle))
+        table.append((condition("time_point", when.strip(), option="--throttle-table"),
+                      condition("throttle_point", value.strip(), option="--throttle-table")))
     return table
+
+
+#: scenario option -> (the scenarios that take it, its run condition or None for text)
+_PER_SCENARIO = {
+    "distance": (("drag",), "distance"),
+    "speed": (("cruise", "load_step"), "speed"),
+    "step_time": (("load_step",), "step_time"),
+    "step_grade": (("load_step",), "step_grade"),
+    "step_force": (("load_step",), "step_force"),
+    "step_snow": (("load_step",), None),
+    "throttle_table": (("throttle",), None),
+}
 
 
 def scenario_arguments(args) -> tuple[str, dict]:
     """(scenario name for :func:`run_scenario`, its keyword arguments) from the options;
-    every quantity is parsed here so a bad one names its option."""
+    every quantity is read by :func:`cvtlab.conditions.condition`, so a bad one names its
+    option and shows the value as written."""
     name = args.scenario.replace("-", "_")
     kwargs = {"shift_model": args.shift_model}
-    duration = parse_option(args.duration, "time", "--duration")
-    if duration is not None:
-        if duration <= 0:
-            raise SetupError("expected a duration > 0", file="command line", key="--duration",
-                             value=args.duration)
-        kwargs["duration"] = duration
-    per_scenario = {
-        "distance": ("drag", lambda: parse_option(args.distance, "length", "--distance")),
-        "speed": (("cruise", "load_step"),
-                  lambda: parse_option(args.speed, "speed", "--speed")),
-        "step_time": ("load_step", lambda: parse_option(args.step_time, "time", "--step-time")),
-        "step_grade": ("load_step", lambda: _grade(args.step_grade, "--step-grade")),
-        "step_force": ("load_step", lambda: parse_option(args.step_force, "force",
-                                                         "--step-force")),
-        "throttle_table": ("throttle", lambda: _throttle_table(args.throttle_table)),
-        "step_snow": ("load_step", lambda: args.step_snow),
-    }
-    for key, (scenarios, parse) in per_scenario.items():
-        if getattr(args, key) is None:
+    if args.duration is not None:
+        kwargs["duration"] = condition("duration", args.duration, option="--duration")
+    for key, (scenarios, quantity) in _PER_SCENARIO.items():
+        value = getattr(args, key)
+        if value is None:
             continue
-        if name not in (scenarios if isinstance(scenarios, tuple) else (scenarios,)):
-            option = "--" + key.replace("_", "-")
+        option = "--" + key.replace("_", "-")
+        if name not in scenarios:
             raise SetupError(f"the {args.scenario} scenario takes no {option}",
-                             file="command line", key=option, value=getattr(args, key))
-        kwargs[key] = parse()
+                             file="command line", key=option, value=value)
+        if key == "throttle_table":
+            kwargs[key] = _throttle_table(value)
+        else:
+            kwargs[key] = value if quantity is None else condition(quantity, value,
+                                                                   option=option)
     if args.grade is not None:
-        kwargs["grade"] = _grade(args.grade, "--grade")
-    throttle = parse_fraction(args.throttle, "--throttle")
-    if not 0.0 < throttle <= 1.0:
-        raise SetupError("expected a throttle in (0, 1]", file="command line",
-                         key="--throttle", value=args.throttle)
+        kwargs["grade"] = condition("grade", args.grade, option="--grade")
+    throttle = condition("throttle", args.throttle, option="--throttle")
     if throttle != 1.0:
         if name in ("throttle", "cruise"):
             raise SetupError(f"the {args.scenario} scenario sets its own throttle",
                              file="command line", key="--throttle", value=args.throttle)
         kwargs["throttle"] = throttle
     if args.shift_time_constant is not None:
-        tau = parse_option(args.shift_time_constant, "time", "--shift-time-constant")
-        if tau <= 0:
-            raise SetupError("expected a time constant > 0", file="command line",
-                             key="--shift-time-constant", value=args.shift_time_constant)
-        kwargs["shift_time_constant"] = tau
+        kwargs["shift_time_constant"] = condition("shift_time_constant",
+                                                  args.shift_time_constant,
+                                                  option="--shift-time-constant")
     if args.extra_mass is not None:
-        kwargs["extra_mass"] = parse_option(args.extra_mass, "mass", "--extra-mass")
+        kwargs["extra_mass"] = condition("extra_mass", args.extra_mass, option="--extra-mass")
     if args.snow is not None:
         kwargs["snow_condition"] = args.snow
     return name, kwargs
-
-
-def _grade(text, option):
-    try:
-        return parse_grade(text)
-    except SetupError as exc:
-        raise SetupError(exc.detail, file="command line", key=option, value=text) from None
 
 
 def run_scenario_for(setup, args):

@@ -17,9 +17,9 @@ from cvtlab.errors import GeometryError, SetupError, UnitError
 from cvtlab.io.torque_file import read_torque_csv
 from cvtlab.parts import SECTIONS
 from cvtlab.parts.engine import TorqueCurve
-from cvtlab.parts.spec import REQUIRED, part_fields
+from cvtlab.parts.spec import REQUIRED, in_range, part_fields, range_text
 from cvtlab.setup import Setup
-from cvtlab.units import example_unit, format_quantity, to_si
+from cvtlab.units import example_unit, to_si
 
 TOP_LEVEL_TEXT = ("name", "description", "source")
 #: Keys of the optional ``[calibration]`` record (written by ``cvtlab calibrate``): text or
@@ -38,30 +38,9 @@ def _unknown(file: str, key_path: str, key: str, known) -> SetupError:
                       f"{', '.join(sorted(known))})", file=file, key=key_path)
 
 
-def _range_text(meta: dict) -> str:
-    dimension = meta.get("dimension", "dimensionless")
-    unit = meta.get("unit") if meta.get("unit") is not None else example_unit(dimension)
-
-    def show(value):
-        return format_quantity(value, dimension, unit or None, digits=4) if unit else f"{value:g}"
-
-    parts = []
-    if meta.get("minimum") is not None:
-        parts.append((">" if meta.get("exclusive_minimum") else ">=") + " " +
-                     show(meta["minimum"]))
-    if meta.get("maximum") is not None:
-        parts.append(("<" if meta.get("exclusive_maximum") else "<=") + " " +
-                     show(meta["maximum"]))
-    return " and ".join(parts)
-
-
 def _check_range(value: float, meta: dict, file: str, key_path: str, given: Any) -> None:
-    low, high = meta.get("minimum"), meta.get("maximum")
-    too_low = low is not None and (value <= low if meta.get("exclusive_minimum") else value < low)
-    too_high = high is not None and (value >= high if meta.get("exclusive_maximum")
-                                     else value > high)
-    if too_low or too_high:
-        raise SetupError(f"out of range; expected {_range_text(meta)}", file=file,
+    if not in_range(value, meta):
+        raise SetupError(f"out of range; expected {range_text(meta)}", file=file,
                          key=key_path, value=given)
 
 

@@ -81,3 +81,32 @@ def table_list(doc: str, keys: dict[str, str], *, required: tuple[str, ...] = ()
 def part_fields(cls) -> list[dataclasses.Field]:
     """The schema fields of a part class, in declaration order."""
     return [f for f in dataclasses.fields(cls) if "kind" in f.metadata]
+
+
+def in_range(value: float, meta: dict) -> bool:
+    """Whether an SI ``value`` lies inside the field's ``minimum``/``maximum``."""
+    low, high = meta.get("minimum"), meta.get("maximum")
+    too_low = low is not None and (value <= low if meta.get("exclusive_minimum") else value < low)
+    too_high = high is not None and (value >= high if meta.get("exclusive_maximum")
+                                     else value > high)
+    return not (too_low or too_high)
+
+
+def range_text(meta: dict) -> str:
+    """The field's range in its own unit, e.g. ``">= -45 deg and <= 45 deg"``."""
+    from cvtlab.units import example_unit, format_quantity
+
+    dimension = meta.get("dimension", "dimensionless")
+    unit = meta.get("unit") if meta.get("unit") is not None else example_unit(dimension)
+
+    def show(value):
+        return format_quantity(value, dimension, unit or None, digits=4) if unit else f"{value:g}"
+
+    parts = []
+    if meta.get("minimum") is not None:
+        parts.append((">" if meta.get("exclusive_minimum") else ">=") + " " +
+                     show(meta["minimum"]))
+    if meta.get("maximum") is not None:
+        parts.append(("<" if meta.get("exclusive_maximum") else "<=") + " " +
+                     show(meta["maximum"]))
+    return " and ".join(parts)

@@ -163,15 +163,21 @@ class CvtModel:
             state.tight_tension, state.slack_tension, state.active_arc, th_p,
             self.primary_half_angle, self.belt_friction, tc)
 
-    def residual(self, omega, s, primary_torque, direction=1.0):
-        """Primary sheave force balance, N: available minus required (0 = equilibrium).
+    def sheave_force_required(self, primary_torque, omega, s, direction=1.0):
+        """Force (N) the flyweights and spring must put on the moving sheave to move it in
+        ``direction``: the clamp the belt needs plus the sheave's sliding friction.
 
-        The moving sheave's sliding friction opposes its motion: it takes from the
-        flyweights when closing the sheave (upshift, ``direction`` +1) and from the belt
-        when opening it (backshift, -1).
+        The friction opposes the motion: it takes from the flyweights when closing the
+        sheave (upshift, ``direction`` +1) and from the belt when opening it (backshift, -1).
         """
-        return (self.primary_available(omega, s) - direction * self.sheave_friction
-                - self.primary_required(primary_torque, omega, s, direction))
+        return (self.primary_required(primary_torque, omega, s, direction)
+                + direction * self.sheave_friction)
+
+    def residual(self, omega, s, primary_torque, direction=1.0):
+        """Primary sheave force balance, N: available minus required (0 = equilibrium),
+        :meth:`primary_available` - :meth:`sheave_force_required`."""
+        return (self.primary_available(omega, s)
+                - self.sheave_force_required(primary_torque, omega, s, direction))
 
     def primary_capacity(self, omega, s):
         """Torque (N m) the primary clamp can hold at gross slip: 2 mu r_p F / cos(beta)."""

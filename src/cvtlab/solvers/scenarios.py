@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from cvtlab.conditions import optional_condition
 from cvtlab.errors import SetupError
 from cvtlab.solvers.simulate import SimulationResult, simulate
 
@@ -37,30 +38,14 @@ DEFAULT_HILL_GRADE = math.atan(0.15)  # rad (15 %)
 DEFAULT_STEP_GRADE = math.atan(0.20)  # rad (20 %)
 
 
-def _si(value, dimension, key):
-    """A float (SI) or a string with units -> SI float; grades also accept ``"10 %"``."""
-    if value is None:
-        return None
-    if isinstance(value, str):
-        text = value.strip()
-        if dimension == "angle" and text.endswith("%"):
-            try:
-                return math.atan(float(text[:-1]) / 100.0)
-            except ValueError:
-                raise SetupError("expected a grade such as '10 %'", key=key,
-                                 value=value) from None
-        from cvtlab.units import to_si
-
-        return to_si(text, dimension)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise SetupError(f"expected a number (SI) or a string with units ({dimension})", key=key,
-                         value=value)
-    return float(value)
+def _si(value, key):
+    """A run condition (SI float or string with units) -> checked SI float, or None."""
+    return optional_condition(key, value)
 
 
 def launch(setup, *, duration=30.0, **options) -> SimulationResult:
     """Full throttle from idle at rest (time 0 = throttle opens)."""
-    result = simulate(setup, duration=_si(duration, "time", "duration"), name="launch",
+    result = simulate(setup, duration=_si(duration, "duration"), name="launch",
                       **options)
     result.meta["scenario"] = "launch"
     return result
@@ -72,8 +57,8 @@ def drag(setup, *, distance=DEFAULT_DRAG_DISTANCE, duration=120.0, **options):
     ``summary['elapsed_time_s']`` and ``['trap_speed_mps']`` (speed at the line) are None
     if the distance is not reached within ``duration``.
     """
-    distance = _si(distance, "length", "distance")
-    result = simulate(setup, duration=_si(duration, "time", "duration"), stop_distance=distance,
+    distance = _si(distance, "distance")
+    result = simulate(setup, duration=_si(duration, "duration"), stop_distance=distance,
                       name="drag", **options)
     result.meta.update(scenario="drag", distance_m=distance)
     result.summary["drag_distance_m"] = distance
@@ -85,8 +70,8 @@ def drag(setup, *, distance=DEFAULT_DRAG_DISTANCE, duration=120.0, **options):
 def hill(setup, *, grade=DEFAULT_HILL_GRADE, duration=30.0, **options):
     """Launch on a grade (rad, ``"8 deg"`` or ``"15 %"``); the vehicle is held until the
     drive torque beats the grade."""
-    grade = _si(grade, "angle", "grade")
-    result = simulate(setup, duration=_si(duration, "time", "duration"), grade=grade,
+    grade = _si(grade, "grade")
+    result = simulate(setup, duration=_si(duration, "duration"), grade=grade,
                       name="hill", **options)
     result.meta["scenario"] = "hill"
     result.summary["grade_rad"] = grade
@@ -102,11 +87,11 @@ def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, step_s
     ``backshift`` (ratio change) and the lowest speed after the step."""
     from cvtlab.parts.driveline import SNOW_RESISTANCE
 
-    step_time = _si(step_time, "time", "step_time")
+    step_time = _si(step_time, "step_time")
     if step_grade is None and step_force is None and step_snow is None:
         step_grade = DEFAULT_STEP_GRADE
-    grade = _si(step_grade, "angle", "step_grade") or 0.0
-    force = _si(step_force, "force", "step_force") or 0.0
+    grade = _si(step_grade, "step_grade") or 0.0
+    force = _si(step_force, "step_force") or 0.0
     if step_snow is not None:
         if step_snow not in SNOW_RESISTANCE:
             raise SetupError(f"expected one of {', '.join(SNOW_RESISTANCE)}", key="step_snow",
@@ -114,11 +99,11 @@ def load_step(setup, *, step_time=10.0, step_grade=None, step_force=None, step_s
         force += setup.vehicle.snow_change_force(
             step_snow, options.get("snow_condition"), grade=options.get("grade"),
             extra_mass=options.get("extra_mass", 0.0))
-    duration = step_time + 20.0 if duration is None else _si(duration, "time", "duration")
+    duration = step_time + 20.0 if duration is None else _si(duration, "duration")
     if not 0.0 < step_time < duration:
         raise SetupError("the step must fall inside the run (0 < step_time < duration)",
                          key="step_time", value=step_time)
-    speed = _si(speed, "speed", "speed")
+    speed = _si(speed, "speed")
     result = simulate(setup, duration=duration, load_steps=[(step_time, grade, force)],
                       cruise_speed=speed, name="load_step", **options)
     result.meta.update(scenario="load_step", step_time_s=step_time, step_grade_rad=grade,
@@ -144,8 +129,8 @@ def throttle(setup, *, throttle_table=None, duration=None, **options):
     if not throttle_table:
         raise SetupError("the throttle scenario needs throttle_table=[(time, throttle), ...]",
                          key="throttle_table", value=throttle_table)
-    table = [(_si(t, "time", "throttle_table"), float(u)) for t, u in throttle_table]
-    duration = table[-1][0] + 5.0 if duration is None else _si(duration, "time", "duration")
+    table = [(_si(t, "time_point"), _si(u, "throttle_point")) for t, u in throttle_table]
+    duration = table[-1][0] + 5.0 if duration is None else _si(duration, "duration")
     result = simulate(setup, duration=duration, throttle=table, name="throttle", **options)
     result.meta["scenario"] = "throttle"
     return result
@@ -154,10 +139,10 @@ def throttle(setup, *, throttle_table=None, duration=None, **options):
 def cruise(setup, *, speed=None, duration=30.0, **options):
     """Hold ``speed`` (m/s or ``"20 mph"``) with a PI throttle controller from rest;
     summary: the speed error over the last quarter of the run."""
-    speed = _si(speed, "speed", "speed")
+    speed = _si(speed, "speed")
     if speed is None or speed <= 0:
         raise SetupError("the cruise scenario needs a speed > 0", key="speed", value=speed)
-    result = simulate(setup, duration=_si(duration, "time", "duration"), cruise_speed=speed,
+    result = simulate(setup, duration=_si(duration, "duration"), cruise_speed=speed,
                       name="cruise", **options)
     result.meta.update(scenario="cruise", cruise_speed_mps=speed)
     t, v = result["time_s"], result["vehicle_speed_mps"]
@@ -224,5 +209,5 @@ def run_scenario(setup, name, *, duration=None, distance=None, grade=None, throt
             raise SetupError(f"the {name} scenario takes no {key}", key=key, value=value)
         kwargs[key] = value
     if grade is not None:
-        kwargs["grade"] = _si(grade, "angle", "grade")
+        kwargs["grade"] = _si(grade, "grade")
     return SCENARIOS[name](setup, **kwargs)

@@ -31,6 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from cvtlab.conditions import condition, optional_condition
 from cvtlab.errors import CvtError, SetupError, SolverError
 from cvtlab.results import Result
 from cvtlab.solvers.simulate_model import SHEAVE_DAMPING, SimulationModel
@@ -61,6 +62,8 @@ EXTRA_SPEED_MARKS = (20.0, 25.0, 30.0)
 #: Times (s) of the ``distance_at_T_s_m`` summary keys.
 TIME_MARKS = (1.0, 2.0, 5.0, 10.0)
 MAX_SEGMENTS = 20000
+#: Largest number of points on the output grid; longer runs get a coarser grid.
+MAX_OUTPUT_POINTS = 100_001
 #: Absolute tolerances at ``rtol = 1e-6`` per state (scaled with rtol): rad/s, rad/s, m, m/s,
 #: m, J x 5, controller integral (m).
 BASE_ATOL = (1e-4, 1e-4, 1e-9, 1e-6, 1e-5, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-5)
@@ -219,7 +222,7 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
              load_steps=(), extra_mass: float = 0.0, extra_inertia: float = 0.0,
              snow_condition: str | None = None, stop_distance: float | None = None,
              shift_model: str = "force", sheave_damping: float | None = None,
-             shift_time_constant: float = 0.1, sheave_mass: float = 0.0,
+             shift_time_constant: float = 0.1, sheave_mass: float | None = None,
              fixed_travel: float | None = None, belt_slip: bool = True, engine_torque=None,
              initial_engine_speed: float | None = None, idle_control: bool = True,
              rtol: float = 1e-6, atol=None, method: str | None = None,
@@ -258,9 +261,9 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
         else :data:`~cvtlab.solvers.simulate_model.SHEAVE_DAMPING`.
     shift_time_constant : float
         Time constant of the ``lag`` model, s.
-    sheave_mass : float
-        Moving-sheave mass, kg (force model; 0 = overdamped). ``"setup"`` is not accepted:
-        pass ``setup.primary.moving_sheave_mass``.
+    sheave_mass : float, optional
+        Moving-sheave mass, kg (force and quasi-static models; 0 = overdamped, massless);
+        default ``primary.moving_sheave_mass`` of the setup.
     fixed_travel : float, optional
         Sheave travel of the ``fixed`` model, m (default the low stop).
     belt_slip : bool
@@ -279,7 +282,8 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
         solve_ivp method; default RK45 (Radau with a moving-sheave mass, LSODA for the stiff
         quasi-static sheave).
     output_step : float
-        Spacing of the output grid, s.
+        Spacing of the output grid, s (coarser for runs longer than
+        :data:`MAX_OUTPUT_POINTS` steps, so memory stays bounded).
     pieces : {"fast", "model"}
         Scalar fast path or the CvtModel's own methods (reference, ~20x slower).
     name : str
@@ -315,12 +319,23 @@ def simulate(setup, *, duration: float = 30.0, throttle=1.0, cruise_speed: float
     True
     """
     wall = _time.perf_counter()
-    for key, value in (("duration", duration), ("output_step", output_step), ("rtol", rtol)):
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise SetupError("expected a finite number > 0", key=key, value=value)
-    if stop_distance is not None and not (math.isfinite(stop_distance) and stop_distance > 0):
-        raise SetupError("expected a distance > 0 (m)", key="stop_distance", value=stop_distance)
-    steps = sorted((float(t), float(g), float(f)) for t, g, f in load_steps)
+    duration = condition("duration", duration)
+    output_step = condition("output_step", output_step)
+    if not (isinstance(rtol, int | float) and math.isfinite(rtol) and 0 < rtol < 0.1):
+        raise SetupError("expected a relative tolerance in (0, 0.1)", key="rtol", value=rtol)
+    stop_distance = optional_condition("distance", stop_distance)
+    grade = optional_condition("grade", grade)
+    extra_mass = condition("extra_mass", extra_mass)
+    extra_force = condition("extra_force", extra_force)
+    extra_inertia = condition("extra_inertia", extra_inertia)
+    cruise_speed = optional_condition("speed", cruise_speed)
+    if duration / output_step > MAX_OUTPUT_POINTS:
+        # long runs: a coarser grid keeps the output (and memory) bounded
+        output_step = duration / MAX_OUTPUT_POINTS
+    if sheave_mass is None:
+        sheave_mass = setup.primary.moving_sheave_mass if shift_model in (
+            "force", "quasi_static") else 0.0
+    steps = sorted((condition("step_time", t), float(g), float(f)) for t, g, f in load_steps)
     if any(t <= 0 for t, _, _ in steps):
         raise SetupError("load steps need times > 0 (s)", key="load_steps", value=load_steps)
     base_grade = setup.vehicle.grade if grade is None else float(grade)

@@ -230,7 +230,9 @@ class SimulationModel(ModeLogic):
             vehicle.mass + extra_mass) * r_w ** 2) / G ** 2
         self.belt_mass = setup.belt.mass
         self.k_cap = 2.0 * model.belt_friction / math.cos(model.primary_half_angle)
-        self.helix_friction = model.helix_friction
+        # helix button friction and the moving sheave's sliding friction both make the
+        # clamp the sheave needs depend on its direction: a dead band where it sticks
+        self.hysteresis = model.helix_friction > 0.0 or model.sheave_friction > 0.0
         for direction in (1, -1):  # a self-locking helix raises SetupError here, not mid-run
             model.secondary_clamp(0.0, model.travel, direction)
         self.idle_speed = setup.engine.idle_speed
@@ -339,7 +341,7 @@ class SimulationModel(ModeLogic):
         the upshift and backshift clamps), and the belt torque."""
         P = self.pieces
         c = self.damping
-        for direction in ((1, -1) if self.helix_friction > 0.0 else (1,)):
+        for direction in ((1, -1) if self.hysteresis else (1,)):
             lin = P.required_linear(we, s, direction, geo)
             if lin is not None:
                 A, B = lin
@@ -348,7 +350,7 @@ class SimulationModel(ModeLogic):
                     sd = (F_av - A) / c
             else:
                 sd = self._rate_nonlinear(F_av, tau0, g, we, s, direction, geo)
-            if direction * sd > 0.0 or self.helix_friction == 0.0:
+            if direction * sd > 0.0 or not self.hysteresis:
                 return sd, tau0 + g * sd
         return 0.0, tau0
 
@@ -408,7 +410,7 @@ class SimulationModel(ModeLogic):
         if up > 0.0:
             direction, end, f0 = 1, self.high, up
         else:
-            down = residual(s, -1) if self.helix_friction > 0.0 else up
+            down = residual(s, -1) if self.hysteresis else up
             if down >= 0.0:
                 return s  # inside the helix-friction dead band (or balanced)
             direction, end, f0 = -1, self.low, down

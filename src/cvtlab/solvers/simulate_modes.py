@@ -202,7 +202,7 @@ class ModeLogic:
             low, high = self.low, self.high
             found.append(("low_stop", lambda aux, y: aux.s - low, -1))
             found.append(("high_stop", lambda aux, y: aux.s - high, 1))
-            if self.sheave_mass > 0.0 and self.helix_friction > 0.0:
+            if self.sheave_mass > 0.0 and self.hysteresis:
                 d = mode.direction
                 found.append(("reverse", lambda aux, y: d * aux.sd, -1))
         elif mode.sheave == LOW:

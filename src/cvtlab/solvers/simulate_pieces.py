@@ -135,6 +135,7 @@ class FastPieces:
         self._kappa, self._phi0 = model.torsion_rate, model.torsion_preload
         self._k_s, self._f0_s = model.secondary_spring_rate, model.secondary_spring_preload
         self._rho = math.atan(model.helix_friction)
+        self._sheave_friction = model.sheave_friction
         # single-angle helix: r_h tan(theta -/+ rho) is a constant per direction
         a = self._helix.a0[0]
         self._den = {d: self._r_h * math.tan(a - d * self._rho) for d in (1, -1, 0)}
@@ -198,18 +199,22 @@ class FastPieces:
         return cam / self._den_at(x, direction) + self._f0_s + self._k_s * x
 
     def required(self, torque, omega, s, direction, geo):
-        """Primary clamp the belt needs, N (:meth:`CvtModel.primary_required`)."""
+        """Force (N) the flyweights must give the moving sheave to move it in ``direction``:
+        the clamp the belt needs (:meth:`CvtModel.primary_required`) plus the sheave's
+        sliding friction against that direction (the quasi-static balance of
+        :meth:`CvtModel.residual`)."""
         r_p, r_s, th_p, th_s = geo[0], geo[1], geo[2], geo[3]
         tau = torque if torque > 0.0 else 0.0
         f_s = self.secondary_clamp(tau * (r_s / r_p), s, direction, geo)
+        friction = direction * self._sheave_friction
         if self.thrust_model == "uniform":
-            return f_s * self._tan_s / th_s * th_p / self._tan_p
+            return f_s * self._tan_s / th_s * th_p / self._tan_p + friction
         tc = self._m_per_length * (omega * r_p) ** 2
         u, diff, alpha = _creep_solve(2.0 * self._tan_s * f_s, tau / r_p, th_s, self._mu_eff_s)
         t2 = tc + u
         t1 = t2 + diff
         return ((t1 - tc) * (th_p - min(alpha, th_p)) + (t1 - t2) / self._mu_eff_p) / (
-            2.0 * self._tan_p)
+            2.0 * self._tan_p) + friction
 
     def required_linear(self, omega, s, direction, geo):
         """``(A, B)`` with ``F_req = A + B max(tau, 0)`` exactly (``uniform`` closure, torsion
@@ -222,7 +227,8 @@ class FastPieces:
             return None
         den = self._den_at(x, direction)
         gain = self._tan_s / geo[3] * geo[2] / self._tan_p
-        return (gain * (torsion / den + self._f0_s + self._k_s * x),
+        return (gain * (torsion / den + self._f0_s + self._k_s * x)
+                + direction * self._sheave_friction,
                 gain * self._share * (geo[1] / geo[0]) / den)
 
     def engine_torque(self, omega, throttle):
@@ -277,7 +283,7 @@ class ModelPieces:
         return float(self.model.secondary_clamp(secondary_torque, s, direction))
 
     def required(self, torque, omega, s, direction, geo):
-        return float(self.model.primary_required(torque, omega, s, direction))
+        return float(self.model.sheave_force_required(torque, omega, s, direction))
 
     def required_linear(self, omega, s, direction, geo):
         return None
