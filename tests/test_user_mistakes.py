@@ -60,3 +60,91 @@ def test_non_finite_number_in_a_setup_file(text, tmp_path, capsys):
     code, _, err = _run(["check", str(path)], capsys)
     assert code == 2
     assert "driveline.reduction" in err and "car.toml" in err and "finite" in err
+
+
+# --- check runs the solvers' validation ----------------------------------------------------
+
+@pytest.mark.parametrize("change, key", [({"kind": "spline"}, "primary.ramp[0].kind"),
+                                         ({"length": "-5 mm"}, "primary.ramp[0].length")])
+def test_check_rejects_what_the_solvers_reject(change, key, tmp_path, capsys):
+    import tomllib
+
+    from cvtlab.examples import example_path
+    from cvtlab.io.toml_writer import dumps_toml
+
+    document = tomllib.loads(example_path(EXAMPLE).read_text(encoding="utf-8"))
+    document["primary"]["ramp"][0].update(change)
+    path = tmp_path / "car.toml"
+    path.write_text(dumps_toml(document), encoding="utf-8")
+    (tmp_path / "kohler-ch440-baja.csv").write_text(
+        (example_path(EXAMPLE).parent / "kohler-ch440-baja.csv").read_text())
+    for command in ("check", "shift-curve", "simulate"):
+        code, _, err = _run([command, str(path)], capsys)
+        assert code == 2 and key in err and "car.toml" in err, (command, err)
+
+
+def test_a_cg_angle_that_pushes_the_sheave_open_is_a_clear_error(capsys):
+    for command in ("check", "shift-curve", "simulate"):
+        code, _, err = _run([command, "thesis-arctic-cat-2004", "--set",
+                             "primary.flyweight_cg_angle=-60 deg"], capsys)
+        assert code == 2 and "primary.flyweight_cg_angle" in err and "-60 deg" in err
+        assert "internal error" not in err
+
+
+def test_cam_face_second_moment_acts():
+    import cvtlab
+    from cvtlab.api import shift_curve
+
+    base = shift_curve(cvtlab.example("thesis-arctic-cat-2004")).summary
+    # thesis 3.2.3 (SolidWorks): 0.12 lb, c.g. 0.71 in along the arm, 0.05 lb*in^2 about the
+    # c.g.: about the pivot m d^2 + I_cg = 0.12 x 0.71^2 + 0.05 = 0.110 lb*in^2
+    rigid = shift_curve(cvtlab.example("thesis-arctic-cat-2004", [
+        "primary.flyweight_second_moment=0.110 lb*in^2"])).summary
+    # the weight's own inertia adds to dJ/ds as it swings out: the engagement speed moves
+    assert abs(rigid["engagement_speed_rpm"] - base["engagement_speed_rpm"]) > 50
+    code = main(["check", "thesis-arctic-cat-2004", "--set",
+                 "primary.flyweight_second_moment=0.02 lb*in^2"])
+    assert code == 2  # less than m d^2: no rigid body
+
+
+# --- logs --------------------------------------------------------------------------------------
+
+@pytest.fixture
+def logs(tmp_path):
+    assert main(["example-logs", "-o", str(tmp_path / "logs")]) == 0
+    return tmp_path / "logs"
+
+
+def test_channel_flags_win_over_the_tunes_table(logs, capsys):
+    capsys.readouterr()
+    code, _, err = _run(["log-metrics", str(logs / "8-6-24-tune1-2.log"), "--engine", "NOPE"],
+                        capsys)
+    assert code == 2 and "NOPE" in err
+    code, out, _ = _run(["log-metrics", str(logs / "8-6-24-tune1-2.log"), "--engine", "RPM3"],
+                        capsys)
+    assert code == 0 and "held shift" in out
+
+
+def test_a_folder_is_not_a_log(logs, capsys):
+    code, _, err = _run(["log-metrics", str(logs)], capsys)
+    assert code == 2 and "is a folder" in err
+
+
+def test_csv_without_units_says_how_to_give_them(tmp_path, capsys):
+    path = tmp_path / "run.csv"
+    path.write_text("t,rpm,wheel\n" + "".join(f"{k * 10},{2000 + 10 * k},{2 * k}\n"
+                                               for k in range(300)))
+    argv = ["log-metrics", str(path), "--map", "time=t,engine_speed=rpm,wheel_speed=wheel"]
+    code, _, err = _run(argv, capsys)
+    assert code == 2 and "--units" in err and "units=" in err
+    code, out, err = _run(argv + ["--units", "time=ms,engine_speed=rpm,wheel_speed=rpm"],
+                          capsys)
+    assert code == 0, err
+
+
+def test_warnings_are_lines_not_python_warnings(logs, capsys):
+    code, _, err = _run(["log-metrics", str(logs / "8-6-24-tune1-2.log"), "--window",
+                         "0,1000"], capsys)
+    assert code == 0
+    assert err.startswith("warning:") and "no launch found" in err
+    assert "UserWarning" not in err and ".py:" not in err

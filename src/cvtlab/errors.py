@@ -58,3 +58,15 @@ class SolverError(CvtError, RuntimeError):
 
 class OutputError(CvtError, OSError):
     """An output file could not be written."""
+
+
+class CvtWarning(UserWarning):
+    """A result that is real but surprising (a target not reached, an engagement below
+    idle): Python callers get a warning, the command line prints it as a ``warning:`` line."""
+
+
+def warn(message: str) -> None:
+    """Emit a :class:`CvtWarning` (pointing at the caller's caller)."""
+    import warnings
+
+    warnings.warn(message, CvtWarning, stacklevel=3)

@@ -128,7 +128,10 @@ def check_summary(setup) -> dict:
 
 
 def run_check(args) -> int:
+    from cvtlab.api import cvt_model
+
     setup = load(args.setup, args.overrides)
+    cvt_model(setup)  # the solvers' own build: flyweight linkage, ramp, belt closure
     summary = check_summary(setup)
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -482,30 +485,41 @@ def _numbers(text: str, option: str, count: int | None = None) -> list[float]:
     return values
 
 
+def _pairs(text: str, option: str) -> dict[str, str]:
+    """``"a=x,b=y"`` -> {"a": "x", "b": "y"}."""
+    found = {}
+    for item in text.split(","):
+        key, _, value = item.partition("=")
+        if not value.strip() or not key.strip():
+            raise SetupError("expected NAME=VALUE pairs separated by commas", file="command line",
+                             key=option, value=text)
+        found[key.strip()] = value.strip()
+    return found
+
+
 def read_log(path: str, args):
-    """A log file as a LogRun: Terps format unless a --map is given."""
+    """A log file as a LogRun: Terps format unless a --map is given. Channel flags given on
+    the command line win over a ``tunes.csv`` beside the log, which wins over the defaults."""
     from cvtlab.io.logs import read_csv_log, read_terps_log, read_tunes
 
     log = Path(path)
+    if log.is_dir():
+        raise SetupError("is a folder; expected a log file (e.g. a Terps .log or a CSV)",
+                         file=path)
     if not log.is_file():
         raise SetupError("log file not found", file=path)
     window = tuple(_numbers(args.window, "--window", 2)) if args.window else None
     if args.map:
-        mapping = {}
-        for item in args.map.split(","):
-            key, _, column = item.partition("=")
-            if not column:
-                raise SetupError("expected NAME=COLUMN pairs", file="command line",
-                                 key="--map", value=args.map)
-            mapping[key.strip()] = column.strip()
-        return read_csv_log(log, mapping, window=window)
-    engine, wheel = args.engine, args.wheel
+        units = _pairs(args.units, "--units") if getattr(args, "units", None) else None
+        return read_csv_log(log, _pairs(args.map, "--map"), units=units, window=window)
+    row = None
     tunes = log.parent / "tunes.csv"
-    if window is None and tunes.is_file():
-        for row in read_tunes(tunes):
-            if Path(row["path"]).name == log.name:
-                window = row["window_ms"]
-                engine, wheel = row["engine_rpm_header"], row["wheel_rpm_header"]
+    if tunes.is_file():
+        row = next((r for r in read_tunes(tunes) if Path(r["path"]).name == log.name), None)
+    engine = args.engine or (row["engine_rpm_header"] if row else "RPM3")
+    wheel = args.wheel or (row["wheel_rpm_header"] if row else "RPM2")
+    if window is None and row is not None:
+        window = row["window_ms"]
     return read_terps_log(log, engine=engine, wheel=wheel, window=window)
 
 

@@ -6,6 +6,7 @@ Exit codes: 0 success, 2 user error (a message, no traceback), 1 internal error.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USER = 0, 1, 2
@@ -55,10 +56,14 @@ def _add_load_options(parser):
 def _add_log_options(parser):
     parser.add_argument("--window", help="start,end in the log's time units (default: the log's "
                                          "row in a tunes.csv beside it, else the whole log)")
-    parser.add_argument("--engine", default="RPM3", help="engine speed channel (Terps format)")
-    parser.add_argument("--wheel", default="RPM2", help="wheel speed channel (Terps format)")
+    parser.add_argument("--engine", help="engine speed channel (Terps format; default: the "
+                                         "tunes.csv beside the log, else RPM3)")
+    parser.add_argument("--wheel", help="wheel speed channel (Terps format; default: the "
+                                        "tunes.csv beside the log, else RPM2)")
     parser.add_argument("--map", help="generic CSV: column mapping, e.g. "
                                       "time=t_ms,engine_speed=rpm,wheel_speed=wheel_rpm")
+    parser.add_argument("--units", help="generic CSV: units of columns whose header has none, "
+                                        "e.g. time=ms,engine_speed=rpm")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -220,7 +225,8 @@ def main(argv=None) -> int:
         name = "run_" + args.command.replace("-", "_")
         handler = next(getattr(module, name) for module in (sim_commands, tune_commands,
                                                             commands) if hasattr(module, name))
-        return handler(args) or EXIT_OK
+        with _warnings_as_lines():
+            return handler(args) or EXIT_OK
     except CvtError as exc:
         _print_error(str(exc))
         return EXIT_USER
@@ -236,6 +242,36 @@ def main(argv=None) -> int:
         _print_error("internal error: this is a bug in cvtlab; please report it with the "
                      "traceback above")
         return EXIT_INTERNAL
+
+
+@contextlib.contextmanager
+def _warnings_as_lines():
+    """Print cvtlab's warnings as ``warning: ...`` lines on stderr (no source path)."""
+    import warnings
+
+    from cvtlab.errors import CvtWarning
+
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", CvtWarning)
+        try:
+            yield
+        finally:
+            others = []
+            for item in seen:
+                if issubclass(item.category, CvtWarning):
+                    _print_warning(str(item.message))
+                else:
+                    others.append(item)
+    for item in others:
+        warnings.warn_explicit(item.message, item.category, item.filename, item.lineno)
+
+
+def _print_warning(message: str) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+
+    Console(stderr=True, highlight=False, soft_wrap=True).print(
+        f"[bold yellow]warning:[/] {escape(message)}")
 
 
 def _print_error(message: str) -> None:

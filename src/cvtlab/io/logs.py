@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cvtlab.errors import SetupError, UnitError
+from cvtlab.errors import SetupError, UnitError, warn
 from cvtlab.results import Result
 from cvtlab.units import to_si
 
@@ -285,8 +285,9 @@ def read_terps_log(path, *, engine="RPM3", wheel="RPM2", window=None, idle_rpm=N
             found = _launch(times[~drop], values[~drop], idle_rpm, lo, hi)
             rise = idle_rpm * (1 + LAUNCH_RISE_FRACTION)
             if found is None:
-                warnings.warn(f"{path}: no launch found (engine never held {rise:.0f} rpm); "
-                              f"time 0 is the window start", stacklevel=2)
+                warn(f"{path}: no launch found (the engine never held {rise:.0f} rpm for "
+                     f"{LAUNCH_HOLD_S} s above idle {idle_rpm:.0f} rpm ({idle_source})); time 0 "
+                     "is the window start")
                 rule = "window start (no launch found)"
             else:
                 (time_zero, extra["idle_measured_rpm"]), lo = found, found[0]
@@ -365,8 +366,9 @@ def read_csv_log(path, mapping, *, units=None, window=None, grid_hz=100.0,
         unit = units.get(key) or _split_header(headers[col], dimension)[1]
         unit = "" if unit is None and key == "throttle" else unit
         if unit is None:
-            raise SetupError(f"no unit for column {headers[col]!r}; pass units={{{key!r}: ...}} "
-                             f"or write it in the header, e.g. '{headers[col]} [unit]'",
+            raise SetupError(f"no unit for column {headers[col]!r} ({key}): write it in the "
+                             f"header, e.g. '{headers[col]} [rpm]', or give it (command line "
+                             f"--units {key}=UNIT; Python units={{{key!r}: 'UNIT'}})",
                              file=str(path), key=headers[col])
         factor = _factor(unit, dimension, path, headers[col])
         if key == "time":

@@ -225,6 +225,14 @@ def _moments(mass, cg_distance, cg_angle, first_moment, second_moment):
         iuu, ivv, iuv = float(second_moment), sv * sv / mass, su * sv / mass
     else:
         iuu, ivv, iuv = (float(v) for v in second_moment)
+    # a body's second moment about the pivot is at least its c.g.'s: I_uu >= S_u^2 / m
+    # (parallel axes, Cauchy-Schwarz); less is no rigid body
+    if iuu < su * su / mass * (1.0 - 1e-9):
+        raise SetupError(
+            f"the second moment along the arm, {iuu:.4g} kg*m^2, is less than a point mass "
+            f"at the c.g. gives ({su * su / mass:.4g} kg*m^2 = m d^2): no body has that; "
+            "give the moment about the pivot (parallel axes: I_cg + m d^2)",
+            key="primary.flyweight_second_moment", value=f"{iuu:.6g} kg*m^2")
     return float(su), float(sv), iuu, ivv, iuv
 
 

@@ -25,6 +25,15 @@ MODEL_FIELDS = {
 }
 
 
+def _shown(value, field: str):
+    """An SI ramp value as the user would read it (mm for lengths, deg for angles)."""
+    if isinstance(value, float) and field in ("length", "start_height", "end_height", "c"):
+        return f"{value * 1e3:.6g} mm"
+    if isinstance(value, float) and field.endswith("angle"):
+        return f"{math.degrees(value):.6g} deg"
+    return value
+
+
 @dataclass(frozen=True)
 class Primary:
     """Centrifugal primary: flyweight arms push the moving sheave against a pressure spring."""
@@ -111,7 +120,9 @@ class Primary:
         "first_moment", "pivot_arm: first mass moment of one arm about its pivot (instead of "
         "mass x c.g. distance).", minimum=0.0, unit="kg*m", optional=True)
     flyweight_second_moment: float | None = quantity(
-        "inertia", "Second mass moment of one arm about its pivot (rigid-arm inertia).",
+        "inertia", "pivot_arm / cam_face: second mass moment of one arm about its pivot along "
+        "the arm's line, the integral of u^2 dm (a slender arm's moment of inertia about the "
+        "pivot; default: a point mass at the c.g.).",
         minimum=0.0, unit="kg*m^2", optional=True)
     ramp: tuple | None = table_list(
         "pivot_arm: the ramp, or cam_face: the weight's cam face, as `[[primary.ramp]]` "
@@ -162,35 +173,44 @@ class Primary:
         if self.max_pitch_radius <= self.min_pitch_radius:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="primary.max_pitch_radius", value=self.max_pitch_radius)
+        if self.ramp is not None:
+            self.ramp_profile()  # every segment checked now, not when a solver first asks
 
     def ramp_profile(self):
-        """The ramp or cam face as a :class:`~cvtlab.parts.ramp.RampProfile`, ground."""
+        """The ramp or cam face as a :class:`~cvtlab.parts.ramp.RampProfile`, ground
+        (built once and kept)."""
+        cached = self.__dict__.get("_ramp_profile")
+        if cached is not None:
+            return cached
         from cvtlab.parts import ramp as ramps
 
+        makers = {"linear": ramps.linear_segment, "quadratic": ramps.quadratic_segment,
+                  "circular": ramps.circular_segment, "table": ramps.table_segment}
         segments = []
         for index, item in enumerate(self.ramp):
             spec = dict(item)
             kind = spec.pop("kind")
             key = f"primary.ramp[{index}]"
+            if kind not in makers:
+                raise SetupError(f"expected kind {', '.join(makers)}", key=f"{key}.kind",
+                                 value=kind)
             try:
-                if kind == "linear":
-                    segments.append(ramps.linear_segment(**spec))
-                elif kind == "quadratic":
-                    segments.append(ramps.quadratic_segment(**spec))
-                elif kind == "circular":
-                    segments.append(ramps.circular_segment(**spec))
-                elif kind == "table":
-                    segments.append(ramps.table_segment(**spec))
-                else:
-                    raise SetupError("expected kind linear, quadratic, circular or table",
-                                     key=f"{key}.kind", value=kind)
+                segments.append(makers[kind](**spec))
             except TypeError as exc:
                 raise SetupError(f"wrong keys for a {kind} segment ({exc})", key=key) from None
-        profile = ramps.RampProfile(segments, start=self.ramp_start,
-                                    start_height=self.ramp_start_height)
-        for grind in self.ramp_grind or ():
-            profile = profile.ground(grind["start"], grind["end"], grind["depth"],
-                                     blend=grind.get("blend"))
+            except SetupError as exc:  # name the segment as the setup file does
+                field = (exc.key or "").rsplit(".", 1)[-1]
+                raise SetupError(exc.detail, key=f"{key}.{field}" if field else key,
+                                 value=_shown(spec.get(field, exc.value), field)) from None
+        try:
+            profile = ramps.RampProfile(segments, start=self.ramp_start,
+                                        start_height=self.ramp_start_height)
+            for grind in self.ramp_grind or ():
+                profile = profile.ground(grind["start"], grind["end"], grind["depth"],
+                                         blend=grind.get("blend"))
+        except SetupError as exc:
+            raise SetupError(exc.detail, key="primary.ramp", value=exc.value) from None
+        object.__setattr__(self, "_ramp_profile", profile)
         return profile
 
     def flyweights(self, points: int = 401):
@@ -212,14 +232,14 @@ class Primary:
                 self.ramp_offset, self.ramp_cage_radius, self.max_travel,
                 cg_distance=self.flyweight_cg_distance, cg_angle=self.flyweight_cg_angle,
                 first_moment=self.flyweight_first_moment,
-                second_moment=None if self.flyweight_second_moment is None else (
-                    self.flyweight_second_moment, 0.0, 0.0), points=points)
+                second_moment=self.flyweight_second_moment, points=points)
         else:
             table = flyweights.cam_face_table(
                 self.flyweight_count, self.flyweight_mass, self.arm_pivot_radius,
                 self.cam_roller_axial, self.cam_roller_radius_position, self.roller_radius,
                 self.ramp_profile(), self.max_travel, cg_distance=self.flyweight_cg_distance,
-                cg_angle=self.flyweight_cg_angle, points=points)
+                cg_angle=self.flyweight_cg_angle,
+                second_moment=self.flyweight_second_moment, points=points)
         object.__setattr__(self, "_flyweights", (points, table))
         return table
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cvtlab import geometry
+from cvtlab.errors import SetupError
 from cvtlab.parts.helix import HelixProfile, secondary_clamp_force
 from cvtlab.physics import belt as belt_closure
 
@@ -305,11 +306,17 @@ def build_cvt_model(setup, points: int = 801) -> CvtModel:
     deadzone = np.linspace(0.0, primary.deadzone, 41) if primary.deadzone > 0 else np.zeros(0)
     dz_coefficient = np.asarray(flyweights.coefficient(deadzone), float)
     if np.any(dz_coefficient <= 0.0):
-        from cvtlab.errors import SetupError
-
         raise SetupError("the flyweights push no sheave force somewhere in the dead zone, so "
                          "the clutch could never close", key="primary.deadzone",
                          value=primary.deadzone)
+    at_low_stop = float(flyweights.coefficient(travel[0]))
+    if not at_low_stop > 0.0:
+        raise SetupError(
+            f"the flyweights push the sheave open at the low-ratio stop (force coefficient "
+            f"F/omega^2 = {at_low_stop * 1e3:.3g} g*m <= 0: the c.g. or the cam face leans "
+            "the wrong way), so the clutch could never engage; check "
+            "primary.flyweight_cg_angle and the ramp", key="primary.flyweight_cg_angle",
+            value=f"{math.degrees(primary.flyweight_cg_angle):.4g} deg")
     return CvtModel(
         deadzone_coefficient=dz_coefficient,
         deadzone_spring=np.asarray(primary.spring_force(deadzone), float),
