@@ -92,12 +92,17 @@ def test_lower_helix_angle_raises_shift_rpm():
     assert steeper["shift_out_speed_rpm"] > base["shift_out_speed_rpm"]
 
 
-def test_polaris_helix_rule_direction_and_magnitude(thesis):
+def test_polaris_helix_rule_direction_and_magnitude():
     # validation/README.md case 4: one 2 deg helix step ~ 250 rpm, lower angle = higher
-    # rpm. Direction must hold; magnitude within an order of magnitude (25..2500 rpm).
-    lower = curve_of("thesis-arctic-cat-2004", "secondary.helix_angle=44 deg")
+    # rpm. Direction must hold; magnitude within an order of magnitude (25..2500 rpm). The
+    # thesis example as shipped ends its shift on the governor (17 s of it), where the
+    # governor, not the helix, holds the rpm; with 70 g weights it shifts below it.
+    heavier = "primary.flyweight_mass=70 g"
+    base = curve_of("thesis-arctic-cat-2004", heavier)
+    lower = curve_of("thesis-arctic-cat-2004", heavier, "secondary.helix_angle=44 deg")
+    assert base.summary["held_shift_on_governor_s"] == 0.0
     for key in ("held_shift_speed_rpm", "shift_out_speed_rpm"):
-        change = lower.summary[key] - thesis.summary[key]
+        change = lower.summary[key] - base.summary[key]
         assert 25 <= change <= 2500, (key, change)
 
 

@@ -148,3 +148,42 @@ def test_warnings_are_lines_not_python_warnings(logs, capsys):
     assert code == 0
     assert err.startswith("warning:") and "no launch found" in err
     assert "UserWarning" not in err and ".py:" not in err
+
+
+# --- the same physics gives the same answer ----------------------------------------------------
+
+def test_engagement_in_the_governor_droop_is_found_by_curve_and_run():
+    import cvtlab
+    from cvtlab.api import shift_curve
+    from cvtlab.solvers.simulate import simulate
+
+    # 55 g per arm: the flyweights beat the spring at 3859 rpm, above the governed 3800 rpm
+    # but inside its 3 % droop (torque until 3914 rpm): both solvers must engage there
+    setup = cvtlab.example(EXAMPLE, ["primary.flyweight_mass=55 g"])
+    curve = shift_curve(setup).summary
+    run = simulate(setup, duration=6.0).summary
+    assert curve["engagement_speed_rpm"] == pytest.approx(3859, abs=2)
+    assert run["engagement_speed_rpm"] == pytest.approx(curve["engagement_speed_rpm"], abs=10)
+
+
+@pytest.mark.parametrize("name", ["baja-gx9-ch440", "peer-reference-b",
+                                  "thesis-arctic-cat-2004"])
+def test_held_shift_means_the_same_in_the_curve_the_batch_and_the_run(name):
+    """One definition (cvtlab.metrics: median over time in the shifting band, governed time
+    left out): the quasi-static curve, the batch and the 30 s launch agree to 1 % (the
+    launch's engine inertia and shift lag are the difference; the thesis example ends its
+    shift on the governor, which both leave out)."""
+    import cvtlab
+    from cvtlab.api import cvt_model, drive_for, shift_curve
+    from cvtlab.solvers.shift_batch import shift_metrics_batch
+    from cvtlab.solvers.simulate import simulate
+
+    setup = cvtlab.example(name)
+    curve = shift_curve(setup).summary["held_shift_speed_rpm"]
+    batch = shift_metrics_batch(cvt_model(setup), drive_for(setup), nodes=161)[
+        "held_shift_speed_rpm"][0]
+    run = simulate(setup, duration=30.0).summary["held_shift_speed_rpm"]
+    print(f"\n{name}: held shift curve {curve:.0f}, batch {batch:.0f}, run {run:.0f} rpm")
+    assert batch == pytest.approx(curve, rel=2e-3)
+    assert run == pytest.approx(curve, rel=1e-2)
+    assert run < cvtlab.example(name).engine.top_speed * 30 / 3.141592653589793

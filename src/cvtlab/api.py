@@ -145,9 +145,12 @@ def drive_for(setup: Setup, *, grade: float | None = None, extra_mass: float = 0
     peak_speed, _ = engine.power_peak()
     return Drive(
         engine_torque=engine_torque_table(setup), idle_speed=engine.idle_speed,
-        governed_speed=engine.top_speed, power_band=engine.power_band(),
+        governed_speed=engine.top_speed, max_speed=engine.max_speed,
+        power_band=engine.power_band(),
         power_peak_speed=peak_speed, reduction=driveline.reduction,
         wheel_radius=driveline.wheel_radius, efficiency=driveline.efficiency,
+        driven_inertia=reflected_driven_inertia(setup) + extra_mass * (
+            driveline.wheel_radius / driveline.reduction) ** 2,
         road_load=lambda v: vehicle.road_load(np.maximum(v, 0.0), grade, extra_mass=extra_mass,
                                               snow_condition=snow_condition))
 

@@ -20,11 +20,18 @@ Definitions (module constants, echoed in the result):
 * The **CVT ratio** is ``engine / (wheel x reduction)`` (or ``engine /
   secondary`` with no ``reduction`` but a ``secondary_speed_rpm`` column), taken
   only where the wheel turns at ``ratio_floor_rpm`` (50 rpm) or more.
-* The **held shift speed** is the median engine speed while the ratio is strictly
-  inside the shifting band: ``shift_band`` as given, else ``(1.1 x low, 0.9 x
+* The **held shift speed** is the median engine speed over time while the ratio is
+  strictly inside the shifting band: ``shift_band`` as given, else ``(1.1 x low, 0.9 x
   high)`` of ``ratio_range`` (e.g. ``(3.9, 0.9)`` for the GX9, either order), else
   of the ratio's own observed range (which includes any launch slip above the
-  top ratio, so pass ``ratio_range`` when known).
+  top ratio, so pass ``ratio_range`` when known). With ``governed_speed_rpm`` the
+  samples with the engine at or above the governed speed are left out: there the
+  governor, not the clutch, sets the engine speed (a shift that ends on the governor
+  reports how long in ``held_shift_on_governor_s``). The **spread** is the 90th minus
+  the 10th percentile of the same samples.
+
+The same definitions serve a quasi-static shift curve, through its time series
+(:meth:`cvtlab.solvers.shift_curve.ShiftCurve.launch_trace`).
 """
 
 from __future__ import annotations
@@ -117,7 +124,8 @@ def _positive(value, key: str) -> float:
 
 def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400),
                 distance_times_s=(1, 2, 3, 5), wheel_radius=None, shift_band=None,
-                ratio_range=None, move_threshold_rpm=MOVE_THRESHOLD_RPM,
+                ratio_range=None, governed_speed_rpm=None,
+                move_threshold_rpm=MOVE_THRESHOLD_RPM,
                 ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S) -> dict:
     """Launch metrics of a logged or simulated run (definitions: module docstring).
 
@@ -139,6 +147,9 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         Ratio band for the held shift speed, used as given.
     ratio_range : tuple of float, optional
         The CVT's ratio range; the band is 10 % inside it.
+    governed_speed_rpm : float, optional
+        The engine's governed speed: samples at or above it do not count toward the held
+        shift speed (the governor sets the speed there).
     move_threshold_rpm, ratio_floor_rpm : float
         Wheel speed that counts as moving; wheel speed above which the ratio counts.
     smooth_s : float
@@ -210,10 +221,19 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         elif has_ratio:
             low, high, band_source = float(np.nanmin(ratio)), float(np.nanmax(ratio)), "observed"
         band = ((1.0 + BAND_MARGIN) * low, (1.0 - BAND_MARGIN) * high)
-    inside = np.isfinite(ratio) & (ratio > band[0]) & (ratio < band[1]) & np.isfinite(engine)
-    out["held_shift_speed_rpm"] = float(np.median(engine[inside])) if inside.any() else math.nan
+    in_band = np.isfinite(ratio) & (ratio > band[0]) & (ratio < band[1]) & np.isfinite(engine)
+    dt = np.diff(t, append=t[-1])
+    governed = np.zeros(t.shape, bool)
+    if governed_speed_rpm is not None:
+        governed = engine >= _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9)
+    inside = in_band & ~governed
+    held = engine[inside]
+    out["held_shift_speed_rpm"] = float(np.median(held)) if held.size else math.nan
+    out["held_shift_spread_rpm"] = (float(np.percentile(held, 90) - np.percentile(held, 10))
+                                    if held.size else math.nan)
     out.update(held_shift_band=band, held_shift_band_source=band_source,
-               held_shift_duration_s=float(np.sum(np.diff(t, append=t[-1])[inside])))
+               held_shift_duration_s=float(np.sum(dt[inside])),
+               held_shift_on_governor_s=float(np.sum(dt[in_band & governed])))
 
     reached = {n: _crossing(t, wheel, float(n)) for n in wheel_thresholds_rpm}
     out.update({f"time_to_{n:g}_wheel_rpm_s": v for n, v in reached.items()})

@@ -112,6 +112,15 @@ class Engine:
         """The governed speed, or the top of the curve (rad/s)."""
         return self.governed_speed if self.governed_speed is not None else self.curve.speeds[-1]
 
+    @property
+    def max_speed(self) -> float:
+        """Highest engine speed with any full-throttle torque (rad/s): the end of the
+        governor's droop, or where the curve has faded to zero above its last point."""
+        fade_end = 1.1 * self.curve.speeds[-1]
+        if self.governed_speed is None:
+            return fade_end
+        return min((1.0 + GOVERNOR_DROOP) * self.governed_speed, fade_end)
+
     def torque(self, speed, throttle: float = 1.0):
         """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle and torque_scale.
 

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from cvtlab.metrics import BAND_MARGIN
 from cvtlab.physics import belt as belt_closure
 from cvtlab.physics.cvt import CvtModel, _uniform_primary_clamp
 from cvtlab.solvers.roots import solve_bracketed
@@ -28,11 +29,51 @@ def _column(value, default, count):
     return np.broadcast_to(array, (count,)).reshape(count, 1)
 
 
+def _weighted_quantiles(values, weights, quantiles):
+    """Row-wise weighted quantiles (NaN where a row has no weight)."""
+    order = np.argsort(values, axis=1)
+    v = np.take_along_axis(values, order, axis=1)
+    w = np.take_along_axis(weights, order, axis=1)
+    cumulative = np.cumsum(w, axis=1)
+    total = cumulative[:, -1:]
+    out = []
+    for q in quantiles:
+        k = np.argmax(cumulative >= q * total, axis=1)
+        out.append(np.where(total[:, 0] > 0, v[np.arange(v.shape[0]), k], np.nan))
+    return out
+
+
+def _held_over_time(model, drive, throttle, omega, speed, ratio, stable):
+    """Held shift speed and spread as :mod:`cvtlab.metrics` defines them (median and 90-10
+    percentile range over *time* with the ratio inside 10 % of the range's ends, governed
+    time left out), on the intervals between stable nodes: a launch along the quasi-static
+    curve spends ``dt = dv / a`` on each, ``a = (F_tractive - F_road) / m_eq``
+    (:meth:`~cvtlab.solvers.shift_curve.ShiftCurve.launch_trace`)."""
+    G, r_w, eta = drive.reduction, drive.wheel_radius, drive.efficiency
+    m_eq = G * G * eta * drive.driven_inertia / (r_w * r_w)
+    w = np.nan_to_num(omega)
+    tractive = drive.engine_torque(w, throttle) * ratio * G * eta / r_w
+    with np.errstate(invalid="ignore"):
+        accel = (tractive - drive.road_load(np.nan_to_num(speed))) / m_eq
+        inverse = np.where(accel > 0, 1.0 / np.where(accel > 0, accel, 1.0), 0.0)
+    both = stable[:, 1:] & stable[:, :-1]
+    dt = 0.5 * (inverse[:, 1:] + inverse[:, :-1]) * np.nan_to_num(np.diff(speed, axis=1))
+    mid_omega = 0.5 * (w[:, 1:] + w[:, :-1])
+    mid_ratio = 0.5 * (ratio[:, 1:] + ratio[:, :-1])
+    low, high = sorted((float(model.ratio_at(model.low_travel)),
+                        float(model.ratio_at(model.high_travel))))
+    in_band = (mid_ratio > (1 + BAND_MARGIN) * low) & (mid_ratio < (1 - BAND_MARGIN) * high)
+    counted = both & in_band & (mid_omega < drive.governed_speed * (1 - 1e-9)) & (dt > 0)
+    weights = np.where(counted, dt, 0.0)
+    p10, held, p90 = _weighted_quantiles(mid_omega, weights, (0.1, 0.5, 0.9))
+    return held, p90 - p10
+
+
 def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
                         spring_rate=None, spring_preload=None, helix_angle=None,
                         torsion_rate=None, torsion_preload=None, secondary_spring_rate=None,
                         secondary_spring_preload=None, throttle: float = 1.0,
-                        nodes: int = 41) -> dict[str, np.ndarray]:
+                        nodes: int = 81) -> dict[str, np.ndarray]:
     """Shift-out, held and shift-end speeds for N tunes (parameter arrays of length N).
 
     Parameters not given keep the model's values. ``flyweight_mass_scale`` multiplies the
@@ -43,9 +84,10 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
     -------
     dict of numpy.ndarray
         ``engagement_speed_rpm``, ``shift_out_speed_rpm``, ``shift_out_vehicle_speed_mps``,
-        ``held_shift_speed_rpm`` (mean over vehicle speed across the shift),
-        ``held_shift_spread_rpm``, ``shift_end_speed_rpm``, ``shift_end_vehicle_speed_mps``;
-        NaN where a tune cannot shift below the governed speed.
+        ``held_shift_speed_rpm`` and ``held_shift_spread_rpm`` (median and 90-10 percentile
+        range over time in the shifting band, as :mod:`cvtlab.metrics` defines them),
+        ``shift_end_speed_rpm``, ``shift_end_vehicle_speed_mps``; NaN where a tune cannot
+        shift below the governed speed.
     """
     count = max(np.size(p) for p in (flyweight_mass_scale, spring_rate, spring_preload,
                                      helix_angle, torsion_rate, torsion_preload,
@@ -102,7 +144,7 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
 
     shape = (count, nodes)
     low = np.broadcast_to(np.sqrt(np.maximum(spring, 0.0) / coefficient), shape)
-    high = np.full(shape, drive.governed_speed * (1 + 1e-6))
+    high = np.full(shape, drive.max_speed)
     f_low, f_high = residual(low), residual(high)
     ok = (f_low < 0) & (f_high > 0)
     omega = np.full(shape, np.nan)
@@ -128,16 +170,7 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
     last = nodes - 1 - np.argmax(stable[:, ::-1], axis=1)
     rows = np.arange(count)
     any_found = stable.any(axis=1)
-    both = stable[:, 1:] & stable[:, :-1]
-    w0, w1 = np.nan_to_num(omega[:, :-1]), np.nan_to_num(omega[:, 1:])
-    dv = np.nan_to_num(speed[:, 1:] - speed[:, :-1])
-    area = np.sum(np.where(both, 0.5 * (w0 + w1) * dv, 0.0), axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        span = speed[rows, last] - speed[rows, start]
-        held = np.where(span > 0, area / span, omega[rows, start])
-    spread = (np.max(np.where(stable, omega, -np.inf), axis=1)
-              - np.min(np.where(stable, omega, np.inf), axis=1))
-    spread = np.where(any_found, spread, np.nan)
+    held, spread = _held_over_time(model, drive, throttle, omega, speed, ratio, stable)
     first = start
 
     def pick(values, index):

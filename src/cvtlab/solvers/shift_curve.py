@@ -57,6 +57,14 @@ class Drive:
     wheel_radius: float
     efficiency: float
     road_load: object
+    #: highest engine speed with any full-throttle torque (end of the governor's droop)
+    max_speed: float | None = None
+    #: inertia on the secondary shaft: secondary + wheels + vehicle mass reflected, kg m^2
+    driven_inertia: float | None = None
+
+    def __post_init__(self):
+        if self.max_speed is None:
+            object.__setattr__(self, "max_speed", 1.03 * self.governed_speed)
 
     def secondary_speed(self, vehicle_speed):
         return np.asarray(vehicle_speed) * self.reduction / self.wheel_radius
@@ -97,6 +105,38 @@ class ShiftCurve(Result):
         moving = v > 0
         return np.interp(vehicle_speed, v[moving], w[moving])
 
+    def launch_trace(self, step: float = 0.01) -> dict | None:
+        """The full-throttle launch along this curve as a time series, or None.
+
+        A vehicle that follows the quasi-static curve accelerates at ``dv/dt = (F_tractive -
+        F_road) / m_eq`` with ``m_eq = G^2 eta J_v / r_w^2`` (``J_v`` the driven inertia on
+        the secondary shaft): the time at each point is ``t(v) = int dv / a``, up to where
+        the surplus force has fallen below 0.1 % of its largest value (top speed is reached
+        only asymptotically). Only an ``accelerate`` upshift curve is a launch (None
+        otherwise). The columns are those of a logged run (``time_s``,
+        ``engine_speed_rpm``, ``wheel_speed_rpm``, ``vehicle_speed_mps``, ``cvt_ratio``),
+        so :func:`cvtlab.metrics.run_metrics` measures a curve exactly as it measures a log.
+        """
+        meta = self.meta
+        if meta.get("mode") != "accelerate" or meta.get("direction") != "up" or \
+                meta.get("driven_inertia_kg_m2") is None:
+            return None
+        G, r_w, eta = meta["reduction"], meta["wheel_radius_m"], meta["efficiency"]
+        m_eq = G * G * eta * meta["driven_inertia_kg_m2"] / (r_w * r_w)
+        v = self["vehicle_speed_mps"][2:]  # from the launch point (v = 0, slipping) on
+        surplus = (self["tractive_force_n"] - self["road_load_n"])[2:]
+        fading = np.flatnonzero(surplus <= 1e-3 * max(float(surplus.max()), 1e-300))
+        last = int(fading[0]) if fading.size else v.size
+        if last < 2:
+            return None
+        v, a = v[:last], surplus[:last] / m_eq
+        t = np.concatenate(([0.0], np.cumsum(0.5 * (1.0 / a[1:] + 1.0 / a[:-1]) * np.diff(v))))
+        grid = np.arange(0.0, t[-1], step)
+        columns = {"time_s": grid}
+        for name in ("engine_speed_rpm", "wheel_speed_rpm", "vehicle_speed_mps", "cvt_ratio"):
+            columns[name] = np.interp(grid, t, self[name][2:2 + last])
+        return columns
+
 
 def _torque_demand(drive: Drive, mode: str, throttle: float):
     """Primary (belt) torque as a function of engine speed, vehicle speed and ratio."""
@@ -121,7 +161,7 @@ def _slip_speed(model: CvtModel, drive: Drive, demand, v):
         return model.primary_capacity(omega, s0) - demand(omega, speeds, ratio)
 
     omega_lo = np.full_like(v, model.closing_speed())
-    omega_hi = np.full_like(v, drive.governed_speed * 1.03)
+    omega_hi = np.full_like(v, drive.max_speed)
     g_lo, g_hi = gap(omega_lo, v), gap(omega_hi, v)
     result = np.where(g_lo >= 0, omega_lo, np.nan)  # no demand: holds at engagement
     ok = (g_hi >= 0) & (g_lo < 0)
@@ -160,11 +200,12 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
     s0, s1 = model.low_travel, model.high_travel
     ratio_low, ratio_high = float(model.ratio_at(s0)), float(model.ratio_at(s1))
     omega_engage = model.closing_speed()  # F_fw = F_spring at s0, or across a dead zone
-    if omega_engage >= drive.governed_speed:
+    if omega_engage >= drive.max_speed:
         raise SolverError(
             f"the clutch never engages: the flyweights balance the spring preload at "
-            f"{omega_engage / RPM:.0f} rpm, above the governed {drive.governed_speed / RPM:.0f} "
-            "rpm (lighter spring or heavier flyweights)")
+            f"{omega_engage / RPM:.0f} rpm, above the {drive.max_speed / RPM:.0f} rpm the "
+            f"engine can reach (governed {drive.governed_speed / RPM:.0f} rpm and its droop); "
+            "a lighter spring or heavier flyweights")
     if top_speed is None:
         top_speed = _top_speed(model, drive, demand, throttle, sign, mode)
     speeds = np.linspace(0.0, top_speed, points)
@@ -172,8 +213,36 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
     curve = _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
                       mode == "accelerate" and sign > 0)
     curve.meta.update(solver="shift_curve", mode=mode, direction=direction, throttle=throttle,
-                      ratio_low=ratio_low, ratio_high=ratio_high)
+                      ratio_low=ratio_low, ratio_high=ratio_high, reduction=drive.reduction,
+                      wheel_radius_m=drive.wheel_radius, efficiency=drive.efficiency,
+                      driven_inertia_kg_m2=drive.driven_inertia)
+    _held_shift_over_time(curve, drive)
     return curve
+
+
+def _held_shift_over_time(curve, drive):
+    """A full-throttle upshift: the held shift speed and its spread as
+    :func:`cvtlab.metrics.run_metrics` defines them for runs and logs (median over time in
+    the shifting band, governed time left out), from :meth:`ShiftCurve.launch_trace`.
+    Otherwise (steady, backshift) they stay the median over the curve's shift points."""
+    from cvtlab.metrics import run_metrics
+
+    trace = curve.launch_trace()
+    if trace is None or curve.summary["held_shift_speed_rpm"] is None:
+        return
+    metrics = run_metrics(trace, reduction=drive.reduction, smooth_s=0.0,
+                          ratio_range=(curve.meta["ratio_low"], curve.meta["ratio_high"]),
+                          governed_speed_rpm=drive.governed_speed / RPM)
+    held = metrics["held_shift_speed_rpm"]
+    curve.summary.update(
+        held_shift_speed_rpm=held if np.isfinite(held) else None,
+        held_shift_spread_rpm=(metrics["held_shift_spread_rpm"]
+                               if np.isfinite(metrics["held_shift_spread_rpm"]) else None),
+        held_shift_on_governor_s=metrics["held_shift_on_governor_s"],
+        held_shift_definition="median engine speed over time with the ratio inside "
+                              f"{metrics['held_shift_band'][0]:.3f}..."
+                              f"{metrics['held_shift_band'][1]:.3f}, off the governor "
+                              "(cvtlab.metrics)")
 
 
 def _solve_at_speeds(model, drive, demand, speeds, sign):
@@ -234,7 +303,7 @@ def _top_speed(model, drive, demand, throttle, sign, mode):
     """Vehicle speed where the surplus force vanishes (accelerate) or full throttle can no
     longer hold the speed (steady)."""
     ratio_high = model.ratio_at(model.high_travel)
-    v_limit = drive.vehicle_speed(drive.governed_speed * 1.03 / ratio_high)
+    v_limit = drive.vehicle_speed(drive.max_speed / ratio_high)
     full = _torque_demand(drive, "accelerate", throttle if mode == "accelerate" else 1.0)
     on_high = _top_speed_on_high_line(model, drive, full, sign, v_limit)
     if on_high is not None:
@@ -385,10 +454,9 @@ def _summary(model, drive, curve, omega_engage, launch) -> dict:
     }
     if shift.sum() >= 2:
         vs, ws = v[shift], w[shift]
-        held = float(np.trapezoid(ws, vs) / (vs[-1] - vs[0])) if vs[-1] > vs[0] else float(
-            ws.mean())
         summary.update(shift_out_speed_rpm=float(ws[0]), shift_out_vehicle_speed_mps=float(vs[0]),
-                       held_shift_speed_rpm=held, held_shift_spread_rpm=float(ws.max() - ws.min()),
+                       held_shift_speed_rpm=float(np.median(ws)),
+                       held_shift_spread_rpm=float(np.percentile(ws, 90) - np.percentile(ws, 10)),
                        shift_end_vehicle_speed_mps=float(vs[-1]))
     band_low, band_high = (b / RPM for b in drive.power_band)
     moving = v > 0

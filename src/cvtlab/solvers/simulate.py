@@ -525,17 +525,18 @@ def _summary(model, segments, transitions, result, stop_distance, last_event):
     rpm = result["engine_speed_rpm"]
     setup = model.setup
     metrics = run_metrics(result, reduction=model.reduction, ratio_range=(
-        setup.ratio_range.low_ratio, setup.ratio_range.high_ratio))
-    held = metrics["held_shift_speed_rpm"]
-    summary["held_shift_speed_rpm"] = held if np.isfinite(held) else None
+        setup.ratio_range.low_ratio, setup.ratio_range.high_ratio),
+        governed_speed_rpm=setup.engine.top_speed / RPM)
+
+    def finite(key):
+        value = metrics[key]
+        return value if np.isfinite(value) else None
+
+    summary["held_shift_speed_rpm"] = finite("held_shift_speed_rpm")
+    summary["held_shift_spread_rpm"] = finite("held_shift_spread_rpm")
     summary["held_shift_band"] = metrics["held_shift_band"]
-    summary["launch_speed_rpm"] = metrics["launch_speed_rpm"] if np.isfinite(
-        metrics["launch_speed_rpm"]) else None
-    inside = (result["cvt_ratio"] <= max(metrics["held_shift_band"])) & (
-        result["cvt_ratio"] >= min(metrics["held_shift_band"])) & (time > 0)
-    summary["held_shift_spread_rpm"] = (float(np.percentile(rpm[inside], 90)
-                                              - np.percentile(rpm[inside], 10))
-                                        if inside.any() else None)
+    summary["held_shift_on_governor_s"] = metrics["held_shift_on_governor_s"]
+    summary["launch_speed_rpm"] = finite("launch_speed_rpm")
     # the vehicle starts with the first segment not held (t = 0 if the clutch drags at idle)
     start = next(((t, m) for t, _, m in transitions if not m.held), None)
     summary["vehicle_start_time_s"] = start[0] if start else None
