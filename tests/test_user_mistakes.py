@@ -187,3 +187,87 @@ def test_held_shift_means_the_same_in_the_curve_the_batch_and_the_run(name):
     assert batch == pytest.approx(curve, rel=2e-3)
     assert run == pytest.approx(curve, rel=1e-2)
     assert run < cvtlab.example(name).engine.top_speed * 30 / 3.141592653589793
+
+
+# --- targets that cannot be met ------------------------------------------------------------
+
+def test_an_impossible_target_is_refused_up_front(capsys):
+    code, _, err = _run(["simulate", EXAMPLE, "--scenario", "drag", "--distance", "100 km"],
+                        capsys)
+    assert code == 2 and "--distance" in err and "'100 km'" in err and "top speed" in err
+    code, _, err = _run(["simulate", EXAMPLE, "--scenario", "cruise", "--speed", "500 mph"],
+                        capsys)
+    assert code == 2 and "--speed" in err and "'500 mph'" in err and "top speed" in err
+
+
+def test_a_target_not_reached_in_the_run_is_a_warning(capsys):
+    code, out, err = _run(["simulate", EXAMPLE, "--scenario", "drag", "--distance", "2 km",
+                           "--duration", "20 s", "--json"], capsys)
+    import json
+
+    assert code == 0 and err.startswith("warning:") and "not reached" in err
+    assert json.loads(out)["summary"]["target_reached"] is False
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["simulate", EXAMPLE, "--scenario", "hill", "--grade", "-500 %"], "--grade"),
+    (["simulate", EXAMPLE, "--scenario", "hill", "--grade", "500 %"], "--grade"),
+    (["simulate", EXAMPLE, "--scenario", "hill", "--grade", "90 deg"], "--grade"),
+    (["shift-curve", EXAMPLE, "--grade", "90 deg"], "--grade"),
+    (["shift-curve", EXAMPLE, "--extra-mass", "-600 lb"], "--extra-mass"),
+    (["simulate", EXAMPLE, "--extra-mass", "-600 lb"], "--extra-mass"),
+    (["simulate", EXAMPLE, "--scenario", "drag", "--distance", "-5 ft"], "--distance"),
+    (["simulate", EXAMPLE, "--duration", "1e5 s"], "--duration"),
+    (["simulate", EXAMPLE, "--duration", "1e9 s"], "--duration"),
+    (["gearbox", EXAMPLE, "--shift-time", "-1 s"], "--shift-time"),
+    (["gearbox", EXAMPLE, "--shift-speed", "-100 rpm"], "--shift-speed"),
+    (["fixed-ratio", EXAMPLE, "--duration", "0 s"], "--duration"),
+])
+def test_one_range_per_quantity_and_the_value_as_typed(argv, option, capsys):
+    code, _, err = _run(argv, capsys)
+    assert code == 2, err
+    typed = argv[argv.index(option) + 1]
+    assert option in err and repr(typed) in err, err
+    assert "Traceback" not in err
+
+
+def test_the_grade_of_a_run_has_the_setup_files_range():
+    from cvtlab.conditions import condition
+    from cvtlab.errors import SetupError
+
+    assert condition("grade", "45 deg") == pytest.approx(0.7853981633974483)
+    with pytest.raises(SetupError, match="<= 45 deg"):
+        condition("grade", "101 %")
+
+
+# --- belt tensions -------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["baja-gx9-ch440", "thesis-arctic-cat-2004",
+                                  "peer-reference-b"])
+def test_belt_tensions_are_physical_and_the_slip_margin_finite(name):
+    import numpy as np
+
+    import cvtlab
+    from cvtlab.api import shift_curve
+    from cvtlab.solvers.simulate import simulate
+
+    setup = cvtlab.example(name)
+    curve = shift_curve(setup)
+    moving = curve["vehicle_speed_mps"] > 0
+    assert np.all(curve["slack_tension_n"] >= curve["centrifugal_tension_n"] - 1e-9)
+    assert np.all(np.isfinite(curve["slip_margin"]))
+    assert np.all((curve["slip_margin"][moving] >= 0) & (curve["slip_margin"][moving] <= 1))
+    assert np.isfinite(curve.summary["min_slip_margin"])
+    run = simulate(setup, duration=5.0)
+    assert np.all(run["belt_slack_tension_n"] >= 0)
+    assert np.allclose(run["belt_tight_tension_n"] - run["belt_slack_tension_n"],
+                       np.abs(run["belt_pull_n"]), rtol=1e-9, atol=1e-6)
+
+
+def test_engagement_below_idle_and_a_loaded_shift_below_idle_are_warned(capsys):
+    code, _, err = _run(["shift-curve", EXAMPLE, "--set",
+                         "primary.spring_installed_length=2.9 in"], capsys)
+    assert code == 0 and "below the 1980 rpm idle" in err
+    code, _, err = _run(["shift-curve", EXAMPLE, "--mode", "steady", "--grade", "10 %"],
+                        capsys)
+    assert code == 0 and "below idle" in err

@@ -128,11 +128,19 @@ def scenario_arguments(args) -> tuple[str, dict]:
 
 
 def run_scenario_for(setup, args):
-    """Run the scenario the options describe on ``setup``."""
+    """Run the scenario the options describe on ``setup``; an error about one of the run's
+    quantities names its option and shows the value as it was typed."""
     from cvtlab.solvers.scenarios import run_scenario
 
     name, kwargs = scenario_arguments(args)
-    return run_scenario(setup, name, **kwargs)
+    try:
+        return run_scenario(setup, name, **kwargs)
+    except SetupError as exc:
+        typed = getattr(args, exc.key or "", None) if exc.key in kwargs else None
+        if typed is None:
+            raise
+        raise SetupError(exc.detail, file="command line", key="--" + exc.key.replace("_", "-"),
+                         value=typed) from None
 
 
 def _log_label(path):

@@ -42,9 +42,10 @@ class BeltState:
     slack_tension: np.ndarray  #: T2, N
     centrifugal_tension: np.ndarray  #: m' v^2, N
     active_arc: np.ndarray  #: rad
-    slip_margin: np.ndarray  #: 1 - alpha / min(wrap); < 0 slipping
+    slip_margin: np.ndarray  #: 1 - alpha / min(wrap): 1 no load, 0 at gross slip
     primary_capacity: np.ndarray  #: 2 mu r_p F_avail / cos(beta), N m
     secondary_capacity: np.ndarray  #: 2 mu r_s F_s / cos(beta), N m
+    secondary_slips: np.ndarray  #: the secondary's clamp cannot hold the pull (creep theory)
 
 
 @dataclass(frozen=True)
@@ -190,17 +191,23 @@ class CvtModel:
     def belt_state(self, primary_torque, omega, s, direction=1.0, *, tension_from=None):
         """Full belt closure at points; ``tension_from`` per point: 'secondary' (default,
         secondary sheave free), or 'primary' (secondary against its closed/open stop: the
-        primary's available clamp sets the tension)."""
+        primary's available clamp sets the tension).
+
+        The tension split (T1, T2, the active arc and the slip margin) always comes from
+        creep theory (:func:`cvtlab.physics.belt.solve_tensions`) at the clamp that sets the
+        level: it is physical for every clamp (T2 >= T_c) and says where the clamp cannot
+        hold the pull (``secondary_slips``). The ``uniform`` closure sets only the primary
+        thrust it needs (F_p / theta_p = F_s / theta_s, tan-weighted): a wedge balance
+        with no friction in it has no tension split of its own."""
         omega, s, torque = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
             omega, s, np.maximum(primary_torque, 0.0))))
         r_p, r_s, th_p, th_s, _, ratio = self.geometry_at(s)
         tc = self.belt_mass_per_length * np.square(omega * r_p)
         f_s = self.secondary_clamp(torque * ratio, s, direction)
         available = self.primary_available(omega, s)
-        tensions = (_uniform_tensions if self.thrust_model == "uniform"
-                    else belt_closure.solve_tensions)
-        by_secondary = tensions(f_s, torque / r_p, th_s, self.secondary_half_angle,
-                                self.belt_friction, tc)
+        by_secondary = belt_closure.solve_tensions(f_s, torque / r_p, th_s,
+                                                   self.secondary_half_angle,
+                                                   self.belt_friction, tc)
         by_primary = _tensions_from_primary(np.maximum(available, 0.0), torque / r_p, th_p,
                                             self.primary_half_angle, self.belt_friction, tc)
         use_primary = (np.zeros(s.shape, bool) if tension_from is None
@@ -222,7 +229,8 @@ class CvtModel:
             slip_margin=1.0 - alpha / np.minimum(th_p, th_s),
             primary_capacity=cap * r_p * np.maximum(available, 0.0),
             secondary_capacity=2.0 * self.belt_friction / math.cos(self.secondary_half_angle)
-            * r_s * f_s)
+            * r_s * f_s,
+            secondary_slips=np.where(use_primary, False, by_secondary.secondary_slips))
 
 
 def _uniform_primary_clamp(secondary_clamp, primary_wrap, secondary_wrap, primary_half_angle,
@@ -232,19 +240,6 @@ def _uniform_primary_clamp(secondary_clamp, primary_wrap, secondary_wrap, primar
     per radian of wrap is the same, whatever the torque)."""
     return (secondary_clamp * math.tan(secondary_half_angle) / secondary_wrap * primary_wrap
             / math.tan(primary_half_angle))
-
-
-def _uniform_tensions(secondary_clamp, tension_difference, secondary_wrap, half_angle,
-                      friction, centrifugal):
-    """Tensions for the uniform closure: mean tension from the secondary's thrust,
-    T1, T2 = mean +/- dT/2; the active arc follows from the capstan ratio (slip check)."""
-    mean = centrifugal + 2.0 * math.tan(half_angle) * secondary_clamp / secondary_wrap
-    t1, t2 = mean + 0.5 * tension_difference, mean - 0.5 * tension_difference
-    mu_eff = belt_closure.effective_friction(friction, half_angle)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        alpha = np.where(t2 > centrifugal, np.log((t1 - centrifugal) / (t2 - centrifugal))
-                         / mu_eff, np.inf)
-    return belt_closure.TensionState(t1, t2, alpha, alpha > secondary_wrap)
 
 
 def _tensions_from_primary(primary_clamp, tension_difference, primary_wrap, half_angle,

@@ -36,6 +36,8 @@ from cvtlab.solvers.simulate import SimulationResult, simulate
 DEFAULT_DRAG_DISTANCE = 500 * 0.3048  # m (500 ft)
 DEFAULT_HILL_GRADE = math.atan(0.15)  # rad (15 %)
 DEFAULT_STEP_GRADE = math.atan(0.20)  # rad (20 %)
+#: A cruise run holds its speed when the mean error over its last quarter is within this.
+CRUISE_TOLERANCE = 0.02
 
 
 def _si(value, key):
@@ -51,19 +53,50 @@ def launch(setup, *, duration=30.0, **options) -> SimulationResult:
     return result
 
 
-def drag(setup, *, distance=DEFAULT_DRAG_DISTANCE, duration=120.0, **options):
+def _top_speed(setup, options) -> float:
+    """Full-throttle top speed (m/s) of the quasi-static curve under the run's load."""
+    from cvtlab.api import shift_curve
+
+    return float(shift_curve(setup, grade=options.get("grade"),
+                             extra_mass=options.get("extra_mass", 0.0),
+                             snow_condition=options.get("snow_condition"))
+                 .summary["top_vehicle_speed_mps"])
+
+
+def drag(setup, *, distance=DEFAULT_DRAG_DISTANCE, duration=None, **options):
     """Launch over ``distance`` (m or e.g. ``"660 ft"``); stops there by an event.
 
-    ``summary['elapsed_time_s']`` and ``['trap_speed_mps']`` (speed at the line) are None
-    if the distance is not reached within ``duration``.
+    The default duration leaves room for the distance at the quasi-static top speed (at least
+    120 s, at most :data:`~cvtlab.conditions.MAX_DURATION`); a distance that even that cannot
+    cover is refused up front. If the run ends before the line, ``summary['elapsed_time_s']``
+    and ``['trap_speed_mps']`` are None, ``summary['target_reached']`` is False and a warning
+    says how far it got.
     """
+    from cvtlab.conditions import MAX_DURATION
+    from cvtlab.errors import warn
+
     distance = _si(distance, "distance")
+    if duration is None:
+        top = _top_speed(setup, options)
+        needed = distance / max(top, 1e-9)
+        if needed > MAX_DURATION:
+            raise SetupError(
+                f"at its top speed of {top:.3g} m/s ({top / 0.44704:.3g} mph) the vehicle "
+                f"needs {needed / 3600:.3g} h for {distance / 1000:.4g} km, beyond the longest "
+                f"run ({MAX_DURATION / 3600:g} h)", key="distance", value=distance)
+        duration = min(MAX_DURATION, max(120.0, 2.0 * needed + 30.0))
     result = simulate(setup, duration=_si(duration, "duration"), stop_distance=distance,
                       name="drag", **options)
     result.meta.update(scenario="drag", distance_m=distance)
-    result.summary["drag_distance_m"] = distance
-    result.summary["trap_speed_mph"] = (None if result.summary["trap_speed_mps"] is None
-                                        else result.summary["trap_speed_mps"] / 0.44704)
+    summary = result.summary
+    summary["drag_distance_m"] = distance
+    summary["target_reached"] = summary["elapsed_time_s"] is not None
+    summary["trap_speed_mph"] = (None if summary["trap_speed_mps"] is None
+                                 else summary["trap_speed_mps"] / 0.44704)
+    if not summary["target_reached"]:
+        warn(f"the drag distance {distance:.4g} m was not reached in {summary['final_time_s']:g} "
+             f"s (the run ended at {summary['final_distance_m']:.4g} m); give a longer "
+             "--duration")
     return result
 
 
@@ -139,20 +172,33 @@ def throttle(setup, *, throttle_table=None, duration=None, **options):
 def cruise(setup, *, speed=None, duration=30.0, **options):
     """Hold ``speed`` (m/s or ``"20 mph"``) with a PI throttle controller from rest;
     summary: the speed error over the last quarter of the run."""
+    from cvtlab.errors import warn
+
     speed = _si(speed, "speed")
-    if speed is None or speed <= 0:
+    if speed is None:
         raise SetupError("the cruise scenario needs a speed > 0", key="speed", value=speed)
+    top = _top_speed(setup, options)
+    if speed > top:
+        raise SetupError(f"the vehicle's full-throttle top speed is {top:.3g} m/s "
+                         f"({top / 0.44704:.3g} mph) under this load; it cannot hold "
+                         f"{speed:.3g} m/s ({speed / 0.44704:.3g} mph)", key="speed",
+                         value=speed)
     result = simulate(setup, duration=_si(duration, "duration"), cruise_speed=speed,
                       name="cruise", **options)
     result.meta.update(scenario="cruise", cruise_speed_mps=speed)
     t, v = result["time_s"], result["vehicle_speed_mps"]
     tail = t >= 0.75 * t[-1]
+    error = float(np.mean(np.abs(v[tail] - speed)))
     result.summary.update(
-        cruise_speed_mps=speed,
-        cruise_speed_error_mps=float(np.mean(np.abs(v[tail] - speed))),
+        cruise_speed_mps=speed, cruise_speed_error_mps=error,
+        target_reached=error <= CRUISE_TOLERANCE * speed,
         cruise_throttle=float(np.mean(result["throttle"][tail])),
         cruise_engine_speed_rpm=float(np.mean(result["engine_speed_rpm"][tail])),
         cruise_cvt_ratio=float(np.mean(result["cvt_ratio"][tail])))
+    if not result.summary["target_reached"]:
+        warn(f"the cruise controller did not hold {speed:.3g} m/s within "
+             f"{CRUISE_TOLERANCE:.0%} over the last quarter of the run (mean error "
+             f"{error:.3g} m/s): give a longer --duration")
     return result
 
 

@@ -84,9 +84,11 @@ class ShiftCurve(Result):
     ``columns``: vehicle_speed_mps, vehicle_speed_mph, engine_speed_rpm,
     secondary_speed_rpm, wheel_speed_rpm, cvt_ratio, primary_travel_mm,
     secondary_travel_mm, primary_clamp_n (available), primary_required_clamp_n,
-    secondary_clamp_n, tight_tension_n, slack_tension_n, centrifugal_tension_n,
-    slip_margin, primary_capacity_nm, belt_torque_nm, engine_power_kw, ground_power_kw,
-    tractive_force_n, road_load_n, efficiency, force_residual (relative), phase.
+    secondary_clamp_n, tight_tension_n, slack_tension_n, centrifugal_tension_n (the split by
+    creep theory at the clamp that sets the level, whatever the closure), slip_margin (1 - active
+    arc / smaller wrap: 1 at no load, 0 at gross slip), secondary_slips (0/1: the secondary's
+    clamp cannot hold the pull), primary_capacity_nm, belt_torque_nm, engine_power_kw,
+    ground_power_kw, tractive_force_n, road_load_n, efficiency, force_residual (relative), phase.
     ``summary``: engagement_speed_rpm, launch_speed_rpm, lock_up_vehicle_speed_mps,
     shift_out_speed_rpm, shift_out_vehicle_speed_mps, held_shift_speed_rpm,
     held_shift_spread_rpm, shift_end_vehicle_speed_mps, top_vehicle_speed_mps,
@@ -217,7 +219,35 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
                       wheel_radius_m=drive.wheel_radius, efficiency=drive.efficiency,
                       driven_inertia_kg_m2=drive.driven_inertia)
     _held_shift_over_time(curve, drive)
+    _warn_about(curve, drive, mode)
     return curve
+
+
+def _warn_about(curve, drive, mode):
+    """Answers that are real but surprising, as warnings (and in ``meta['warnings']``)."""
+    from cvtlab.errors import warn
+
+    s, notes = curve.summary, []
+    idle = drive.idle_speed / RPM
+    if s["engagement_speed_rpm"] < idle:
+        notes.append(f"the clutch engages at {s['engagement_speed_rpm']:.0f} rpm, below the "
+                     f"{idle:.0f} rpm idle: it drags at idle and the vehicle creeps (a "
+                     "stiffer or more preloaded spring, or lighter flyweights, raise it)")
+    moving = (curve["vehicle_speed_mps"] > 0) & (curve["phase"] != "slip")
+    below = moving & (curve["engine_speed_rpm"] < idle * (1 - 1e-9))
+    if mode == "steady" and below.any():
+        notes.append(f"holding speed under this load puts the engine below idle "
+                     f"({curve['engine_speed_rpm'][below].min():.0f} rpm against {idle:.0f}) "
+                     f"up to {curve['vehicle_speed_mps'][below].max():.1f} m/s: there the "
+                     "idle governor holds idle and the belt slips")
+    if s.get("secondary_slip_points"):
+        notes.append(f"the secondary's clamp cannot hold the belt pull at "
+                     f"{s['secondary_slip_points']} points (creep theory): the belt would "
+                     "slip on the secondary there (more torsion preload or a lower helix "
+                     "angle clamp harder)")
+    curve.meta["warnings"] = notes
+    for note in notes:
+        warn(note)
 
 
 def _held_shift_over_time(curve, drive):
@@ -404,6 +434,7 @@ def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
         "slack_tension_n": bs.slack_tension,
         "centrifugal_tension_n": bs.centrifugal_tension,
         "slip_margin": bs.slip_margin,
+        "secondary_slips": bs.secondary_slips.astype(int),
         "primary_capacity_nm": bs.primary_capacity,
         "engine_torque_nm": engine_torque,
         "belt_torque_nm": belt_torque,
@@ -473,6 +504,7 @@ def _summary(model, drive, curve, omega_engage, launch) -> dict:
         power_band_low_rpm=band_low, power_band_high_rpm=band_high,
         power_band_share=share,
         min_slip_margin=float(np.min(curve["slip_margin"][locked])) if locked.any() else None,
+        secondary_slip_points=int(np.sum(curve["secondary_slips"][locked])),
         max_force_residual=float(np.max(np.abs(curve["force_residual"]))),
     )
     return summary

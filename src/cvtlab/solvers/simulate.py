@@ -80,10 +80,8 @@ class SimulationResult(Result):
     secondary_clamp_n, road_load_n, engine_power_kw, ground_power_kw (belt power at the
     secondary x driveline efficiency), slip_loss_kw, engine_work_j, kinetic_energy_j,
     road_work_j, slip_loss_j, driveline_loss_j, shift_work_j, belt_pull_n (T1 - T2 =
-    belt torque / r_p), belt_tight_tension_n, belt_slack_tension_n (their level from the
-    belt closure at the secondary clamp; the uniform closure's frictionless wedge balance can
-    put the slack side below zero while a weak clamp carries a large torque, as at a Baja
-    grab: read it as "the level the closure implies", the pull is exact).
+    belt torque / r_p), belt_tight_tension_n, belt_slack_tension_n (their level and split
+    from creep theory at the secondary clamp, :meth:`CvtModel.belt_state`).
 
     ``summary``: see :func:`simulate`. ``meta``: options, solver statistics and the list of
     mode ``transitions`` (time, event, mode).
@@ -452,20 +450,11 @@ def _assemble(model, segments, transitions, output_step, stop_distance, last_eve
         "driveline_loss_j": states[E_DRIVELINE],
         "shift_work_j": states[E_SHIFT],
     }
-    # belt tensions: the pull T1 - T2 = tau_b / r_p exactly; their level from the belt
-    # closure at the secondary clamp (physics.cvt: uniform closure, mean tension
-    # T_c + 2 tan(beta) F_s / theta_s; creep theory otherwise)
+    # belt tensions: the pull T1 - T2 = tau_b / r_p exactly; their level and split from
+    # creep theory at the secondary clamp (physics.cvt.CvtModel.belt_state)
     cvt = model.model
     pull = cols["tau_b"] / cols["r_p"]
-    if cvt.thrust_model == "uniform":
-        from cvtlab.physics.cvt import _uniform_tensions
-
-        r_p, _, _, th_s, _, _ = cvt.geometry_at(cols["s"])
-        tc = cvt.belt_mass_per_length * np.square(we * r_p)
-        tensions = _uniform_tensions(np.maximum(cols["F_s"], 0.0), np.abs(pull), th_s,
-                                     cvt.secondary_half_angle, cvt.belt_friction, tc)
-    else:
-        tensions = cvt.belt_state(np.abs(cols["tau_b"]), we, cols["s"])
+    tensions = cvt.belt_state(np.abs(cols["tau_b"]), we, cols["s"])
     columns.update(belt_pull_n=pull, belt_tight_tension_n=tensions.tight_tension,
                    belt_slack_tension_n=tensions.slack_tension)
     result = SimulationResult(columns)
