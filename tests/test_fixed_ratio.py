@@ -30,6 +30,7 @@ from cvtlab.solvers import (
     FixedRatioModel,
     FixedRatioResult,
     equilibrium_damping,
+    settled_duration,
     simulate_fixed_ratio,
 )
 from cvtlab.units import to_si
@@ -87,7 +88,7 @@ def test_thesis_low_ratio_settles_at_153_and_38_25_rpm():
     # Steady state: the belt delivers R times the engine torque to the driven pulley.
     assert s["torque_multiplication"] == pytest.approx(THESIS_RATIO, rel=1e-4)
     # Constant torque + viscous c: tau = J_eff R^2 / c.
-    assert s["time_constant_s"] == pytest.approx(tau, rel=1e-12)
+    assert s["linearised_time_constant_s"] == pytest.approx(tau, rel=1e-12)
     assert s["time_to_63pct_s"] == pytest.approx(tau, rel=1e-5)
     assert result.meta["model"] == "low" and result.meta["ratio"] == THESIS_RATIO
 
@@ -128,7 +129,11 @@ def test_spin_up_matches_closed_form_at_ratio_one():
     exact = (T / c) * (1.0 - np.exp(-c * t / J)) * RPM
     np.testing.assert_allclose(result["driver_speed_rpm"][1:], exact, rtol=1e-4, atol=0)
     assert result["driver_speed_rpm"][0] == 0.0
-    assert result.summary["time_constant_s"] == pytest.approx(J / c, rel=1e-12)
+    assert result.summary["linearised_time_constant_s"] == pytest.approx(J / c, rel=1e-12)
+    # a linear model's own 63 % time is its time constant (to the integrator's tolerance)
+    assert result.summary["time_constant_s"] == pytest.approx(J / c, rel=1e-7)
+    # the default duration shows the whole spin-up: 1.5 x the 99 % time, ln(100) J / c
+    assert settled_duration(model) == pytest.approx(1.5 * math.log(100) * J / c, rel=1e-6)
 
 
 def test_spin_up_matches_closed_form_with_reflected_inertia_and_damping():
@@ -141,7 +146,7 @@ def test_spin_up_matches_closed_form_with_reflected_inertia_and_damping():
     exact = (T / c_eff) * (1.0 - np.exp(-c_eff * t / J_eff)) * RPM
     np.testing.assert_allclose(result["driver_speed_rpm"][1:], exact, rtol=1e-4, atol=0)
     np.testing.assert_allclose(result["driven_speed_rpm"][1:], exact / R, rtol=1e-4, atol=0)
-    assert result.summary["time_constant_s"] == pytest.approx(J_eff / c_eff, rel=1e-12)
+    assert result.summary["linearised_time_constant_s"] == pytest.approx(J_eff / c_eff, rel=1e-12)
     assert result.summary["effective_inertia_kg_m2"] == pytest.approx(J_eff, rel=1e-15)
 
 
@@ -151,7 +156,7 @@ def test_initial_speed_above_equilibrium_spins_down():
     result = simulate_fixed_ratio(model, duration=0.3, initial_driver_speed=start)
     assert result["driver_speed_rpm"][0] == pytest.approx(306.0, rel=1e-12)
     assert result.summary["final_driver_speed_rpm"] == pytest.approx(153.0, rel=1e-4)
-    tau = result.summary["time_constant_s"]
+    tau = result.summary["linearised_time_constant_s"]
     # Step from 306 down to 153 rpm covers 1 - 1/e of the way in one time constant.
     assert result.summary["time_to_63pct_s"] == pytest.approx(tau, rel=1e-5)
     assert abs(result.summary["energy_balance_residual"]) < 1e-6
@@ -168,7 +173,7 @@ def test_belt_mass_adds_m_rp_squared():
     c = plain.driven_damping
     expected_tau = (DRIVER_INERTIA + m * r_p ** 2 + DRIVEN_INERTIA / 16) * 16 / c
     result = simulate_fixed_ratio(belted, duration=0.2)
-    assert result.summary["time_constant_s"] == pytest.approx(expected_tau, rel=1e-12)
+    assert result.summary["linearised_time_constant_s"] == pytest.approx(expected_tau, rel=1e-12)
     assert result.summary["time_to_63pct_s"] == pytest.approx(expected_tau, rel=1e-5)
     # Belt inertia does not move the equilibrium.
     assert result.summary["equilibrium_driver_speed_rpm"] == pytest.approx(153.0, rel=1e-9)
@@ -213,8 +218,8 @@ def test_falling_torque_line_equilibrium():
     assert s["equilibrium_driver_speed_rpm"] == pytest.approx(expected * RPM, rel=1e-9)
     assert s["final_driver_speed_rpm"] == pytest.approx(expected * RPM, rel=1e-6)
     # Linearised: tau = J_eff / (c / R^2 + b).
-    assert s["time_constant_s"] == pytest.approx(model.effective_inertia / (c / R ** 2 + b),
-                                                 rel=1e-6)
+    assert s["linearised_time_constant_s"] == pytest.approx(
+        model.effective_inertia / (c / R ** 2 + b), rel=1e-6)
     assert "torque" in result.meta["engine_torque"]
 
 
@@ -233,7 +238,7 @@ def test_no_resistance_has_no_equilibrium():
     result = simulate_fixed_ratio(model, duration=0.5)
     s = result.summary
     assert s["equilibrium_driver_speed_rpm"] is None
-    assert s["time_constant_s"] is None and s["time_to_63pct_s"] is None
+    assert s["linearised_time_constant_s"] is None and s["time_to_63pct_s"] is None
     # Free acceleration: w = T t / J_eff.
     assert s["final_driver_speed_rpm"] == pytest.approx(
         THESIS_TORQUE * 0.5 / model.effective_inertia * RPM, rel=1e-8)
@@ -260,7 +265,7 @@ def test_quadratic_driven_load_equilibrium():
     assert s["final_driver_speed_rpm"] == pytest.approx(root * RPM, rel=1e-4)
     # Linearised: d(resistance reflected)/dw = (c + 2 k w_s) / R^2.
     tau = model.effective_inertia * R ** 2 / (c + 2 * k * root / R)
-    assert s["time_constant_s"] == pytest.approx(tau, rel=1e-6)
+    assert s["linearised_time_constant_s"] == pytest.approx(tau, rel=1e-6)
     assert s["load_work_j"] > 0
     assert abs(s["energy_balance_residual"]) < 1e-6
 

@@ -271,3 +271,32 @@ def test_engagement_below_idle_and_a_loaded_shift_below_idle_are_warned(capsys):
     code, _, err = _run(["shift-curve", EXAMPLE, "--mode", "steady", "--grade", "10 %"],
                         capsys)
     assert code == 0 and "below idle" in err
+
+
+# --- fixed ratio -----------------------------------------------------------------------------
+
+def test_equilibrium_speed_is_where_the_run_settles_with_the_road_load(capsys):
+    import json
+
+    code, out, _ = _run(["fixed-ratio", "thesis-arctic-cat-2004", "--ratio", "low",
+                         "--torque", "100 lbf*ft", "--equilibrium-speed", "153 rpm", "--json"],
+                        capsys)
+    s = json.loads(out)["summary"]
+    assert code == 0
+    assert s["equilibrium_driver_speed_rpm"] == pytest.approx(153.0, rel=1e-9)
+    assert s["final_driver_speed_rpm"] == pytest.approx(153.0, rel=2e-3)
+
+
+def test_default_duration_and_time_constant_come_from_the_real_spin_up(capsys):
+    import json
+
+    code, out, _ = _run(["fixed-ratio", "thesis-arctic-cat-2004", "--ratio", "2.5", "--json"],
+                        capsys)
+    s = json.loads(out)["summary"]
+    assert code == 0
+    # the run reaches its equilibrium (it used to stop at 1977 of 7693 rpm)
+    assert s["final_driver_speed_rpm"] == pytest.approx(s["equilibrium_driver_speed_rpm"],
+                                                        rel=2e-3)
+    # the time constant is the run's own 63 % time, not the slope at equilibrium
+    assert s["time_constant_s"] == pytest.approx(s["time_to_63pct_s"])
+    assert s["time_constant_s"] > 5 * s["linearised_time_constant_s"]

@@ -70,7 +70,8 @@ def fixed_ratio(setup: Setup, ratio="low", *, torque: float | None = None,
     torque : float, optional
         Constant engine torque, N m; default: the setup's full-throttle curve.
     duration : float, optional
-        Seconds; default: 8 time constants (or 10 s when there is no equilibrium).
+        Seconds; default: 1.5 x the time the real (nonlinear) spin-up takes to cover 99 % of
+        its way to equilibrium (:func:`~cvtlab.solvers.fixed_ratio.settled_duration`).
     driven_damping : float
         Viscous resistance on the driven shaft, N m s/rad.
     equilibrium_speed : float, optional
@@ -97,29 +98,27 @@ def fixed_ratio(setup: Setup, ratio="low", *, torque: float | None = None,
     from cvtlab.solvers.fixed_ratio import (
         FixedRatioModel,
         equilibrium_damping,
-        find_equilibrium,
-        linear_time_constant,
+        settled_duration,
         simulate_fixed_ratio,
     )
 
     label, value = resolve_ratio(setup, ratio)
+    load = (lambda w: road_load_torque(setup, w)) if include_vehicle else None
     if equilibrium_speed is not None:
         if torque is None:
             raise SetupError("an equilibrium speed needs a constant torque (--torque)",
                              key="--equilibrium-speed", value=equilibrium_speed)
-        driven_damping = equilibrium_damping(value, torque, equilibrium_speed)
+        # the damper makes up what the road load does not take at that speed
+        driven_damping = equilibrium_damping(value, torque, equilibrium_speed, load)
     engine_torque = torque if torque is not None else setup.engine.torque
     primary_radius = _primary_radius_at(setup, value)
-    load = (lambda w: road_load_torque(setup, w)) if include_vehicle else None
     model = FixedRatioModel(
         ratio=value, driver_inertia=setup.engine.inertia + setup.primary.inertia,
         driven_inertia=reflected_driven_inertia(setup, include_vehicle),
         engine_torque=engine_torque, belt_mass=setup.belt.mass, primary_radius=primary_radius,
         driven_damping=driven_damping, driven_load=load, name=label)
     if duration is None:
-        speed = find_equilibrium(model)
-        tau = linear_time_constant(model, speed) if speed is not None else None
-        duration = 8.0 * tau if tau else 10.0
+        duration = settled_duration(model)
     result = simulate_fixed_ratio(model, duration, samples=samples)
     result.meta.update(setup=setup.name, include_vehicle=include_vehicle,
                        driven_damping_n_m_s_per_rad=driven_damping)

@@ -4,7 +4,9 @@ from cvtlab.solvers.fixed_ratio import (
     FixedRatioModel,
     FixedRatioResult,
     equilibrium_damping,
+    settled_duration,
     simulate_fixed_ratio,
 )
 
-__all__ = ["FixedRatioModel", "FixedRatioResult", "equilibrium_damping", "simulate_fixed_ratio"]
+__all__ = ["FixedRatioModel", "FixedRatioResult", "equilibrium_damping", "settled_duration",
+           "simulate_fixed_ratio"]

@@ -134,17 +134,33 @@ class FixedRatioResult(Result):
         return plot_fixed_ratio(self, path, **kwargs)
 
 
-def equilibrium_damping(ratio: float, engine_torque: float, driver_speed: float) -> float:
+def equilibrium_damping(ratio: float, engine_torque: float, driver_speed: float,
+                        driven_load=None) -> float:
     """Viscous coefficient c on the driven shaft that holds the driver at ``driver_speed``.
 
-    Torque balance at equilibrium: T = c omega_s / R with omega_s = omega_p / R,
-    so c = R^2 T / omega_p (N·m·s/rad). Thesis low model: R = 4,
-    T = 100 lbf·ft = 135.58 N·m, 153 rpm -> about 135.4 N·m·s/rad.
+    Torque balance at equilibrium: T = (c omega_s + T_load(omega_s)) / R with
+    omega_s = omega_p / R, so c = (R T - T_load) / omega_s (N·m·s/rad). Without a load:
+    c = R^2 T / omega_p; thesis low model: R = 4, T = 100 lbf·ft = 135.58 N·m, 153 rpm ->
+    about 135.4 N·m·s/rad.
+
+    Raises
+    ------
+    SetupError
+        The load alone already needs more than the engine's torque at that speed.
     """
     _positive("ratio", ratio)
     _positive("engine_torque", engine_torque)
     _positive("driver_speed", driver_speed)
-    return ratio ** 2 * engine_torque / driver_speed
+    driven_speed = driver_speed / ratio
+    load = 0.0 if driven_load is None else float(driven_load(driven_speed))
+    margin = ratio * engine_torque - load
+    if not margin > 0.0:
+        raise SetupError(
+            f"at {driver_speed * RAD_S_TO_RPM:.6g} rpm the driven load alone takes "
+            f"{load / ratio:.4g} N·m at the driver, more than the {engine_torque:.4g} N·m "
+            "given: no damping can settle there (a higher torque or speed, or no vehicle)",
+            key="equilibrium_speed", value=f"{driver_speed * RAD_S_TO_RPM:.6g} rpm")
+    return margin / driven_speed
 
 
 def _finite_or_none(value: float | None) -> float | None:
@@ -208,6 +224,47 @@ def linear_time_constant(model: FixedRatioModel, speed: float) -> float | None:
     return model.effective_inertia / stiffness
 
 
+#: Share of the way to equilibrium at which a spin-up counts as settled.
+SETTLED_FRACTION = 0.99
+#: Longest spin-up :func:`settled_duration` looks for, s.
+SETTLE_HORIZON = 3600.0
+
+
+def settled_duration(model: FixedRatioModel, initial_driver_speed: float = 0.0) -> float:
+    """A run length that shows the whole spin-up: 1.5 x the time the model, integrated as
+    it is (torque curve, road load), takes to cover :data:`SETTLED_FRACTION` of the way to
+    its equilibrium; 10 s when it has none. A linearised time constant can be far off: a
+    torque curve that falls with speed against a road load rising with it settles much
+    more slowly than its slope at equilibrium says.
+
+    Raises
+    ------
+    SolverError
+        The model has not settled after :data:`SETTLE_HORIZON` seconds.
+    """
+    omega_eq = find_equilibrium(model, initial_driver_speed)
+    if omega_eq is None or omega_eq == initial_driver_speed:
+        return 10.0
+    target = initial_driver_speed + SETTLED_FRACTION * (omega_eq - initial_driver_speed)
+    sign = 1.0 if omega_eq > initial_driver_speed else -1.0
+    J_eff = model.effective_inertia
+
+    def rhs(t, y):
+        return [model.net_driver_torque(y[0]) / J_eff]
+
+    def settled(t, y):
+        return sign * (y[0] - target)
+
+    settled.terminal, settled.direction = True, 1.0
+    sol = solve_ivp(rhs, (0.0, SETTLE_HORIZON), [float(initial_driver_speed)], method="LSODA",
+                    events=settled, rtol=1e-8, atol=1e-9)
+    if not sol.t_events[0].size:
+        raise SolverError(f"{model.name}: the spin-up has not settled after "
+                          f"{SETTLE_HORIZON:g} s (at {sol.y[0, -1] * RAD_S_TO_RPM:.6g} rpm of "
+                          f"{omega_eq * RAD_S_TO_RPM:.6g}); give a duration")
+    return 1.5 * float(sol.t_events[0][0])
+
+
 def simulate_fixed_ratio(model: FixedRatioModel, duration: float, *,
                          initial_driver_speed: float = 0.0, samples: int = 401,
                          rtol: float = 1e-9, atol: float = 1e-9,
@@ -227,7 +284,9 @@ def simulate_fixed_ratio(model: FixedRatioModel, duration: float, *,
     -------
     FixedRatioResult
         Columns on a uniform grid of ``samples`` points; see the summary keys
-        ``equilibrium_driver_speed_rpm``, ``time_constant_s``,
+        ``equilibrium_driver_speed_rpm``, ``time_constant_s`` (the run's own time to cover
+        1 - 1/e of the way to equilibrium; ``linearised_time_constant_s`` is J_eff over the
+        torque slope at equilibrium, exact only for a linear model),
         ``energy_balance_residual``.
 
     Raises
@@ -335,8 +394,9 @@ def _summary(model, sol, time, omega_p, driver_torque, driven_torque, omega_0, w
                                          else omega_eq / R * RAD_S_TO_RPM),
         "final_driver_speed_rpm": float(omega_p[-1] * RAD_S_TO_RPM),
         "final_driven_speed_rpm": float(omega_p[-1] / R * RAD_S_TO_RPM),
-        "time_constant_s": _finite_or_none(tau),
+        "time_constant_s": t63,
         "time_to_63pct_s": t63,
+        "linearised_time_constant_s": _finite_or_none(tau),
         "torque_multiplication": _finite_or_none(multiplication),
         "driver_work_j": engine_work,
         "kinetic_energy_j": float(ke_final),
