@@ -300,3 +300,45 @@ def test_default_duration_and_time_constant_come_from_the_real_spin_up(capsys):
     # the time constant is the run's own 63 % time, not the slope at equilibrium
     assert s["time_constant_s"] == pytest.approx(s["time_to_63pct_s"])
     assert s["time_constant_s"] > 5 * s["linearised_time_constant_s"]
+
+
+# --- springs, root finder, error classes -----------------------------------------------------
+
+def test_spring_coil_bind_is_checked(capsys):
+    code, _, err = _run(["check", "thesis-arctic-cat-2004", "--set",
+                         "primary.spring_installed_length=0.9 in"], capsys)
+    assert code == 2 and "binds" in err and "1.154 in" in err  # the primary's travel
+    code, _, err = _run(["check", EXAMPLE, "--set", "primary.spring_solid_length=1.0 in"],
+                        capsys)
+    assert code == 2 and "solid length 1 in" in err
+    assert _run(["check", EXAMPLE, "--set", "primary.spring_solid_length=0.6 in"],
+                capsys)[0] == 0
+    code, _, err = _run(["check", EXAMPLE, "--set", "secondary.spring_installed_length=0.5 in"],
+                        capsys)
+    assert code == 2 and "secondary.spring_installed_length" in err
+
+
+def test_the_root_finder_never_returns_an_unconverged_root():
+    import numpy as np
+
+    from cvtlab.errors import SolverError
+    from cvtlab.solvers.roots import solve_bracketed
+
+    roots = solve_bracketed(lambda x: x**3 - 2.0, np.array([0.0, 1.0]), np.array([2.0, 5.0]))
+    assert np.allclose(roots, 2.0 ** (1 / 3), rtol=1e-12)
+    with pytest.raises(SolverError, match="not converged after 3 iterations"):
+        solve_bracketed(lambda x: x**3 - 2.0, np.array([0.0]), np.array([2.0]), max_iter=3)
+
+
+def test_api_mistakes_are_cvt_errors():
+    import cvtlab
+    from cvtlab.api import shift_curve
+    from cvtlab.errors import CvtError
+
+    setup = cvtlab.example(EXAMPLE)
+    for call in (lambda: shift_curve(setup, direction="sideways"),
+                 lambda: shift_curve(setup, mode="cruise"),
+                 lambda: setup.named_ratio("top"),
+                 lambda: setup.radii_at_ratio(9.0)):
+        with pytest.raises(CvtError):
+            call()

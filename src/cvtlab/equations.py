@@ -30,7 +30,7 @@ import math
 
 import pint
 
-from cvtlab.errors import UnitError
+from cvtlab.errors import SetupError, UnitError
 from cvtlab.units import parse_quantity, ureg
 
 __all__ = ["belt_pressure_force", "centrifugal_force", "efficiency", "moment_of_inertia",
@@ -213,9 +213,10 @@ def secondary_side_force(torque: object, shift_ratio: object, ramp_radius: objec
     r = _arg(ramp_radius, "length", "ramp_radius")
     alpha = _arg(ramp_angle, "angle", "ramp_angle").to("rad").magnitude
     if r.magnitude <= 0:
-        raise ValueError(f"ramp_radius must be positive, got {r}")
+        raise SetupError("expected a radius > 0", key="ramp_radius", value=str(r))
     if not 0.0 < alpha < math.pi / 2:
-        raise ValueError(f"ramp_angle must be between 0 and 90 deg, got {ramp_angle}")
+        raise SetupError("expected an angle between 0 and 90 deg", key="ramp_angle",
+                         value=str(ramp_angle))
     return (t * sr / (2 * r * math.tan(alpha))).to("N")
 
 
@@ -295,5 +296,6 @@ def efficiency(driven_power: object, driver_power: object) -> pint.Quantity:
     out = _arg(driven_power, "power", "driven_power")
     into = _arg(driver_power, "power", "driver_power")
     if into.magnitude == 0:
-        raise ValueError("driver_power is zero; efficiency is undefined")
+        raise SetupError("driver power is zero: efficiency is undefined",
+                         key="driver_power")
     return (out / into).to("dimensionless")

@@ -8,6 +8,7 @@ from functools import cached_property
 from pathlib import Path
 
 from cvtlab import geometry
+from cvtlab.errors import SetupError
 from cvtlab.parts import Belt, Driveline, Engine, Layout, Primary, Secondary, Vehicle
 
 RPM = math.pi / 30.0
@@ -64,7 +65,8 @@ class Setup:
             return self.ratio_range.high_ratio
         if name == "mid":
             return 1.0
-        raise ValueError(f"unknown ratio name {name!r}; expected low, mid or high")
+        raise SetupError("unknown ratio name; expected low, mid or high", key="ratio",
+                         value=name)
 
     def radii_at_ratio(self, ratio: float) -> tuple[float, float]:
         """(primary, secondary) pitch radii, m, where the belt gives ``ratio``."""
@@ -78,8 +80,8 @@ class Setup:
             return secondary / primary_radius - ratio
 
         if not (rr.high_ratio - 1e-12 <= ratio <= rr.low_ratio + 1e-12):
-            raise ValueError(f"ratio {ratio:.4g} is outside the setup's range "
-                             f"{rr.low_ratio:.4g} .. {rr.high_ratio:.4g}")
+            raise SetupError(f"outside the setup's range {rr.low_ratio:.4g} .. "
+                             f"{rr.high_ratio:.4g}", key="ratio", value=ratio)
         primary = brentq(mismatch, rr.low_primary_radius, rr.high_primary_radius,
                          xtol=1e-14) if rr.low_primary_radius != rr.high_primary_radius \
             else rr.low_primary_radius

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from cvtlab.errors import SetupError
 from cvtlab.parts.spec import flag, number, quantity, special, text
 
 RPM = math.pi / 30.0  # rad/s per rpm
@@ -40,9 +41,11 @@ class TorqueCurve:
     def __post_init__(self):
         speeds = np.asarray(self.speeds, dtype=float)
         if speeds.size < 2:
-            raise ValueError("a torque curve needs at least two points")
+            raise SetupError("a torque curve needs at least two points",
+                             key="engine.torque_curve", value=len(speeds))
         if np.any(np.diff(speeds) <= 0):
-            raise ValueError("torque curve speeds must increase strictly")
+            raise SetupError("torque curve speeds must increase strictly",
+                             key="engine.torque_curve")
         object.__setattr__(self, "_interp", PchipInterpolator(speeds, np.asarray(
             self.torques, dtype=float), extrapolate=False))
 
@@ -104,7 +107,7 @@ class Engine:
     @property
     def curve(self) -> TorqueCurve:
         if self.torque_curve is None:
-            raise ValueError("engine has no torque curve")
+            raise SetupError("the engine has no torque curve", key="engine.torque_curve")
         return self.torque_curve
 
     @property

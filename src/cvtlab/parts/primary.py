@@ -25,6 +25,21 @@ MODEL_FIELDS = {
 }
 
 
+def _check_coil_bind(section: str, installed: float, travel: float,
+                     solid: float | None) -> None:
+    """The spring, compressed by the full sheave travel, must stay longer than its solid
+    length (coil bind), or than zero when that is not given."""
+    floor = solid or 0.0
+    shortest = installed - travel
+    if shortest <= floor:
+        what = f"its solid length {floor / 0.0254:.4g} in" if solid else "zero"
+        raise SetupError(
+            f"the spring binds: installed at {installed / 0.0254:.4g} in, the sheave's full "
+            f"travel of {travel / 0.0254:.4g} in would squeeze it to {shortest / 0.0254:.4g} "
+            f"in, not more than {what}; a longer installed length, or less travel",
+            key=f"{section}.spring_installed_length", value=f"{installed / 0.0254:.4g} in")
+
+
 def _shown(value, field: str):
     """An SI ramp value as the user would read it (mm for lengths, deg for angles)."""
     if isinstance(value, float) and field in ("length", "start_height", "end_height", "c"):
@@ -75,6 +90,10 @@ class Primary:
         "model, c ds/dt = F_available - F_required (default 1500 N*s/m: a 25-45 ms shift "
         "time constant; a calibration parameter).", minimum=0.0, exclusive_minimum=True,
         unit="N*s/m", optional=True)
+    spring_solid_length: float | None = quantity(
+        "length", "Pressure spring length with its coils touching (coil bind); the spring "
+        "must stay longer than this at full shift. Default: only > 0 is checked.",
+        minimum=0.0, unit="in", optional=True)
     sheave_friction: float = quantity(
         "force", "Sliding friction of the moving sheave on its shaft/rollers: opposes the "
         "flyweights when upshifting and the belt when backshifting.", default=0.0,
@@ -173,6 +192,8 @@ class Primary:
         if self.max_pitch_radius <= self.min_pitch_radius:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="primary.max_pitch_radius", value=self.max_pitch_radius)
+        _check_coil_bind("primary", self.spring_installed_length, self.max_travel,
+                         self.spring_solid_length)
         if self.ramp is not None:
             self.ramp_profile()  # every segment checked now, not when a solver first asks
 

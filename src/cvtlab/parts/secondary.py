@@ -50,6 +50,10 @@ class Secondary:
         "order the buttons meet them as the sheave opens (e.g. 40 deg until 8 mm, then 36).")
     helix_transition: float = quantity("length", "Width of the blend between helix segments.",
                                        default=0.0, minimum=0.0, unit="mm")
+    spring_solid_length: float | None = quantity(
+        "length", "Secondary spring length with its coils touching (coil bind); the spring "
+        "must stay longer than this with the sheave fully open. Default: only > 0 is checked.",
+        minimum=0.0, unit="in", optional=True)
     torque_share: float = number("Share of the belt torque carried through the moving sheave "
                                  "and so through the helix.", default=0.5, minimum=0.0,
                                  maximum=1.0)
@@ -76,6 +80,10 @@ class Secondary:
         if self.max_pitch_radius <= self.min_pitch_radius:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="secondary.max_pitch_radius", value=self.max_pitch_radius)
+        from cvtlab.parts.primary import _check_coil_bind
+
+        _check_coil_bind("secondary", self.spring_installed_length, self.max_travel,
+                         self.spring_solid_length)
 
     def helix_profile(self):
         """The helix as a :class:`~cvtlab.parts.helix.HelixProfile` (one angle or segments)."""

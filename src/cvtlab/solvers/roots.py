@@ -13,7 +13,7 @@ from cvtlab.errors import SolverError
 
 
 def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1e-12,
-                    max_iter: int = 100):
+                    max_iter: int = 200):
     """Roots of ``func(x) = 0`` elementwise, with ``func(low)`` and ``func(high)`` of
     opposite sign (or zero).
 
@@ -28,6 +28,9 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
     xtol : float
         Relative bracket width at which an element is done.
 
+    max_iter : int
+        Iterations; every fourth one at least halves the bracket, so 200 reach 1e-15 of it.
+
     Returns
     -------
     numpy.ndarray
@@ -36,7 +39,8 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
     Raises
     ------
     SolverError
-        A bracket does not straddle a sign change.
+        A bracket does not straddle a sign change, or an element has not converged after
+        ``max_iter`` iterations (the message gives its bracket): never an unconverged root.
     """
     a, b = np.broadcast_arrays(np.asarray(low, dtype=float), np.asarray(high, dtype=float))
     a, b = a.copy(), b.copy()
@@ -75,4 +79,12 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
         b = np.where(done, b, b_new)
         fa = np.where(done, fa, fa_new)
         fb = np.where(done, fb, fb_new)
+    else:
+        done = (np.abs(b - a) <= xtol * np.maximum(np.abs(a), np.abs(b)) + 1e-300) | (fa == 0) \
+            | (fb == 0)
+        if not np.all(done):
+            index = int(np.flatnonzero(~done)[0])
+            raise SolverError(f"root not converged after {max_iter} iterations at element "
+                              f"{index}: bracket [{a.flat[index]:.17g}, {b.flat[index]:.17g}], "
+                              f"f = {fa.flat[index]:.6g} .. {fb.flat[index]:.6g}")
     return np.where(np.abs(fa) <= np.abs(fb), a, b)

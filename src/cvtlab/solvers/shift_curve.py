@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from cvtlab.errors import SolverError
+from cvtlab.errors import SetupError, SolverError
 from cvtlab.physics.cvt import CvtModel
 from cvtlab.results import Result
 from cvtlab.solvers.roots import solve_bracketed
@@ -150,7 +150,8 @@ def _torque_demand(drive: Drive, mode: str, throttle: float):
         return full
     if mode == "steady":
         return lambda omega, v, ratio: np.maximum(drive.load_torque(v), 0.0) / ratio
-    raise ValueError(f"unknown load mode {mode!r}; expected 'accelerate' or 'steady'")
+    raise SetupError("unknown load mode; expected 'accelerate' or 'steady'", key="mode",
+                     value=mode)
 
 
 def _slip_speed(model: CvtModel, drive: Drive, demand, v):
@@ -197,7 +198,7 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
         raise SolverError(f"throttle must be in (0, 1], got {throttle}")
     sign = {"up": 1.0, "down": -1.0}.get(direction)
     if sign is None:
-        raise ValueError(f"direction must be 'up' or 'down', got {direction!r}")
+        raise SetupError("expected 'up' or 'down'", key="direction", value=direction)
     demand = _torque_demand(drive, mode, throttle)
     s0, s1 = model.low_travel, model.high_travel
     ratio_low, ratio_high = float(model.ratio_at(s0)), float(model.ratio_at(s1))
