@@ -342,3 +342,25 @@ def test_api_mistakes_are_cvt_errors():
                  lambda: setup.radii_at_ratio(9.0)):
         with pytest.raises(CvtError):
             call()
+
+
+def test_the_toml_writer_writes_valid_toml_for_any_text(tmp_path):
+    import dataclasses
+    import tomllib
+
+    import cvtlab
+    from cvtlab.io.toml_writer import dumps_toml
+
+    setup = cvtlab.example(EXAMPLE)
+    odd = dataclasses.replace(setup, name="car \x7f \"quoted\" \\ back", description="tab\there\n",
+                              calibration={**setup.calibration, "note": "dots.in.text = 3"})
+    target = tmp_path / "odd.toml"
+    cvtlab.save_setup(odd, target)
+    again = cvtlab.load_setup(target)
+    assert again.name == odd.name and again.description == odd.description
+    assert again.calibration["note"] == "dots.in.text = 3"
+    assert again.primary == setup.primary and again.engine.torque_curve == setup.engine.torque_curve
+    text = dumps_toml({"a key": {"x.y": 1, "z": [1.5, "two"]}})
+    assert tomllib.loads(text) == {"a key": {"x.y": 1, "z": [1.5, "two"]}}
+    with pytest.raises(TypeError, match="a.b: TOML has no null"):
+        dumps_toml({"a": {"b": None}})

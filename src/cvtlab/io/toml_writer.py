@@ -1,8 +1,14 @@
-"""Write a :class:`~cvtlab.setup.Setup` back out as a setup file that reloads to itself."""
+"""Write a :class:`~cvtlab.setup.Setup` back out as a setup file that reloads to itself.
+
+The setup becomes a plain document (dicts, lists, strings, numbers, booleans: every number
+with its unit as a quantity string, each field's provenance as ``{ value, source, ... }``)
+and :mod:`tomli_w` writes it, so keys with spaces or dots, control characters and unicode
+are quoted and escaped as TOML requires.
+"""
 
 from __future__ import annotations
 
-import json
+import math
 
 from cvtlab.io.atomic import write_text
 from cvtlab.parts import SECTIONS
@@ -10,135 +16,114 @@ from cvtlab.parts.spec import part_fields
 from cvtlab.units import example_unit, format_quantity
 
 DIGITS = 15
+#: Units the list-of-table keys are written in (their dimension's usual unit otherwise).
+TABLE_UNITS = {"length": "mm", "angle": "deg", "inverse_length": "1/mm"}
 
 
-def _toml_string(text: str) -> str:
-    return json.dumps(text, ensure_ascii=False)
+def _quantity(value: float, dimension: str, unit: str | None = None):
+    if dimension == "dimensionless":
+        return float(value)
+    return format_quantity(value, dimension, unit or example_unit(dimension), digits=DIGITS)
 
 
-def _field_text(field, value) -> str | None:
+def _field_value(field, value):
+    """The document value of a scalar field, or None to leave it out."""
     meta = field.metadata
     kind = meta["kind"]
     if value is None:
         return None
     if kind == "quantity":
-        dimension = meta["dimension"]
-        if dimension == "dimensionless":
-            return repr(float(value))
-        unit = meta.get("unit") or example_unit(dimension)
-        return _toml_string(format_quantity(value, dimension, unit, digits=DIGITS))
+        return _quantity(value, meta["dimension"], meta.get("unit"))
     if kind == "integer":
-        return str(int(value))
+        return int(value)
     if kind == "text":
-        return _toml_string(value) if value != "" else None
+        return value or None
     if kind == "flag":
-        return "true" if value else None
+        return True if value else None
     return None
 
 
-def _table_value(value, dimension: str) -> str:
-    if dimension == "text":
-        return _toml_string(value)
-    if dimension == "flag":
-        return "true" if value else "false"
+def _table_value(value, dimension: str):
+    if dimension in ("text", "flag"):
+        return value
     if dimension.endswith(" list"):
-        return "[" + ", ".join(_table_value(v, dimension[:-5]) for v in value) + "]"
-    if dimension == "dimensionless":
-        return repr(float(value))
-    unit = {"length": "mm", "angle": "deg", "inverse_length": "1/mm"}.get(
-        dimension, example_unit(dimension))
-    return _toml_string(format_quantity(value, dimension, unit, digits=DIGITS))
+        return [_table_value(v, dimension[:-5]) for v in value]
+    return _quantity(value, dimension, TABLE_UNITS.get(dimension))
+
+
+def _section(setup, section: str, cls) -> dict:
+    part = getattr(setup, section)
+    table: dict = {}
+    for field in part_fields(cls):
+        value = getattr(part, field.name)
+        if field.name == "torque_curve_file":
+            continue
+        if field.name == "torque_curve":
+            table["torque_curve"] = [
+                {"speed": _quantity(speed, "angular_speed", "rpm"),
+                 "torque": _quantity(torque, "torque", "N*m")}
+                for speed, torque in zip(value.speeds, value.torques, strict=True)]
+            continue
+        if field.name == "helix_segments":
+            if value:
+                table["helix_segments"] = [
+                    {"angle": _quantity(angle, "angle", "deg")} | (
+                        {} if until is None else {"until": _quantity(until, "length", "mm")})
+                    for angle, until in value]
+            continue
+        if field.metadata["kind"] == "table_list":
+            if value:
+                keys = field.metadata["keys"]
+                table[field.name] = [{k: _table_value(v, keys[k]) for k, v in item.items()}
+                                     for item in value]
+            continue
+        shown = _field_value(field, value)
+        if shown is None:
+            continue
+        note = setup.annotations.get(f"{section}.{field.name}")
+        table[field.name] = {"value": shown, **note} if note else shown
+    return table
+
+
+def setup_document(setup) -> dict:
+    """The setup as a TOML-ready document (what :func:`cvtlab.io.setup_file.setup_from_dict`
+    reads back)."""
+    document: dict = {key: getattr(setup, key) for key in ("name", "description", "source")
+                      if getattr(setup, key)}
+    for section, cls in SECTIONS.items():
+        document[section] = _section(setup, section, cls)
+    if setup.calibration:
+        document["calibration"] = dict(setup.calibration)
+    return document
+
+
+def _clean(value, path: str):
+    """Check a document for what TOML cannot hold (None, NaN, other types)."""
+    if value is None:
+        raise TypeError(f"{path}: TOML has no null; leave the key out instead")
+    if isinstance(value, bool | int | str):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise TypeError(f"{path}: {value!r} is not a finite number")
+        return value
+    if isinstance(value, dict):
+        return {str(k): _clean(v, f"{path}.{k}" if path else str(k)) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v, f"{path}[{i}]") for i, v in enumerate(value)]
+    raise TypeError(f"{path}: cannot write {type(value).__name__} to TOML")
+
+
+def dumps_toml(data: dict) -> str:
+    """TOML text of a document of dicts, lists, strings, numbers and booleans."""
+    import tomli_w
+
+    return tomli_w.dumps(_clean(data, ""))
 
 
 def setup_to_toml(setup) -> str:
     """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15)."""
-    lines = []
-    for key in ("name", "description", "source"):
-        value = getattr(setup, key)
-        if value:
-            lines.append(f"{key} = {_toml_string(value)}")
-    for section, cls in SECTIONS.items():
-        part = getattr(setup, section)
-        lines.append("")
-        lines.append(f"[{section}]")
-        curve_lines = []
-        for field in part_fields(cls):
-            value = getattr(part, field.name)
-            if field.name == "torque_curve_file":
-                continue
-            if field.name == "torque_curve":
-                for speed, torque in zip(value.speeds, value.torques, strict=True):
-                    curve_lines += ["", "[[engine.torque_curve]]",
-                                    "speed = " + _toml_string(format_quantity(
-                                        speed, "angular_speed", "rpm", DIGITS)),
-                                    "torque = " + _toml_string(format_quantity(
-                                        torque, "torque", "N*m", DIGITS))]
-                continue
-            if field.name == "helix_segments":
-                for angle, until in value or ():
-                    curve_lines += ["", "[[secondary.helix_segments]]",
-                                    "angle = " + _toml_string(format_quantity(
-                                        angle, "angle", "deg", DIGITS))]
-                    if until is not None:
-                        curve_lines.append("until = " + _toml_string(format_quantity(
-                            until, "length", "mm", DIGITS)))
-                continue
-            if field.metadata["kind"] == "table_list":
-                for item in value or ():
-                    curve_lines += ["", f"[[{section}.{field.name}]]"]
-                    curve_lines += [f"{k} = {_table_value(v, field.metadata['keys'][k])}"
-                                    for k, v in item.items()]
-                continue
-            text = _field_text(field, value)
-            if text is None:
-                continue
-            note = setup.annotations.get(f"{section}.{field.name}")
-            if note:
-                items = [f"value = {text}"] + [
-                    f"{k} = {_toml_string(v) if isinstance(v, str) else str(v).lower()}"
-                    for k, v in note.items()]
-                text = "{ " + ", ".join(items) + " }"
-            lines.append(f"{field.name} = {text}")
-        lines += curve_lines
-    if setup.calibration:
-        lines += ["", "[calibration]"]
-        lines += [f"{key} = {_toml_value(value)}" for key, value in setup.calibration.items()]
-    return "\n".join(lines).lstrip("\n") + "\n"
-
-
-def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | float):
-        return repr(value)
-    if isinstance(value, str):
-        return _toml_string(value)
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    raise TypeError(f"cannot write {type(value).__name__} to TOML")
-
-
-def dumps_toml(data: dict) -> str:
-    """Generic TOML for a parsed setup document: top-level values, tables, and
-    arrays of tables one level down (``[[engine.torque_curve]]``)."""
-    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, dict)]
-    for section, table in data.items():
-        if not isinstance(table, dict):
-            continue
-        lines += ["", f"[{section}]"]
-        arrays = {}
-        for key, value in table.items():
-            if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
-                arrays[key] = value
-            else:
-                lines.append(f"{key} = {_toml_value(value)}")
-        for key, items in arrays.items():
-            for item in items:
-                lines += ["", f"[[{section}.{key}]]"]
-                lines += [f"{k} = {_toml_value(v)}" for k, v in item.items()]
-    return "\n".join(lines).lstrip("\n") + "\n"
+    return dumps_toml(setup_document(setup))
 
 
 def save_setup(setup, path) -> None:
@@ -146,4 +131,4 @@ def save_setup(setup, path) -> None:
     write_text(path, setup_to_toml(setup))
 
 
-__all__ = ["dumps_toml", "save_setup", "setup_to_toml"]
+__all__ = ["dumps_toml", "save_setup", "setup_document", "setup_to_toml"]
