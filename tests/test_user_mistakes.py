@@ -366,3 +366,22 @@ def test_the_toml_writer_writes_valid_toml_for_any_text(tmp_path):
     assert tomllib.loads(text) == {"a key": {"x.y": 1, "z": [1.5, "two"]}}
     with pytest.raises(TypeError, match="a.b: TOML has no null"):
         dumps_toml({"a": {"b": None}})
+
+
+def test_overrides_name_their_option_and_replace_alternatives(capsys):
+    import cvtlab
+    from cvtlab.io.overrides import override_setup
+
+    code, _, err = _run(["compare", EXAMPLE, "--set-b", "secondary.helix_angle=120 deg"],
+                        capsys)
+    assert code == 2 and "--set-b" in err and "secondary.helix_angle" in err
+    code, _, err = _run(["compare", EXAMPLE, "--set", "secondary.helix_angel=30 deg",
+                         "--set-b", "secondary.helix_angle=30 deg"], capsys)
+    assert code == 2 and "--set" in err and "did you mean 'helix_angle'" in err
+    # a single angle on a progressive helix replaces the segments (in memory, no text)
+    setup = cvtlab.example(EXAMPLE, ['secondary.helix_segments=[{angle = "40 deg", until = '
+                                     '"8 mm"}, {angle = "34 deg"}]'])
+    assert setup.secondary.helix_angle is None and len(setup.secondary.helix_segments) == 2
+    single = override_setup(setup, ["secondary.helix_angle=36 deg"])
+    assert single.secondary.helix_segments is None
+    assert single.annotations["secondary.helix_angle"]["source"].startswith("--set")

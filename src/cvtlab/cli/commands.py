@@ -368,9 +368,12 @@ def compare_runs(args, specs, run, metrics, *, skip_empty=False):
     """Load every setup (``--set`` on all, ``--set-b`` on the second and later), ``run``
     each, and tabulate ``metrics`` of their summaries against the first."""
     results, labels = [], []
+    from cvtlab.io.overrides import override_setup
+
     for index, spec in enumerate(specs):
-        overrides = list(args.overrides) + (list(args.overrides_b) if index > 0 else [])
-        setup = load(spec, overrides)
+        setup = load(spec, args.overrides)
+        if index > 0 and args.overrides_b:
+            setup = override_setup(setup, args.overrides_b, option="--set-b")
         results.append(run(setup))
         label = setup.name or spec
         if index > 0 and args.overrides_b:

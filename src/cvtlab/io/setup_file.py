@@ -33,7 +33,7 @@ def _suggest(key: str, known) -> str:
     return f"; did you mean '{close[0]}'?" if close else ""
 
 
-def _unknown(file: str, key_path: str, key: str, known) -> SetupError:
+def unknown_key(file: str, key_path: str, key: str, known) -> SetupError:
     return SetupError(f"unknown key '{key}'{_suggest(key, known)} (known keys: "
                       f"{', '.join(sorted(known))})", file=file, key=key_path)
 
@@ -44,14 +44,14 @@ def _check_range(value: float, meta: dict, file: str, key_path: str, given: Any)
                          key=key_path, value=given)
 
 
-def _read_field(field: dataclasses.Field, raw: Any, file: str, key_path: str,
+def read_field(field: dataclasses.Field, raw: Any, file: str, key_path: str,
                 base_dir: Path | None, annotations: dict) -> Any:
     meta = field.metadata
     kind = meta["kind"]
     if isinstance(raw, dict) and kind in ("quantity", "integer") and "value" in raw:
         extra = set(raw) - {"value", *PROVENANCE_KEYS}
         if extra:
-            raise _unknown(file, f"{key_path}.{sorted(extra)[0]}", sorted(extra)[0],
+            raise unknown_key(file, f"{key_path}.{sorted(extra)[0]}", sorted(extra)[0],
                            ("value", *PROVENANCE_KEYS))
         annotations[key_path] = {k: raw[k] for k in PROVENANCE_KEYS if k in raw}
         raw = raw["value"]
@@ -106,7 +106,7 @@ def _read_inline_torque_curve(raw: Any, file: str, key_path: str) -> TorqueCurve
         path = f"{key_path}[{index}]"
         for key in point:
             if key not in ("speed", "torque"):
-                raise _unknown(file, f"{path}.{key}", key, ("speed", "torque"))
+                raise unknown_key(file, f"{path}.{key}", key, ("speed", "torque"))
         for key in ("speed", "torque"):
             if key not in point:
                 raise SetupError(f"missing '{key}'", file=file, key=path)
@@ -129,7 +129,7 @@ def _read_table_list(raw: Any, file: str, key_path: str, keys: dict[str, str],
         path = f"{key_path}[{index}]"
         for key in item:
             if key not in keys:
-                raise _unknown(file, f"{path}.{key}", key, keys)
+                raise unknown_key(file, f"{path}.{key}", key, keys)
         for key in required:
             if key not in item:
                 raise SetupError(f"missing '{key}'", file=file, key=path)
@@ -155,7 +155,7 @@ def _read_generic_tables(raw: Any, keys: dict, required: tuple, file: str,
         values = {}
         for key, value in item.items():
             if key not in keys:
-                raise _unknown(file, f"{path}.{key}", key, keys)
+                raise unknown_key(file, f"{path}.{key}", key, keys)
             dimension = keys[key]
             if dimension == "text":
                 if not isinstance(value, str):
@@ -232,12 +232,12 @@ def _build_part(section: str, raw: Any, file: str, base_dir: Path | None,
     fields = {f.name: f for f in part_fields(cls)}
     for key in raw:
         if key not in fields:
-            raise _unknown(file, f"{section}.{key}", key, fields)
+            raise unknown_key(file, f"{section}.{key}", key, fields)
     values = {}
     for name, field in fields.items():
         key_path = f"{section}.{name}"
         if name in raw:
-            values[name] = _read_field(field, raw[name], file, key_path, base_dir, annotations)
+            values[name] = read_field(field, raw[name], file, key_path, base_dir, annotations)
         elif field.default is REQUIRED:
             meta = field.metadata
             hint = (f" (a quantity of {meta['dimension']}, e.g. '1 "
@@ -284,7 +284,7 @@ def _read_calibration(raw, file: str) -> dict:
         raise SetupError("expected a table", file=file, key="calibration", value=raw)
     for key, value in raw.items():
         if key not in CALIBRATION_KEYS:
-            raise _unknown(file, f"calibration.{key}", key, CALIBRATION_KEYS)
+            raise unknown_key(file, f"calibration.{key}", key, CALIBRATION_KEYS)
         items = value if isinstance(value, list) else [value]
         if not all(isinstance(item, str) for item in items):
             raise SetupError("expected text or a list of text (numbers as text with units)",
@@ -299,7 +299,7 @@ def setup_from_dict(data: dict, *, file: str = "<setup>", base_dir: Path | None 
         raise SetupError("a setup is a TOML table", file=file)
     for key in data:
         if key not in SECTIONS and key not in TOP_LEVEL_TEXT and key != "calibration":
-            raise _unknown(file, key, key, [*SECTIONS, *TOP_LEVEL_TEXT, "calibration"])
+            raise unknown_key(file, key, key, [*SECTIONS, *TOP_LEVEL_TEXT, "calibration"])
     calibration = _read_calibration(data.get("calibration", {}), file)
     for key in TOP_LEVEL_TEXT:
         if key in data and not isinstance(data[key], str):
@@ -350,53 +350,9 @@ def load_setup(path, overrides=()) -> Setup:
     except (OSError, UnicodeDecodeError) as exc:
         raise SetupError(f"cannot read the setup file ({exc})", file=file) from None
     data = parse_toml(text, file)
-    data = apply_overrides(data, overrides)
-    return setup_from_dict(data, file=file, base_dir=path.parent, path=path)
+    setup = setup_from_dict(data, file=file, base_dir=path.parent, path=path)
+    if not overrides:
+        return setup
+    from cvtlab.io.overrides import override_setup
 
-
-def parse_override(item) -> tuple[str, Any]:
-    """``"KEY=VALUE"`` -> (key, value). VALUE is read as TOML if it is a TOML value
-    (``4``, ``true``, ``"28 deg"``), else taken as text (``28 deg``)."""
-    if isinstance(item, tuple):
-        return item
-    if "=" not in item:
-        raise SetupError("expected KEY=VALUE, e.g. \"secondary.helix_angle=28 deg\"",
-                         file="--set", value=item)
-    key, text = (part.strip() for part in item.split("=", 1))
-    try:
-        value = tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = text
-    return key, value
-
-
-def apply_overrides(data: dict, overrides) -> dict:
-    """Return a copy of ``data`` with each ``section.field=value`` override applied."""
-    import copy
-
-    data = copy.deepcopy(data)
-    for item in overrides:
-        key, value = parse_override(item)
-        parts = key.split(".")
-        if len(parts) != 2:
-            raise SetupError("expected SECTION.FIELD, e.g. primary.spring_rate", file="--set",
-                             key=key, value=value)
-        section, name = parts
-        if section not in SECTIONS:
-            raise _unknown("--set", key, section, SECTIONS)
-        fields = {f.name: f for f in part_fields(SECTIONS[section])}
-        if name not in fields:
-            raise _unknown("--set", key, name, fields)
-        # validate the value on its own so the message says "--set"
-        field = fields[name]
-        if field.metadata["kind"] not in ("torque_curve",):
-            _read_field(field, value, "--set", key, None, {})
-        target = data.setdefault(section, {})
-        old = target.get(name)
-        if isinstance(old, dict) and "value" in old:
-            old = dict(old, value=value, source=f"--set {key}={value}")
-            old.pop("estimated", None)
-            target[name] = old
-        else:
-            target[name] = value
-    return data
+    return override_setup(setup, overrides)

@@ -28,8 +28,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cvtlab.errors import SetupError, SolverError
+from cvtlab.io.overrides import with_values
 from cvtlab.results import Result
-from cvtlab.tuning.parameters import parameter, value_of, with_values
+from cvtlab.tuning.parameters import parameter, value_of
 
 SIGMAS = {"engine_rpm": 50.0, "wheel_rpm": 10.0, "launch_rpm": 50.0, "held_rpm": 15.0,
           "t300_s": 0.05}
@@ -307,17 +308,10 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
 
 
 def _with_overrides(setup, overrides):
-    if not overrides:
-        return setup
-    import tomllib
+    """The setup with a run's tune (in memory, as ``--set`` does)."""
+    from cvtlab.io.overrides import override_setup
 
-    from cvtlab.io.setup_file import apply_overrides, setup_from_dict
-    from cvtlab.io.toml_writer import setup_to_toml
-
-    data = apply_overrides(tomllib.loads(setup_to_toml(setup)), overrides)
-    base_dir = setup.path.parent if setup.path is not None else None
-    return setup_from_dict(data, file=str(setup.path or "<setup>"), base_dir=base_dir,
-                           path=setup.path)
+    return override_setup(setup, overrides, option="tunes.csv") if overrides else setup
 
 
 def _rms(sim, log, column):

@@ -96,15 +96,3 @@ def value_of(setup, key: str) -> float:
 
         return SHEAVE_DAMPING
     return float(value)
-
-
-def with_values(setup, values: dict):
-    """A copy of ``setup`` with SI ``values`` ``{"belt.friction": 0.6, ...}`` set; parts
-    are rebuilt with :func:`dataclasses.replace`, so their own checks run again."""
-    changes: dict = {}
-    for key, value in values.items():
-        section, name = key.split(".", 1)
-        changes.setdefault(section, {})[name] = float(value)
-    parts = {section: dataclasses.replace(getattr(setup, section), **fields)
-             for section, fields in changes.items()}
-    return dataclasses.replace(setup, **parts)

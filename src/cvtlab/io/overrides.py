@@ -1,0 +1,127 @@
+"""Overrides: a new :class:`~cvtlab.setup.Setup` from an old one, in memory.
+
+``--set KEY=VALUE`` on the command line, a tune from a ``tunes.csv`` row, a calibration
+trial or a sweep point all become a new setup the same way: each value is read by its
+field's own reader (the one the setup file uses, so units and ranges are checked alike),
+the parts are rebuilt with :func:`dataclasses.replace` (so their own checks run again) and
+the geometry is checked. Nothing is written out and parsed back.
+
+A field that replaces an alternative clears it: ``secondary.helix_angle`` on a setup with
+``helix_segments`` drops the segments, ``primary.spring_rate`` replaces ``spring_points``,
+``belt.pitch_length`` replaces ``outside_length`` (and each the other way round).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from typing import Any
+
+from cvtlab.errors import SetupError
+
+#: field -> the fields it replaces (the "give exactly one of" groups of the parts)
+ALTERNATIVES = {
+    "secondary.helix_angle": ("secondary.helix_segments",),
+    "secondary.helix_segments": ("secondary.helix_angle",),
+    "primary.spring_points": ("primary.spring_rate", "primary.spring_free_length"),
+    "primary.spring_rate": ("primary.spring_points",),
+    "primary.spring_free_length": ("primary.spring_points",),
+    "belt.pitch_length": ("belt.outside_length",),
+    "belt.outside_length": ("belt.pitch_length",),
+    "engine.torque_curve": ("engine.torque_curve_file",),
+}
+
+
+def parse_override(item, option: str = "--set") -> tuple[str, Any]:
+    """``"KEY=VALUE"`` -> (key, value). VALUE is read as TOML if it is a TOML value
+    (``4``, ``true``, ``"28 deg"``), else taken as text (``28 deg``)."""
+    if isinstance(item, tuple) and len(item) == 2:
+        return item
+    if not isinstance(item, str) or "=" not in item:
+        raise SetupError("expected KEY=VALUE, e.g. \"secondary.helix_angle=28 deg\"",
+                         file=option, value=item)
+    key, text = (part.strip() for part in item.split("=", 1))
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text
+    return key, value
+
+
+def _field(key: str, option: str):
+    from cvtlab.io.setup_file import unknown_key
+    from cvtlab.parts import SECTIONS
+    from cvtlab.parts.spec import part_fields
+
+    parts = key.split(".")
+    if len(parts) != 2:
+        raise SetupError("expected SECTION.FIELD, e.g. primary.spring_rate", file=option,
+                         key=key)
+    section, name = parts
+    if section not in SECTIONS:
+        raise unknown_key(option, key, section, SECTIONS)
+    fields = {f.name: f for f in part_fields(SECTIONS[section])}
+    if name not in fields or name == "torque_curve_file":
+        raise unknown_key(option, key, name, [f for f in fields if f != "torque_curve_file"])
+    return section, name, fields[name]
+
+
+def override_setup(setup, overrides, option: str = "--set"):
+    """``setup`` with ``overrides`` (``"KEY=VALUE"`` strings or ``(key, value)`` pairs)
+    applied; each overridden field's provenance becomes the override.
+
+    Raises
+    ------
+    SetupError
+        Unknown key, bad value, or a part or geometry that the new value makes invalid; the
+        message names ``option``, the key and the value.
+
+    Examples
+    --------
+    >>> import cvtlab
+    >>> setup = cvtlab.example("baja-gx9-ch440")
+    >>> steeper = override_setup(setup, ["secondary.helix_angle=34 deg"])
+    >>> round(steeper.secondary.helix_angle * 180 / 3.141592653589793, 6)
+    34.0
+    """
+    from cvtlab.io.setup_file import check_geometry, read_field
+
+    changes: dict[str, dict] = {}
+    annotations = dict(setup.annotations)
+    for item in overrides:
+        key, value = parse_override(item, option)
+        section, name, field = _field(key, option)
+        base_dir = setup.path.parent if setup.path is not None else None
+        read = read_field(field, value, option, key, base_dir, {})
+        section_changes = changes.setdefault(section, {})
+        section_changes[name] = read
+        for other in ALTERNATIVES.get(key, ()):
+            other_section, other_name = other.split(".")
+            if other_name not in section_changes:
+                section_changes[other_name] = None
+                annotations.pop(other, None)
+        annotations[key] = {"source": f"{option} {key}={value}"}
+    if not changes:
+        return setup
+    parts = {}
+    for section, fields in changes.items():
+        try:
+            parts[section] = dataclasses.replace(getattr(setup, section), **fields)
+        except SetupError as exc:
+            raise SetupError(exc.detail, file=option, key=exc.key, value=exc.value) from None
+    new = dataclasses.replace(setup, **parts, annotations=annotations)
+    check_geometry(new, option)
+    return new
+
+
+def with_values(setup, values: dict):
+    """A copy of ``setup`` with SI ``values`` ``{"belt.friction": 0.6, ...}`` set (no
+    parsing: for optimizers and sweeps); parts are rebuilt with :func:`dataclasses.replace`,
+    so their own checks run again."""
+    changes: dict = {}
+    for key, value in values.items():
+        section, name = key.split(".", 1)
+        changes.setdefault(section, {})[name] = float(value)
+    parts = {section: dataclasses.replace(getattr(setup, section), **fields)
+             for section, fields in changes.items()}
+    return dataclasses.replace(setup, **parts)
