@@ -44,6 +44,10 @@ TEAM_CAVEAT = ("cvtlab reads the transition distance C as the sheave travel wher
                "angle ends (sharp change), and the angles in its own convention (from the "
                "plane normal to the shaft); the stored source defines neither the reference "
                "of the angles nor where C is measured")
+#: primary.flyweight_mass is per arm; a catalogue weight is one piece.
+FLYWEIGHT_CAVEAT = ("the catalogue mass is one weight; primary.flyweight_mass is the mass on one "
+                    "arm (one weight per arm on a Polaris P-85; add up the pieces stacked on an "
+                    "arm otherwise, as on a GX9)")
 #: Short family tags that tell apart two bundled parts that would get the same id.
 FAMILY_TAGS = {"Polaris P-85 drive clutch (snowmobile)": "p85",
                "Polaris PVT drive clutch (ATV/utility)": "pvt",
@@ -183,6 +187,13 @@ def _helix_fields(part: CatalogPart) -> dict[str, Any]:
     return {}
 
 
+def _flyweight_fields(part: CatalogPart) -> dict[str, Any]:
+    if "flyweight_mass" not in part.printed:
+        return {}
+    return {"primary.flyweight_mass": part.printed["flyweight_mass"],
+            "part.caveat": FLYWEIGHT_CAVEAT}
+
+
 def _simple_fields(part: CatalogPart, section: str, names) -> dict[str, Any]:
     return {f"{section}.{n}": part.printed[n] for n in names if n in part.printed}
 
@@ -191,7 +202,7 @@ _SETUP_BUILDERS = {
     "primary_spring": lambda p: _spring_fields(p, "primary"),
     "secondary_spring": lambda p: _spring_fields(p, "secondary"),
     "helix": _helix_fields,
-    "flyweight": lambda p: _simple_fields(p, "primary", ("flyweight_mass",)),
+    "flyweight": _flyweight_fields,
     "belt": lambda p: _simple_fields(p, "belt", ("outside_length", "pitch_length",
                                                  "top_width", "thickness")),
 }
