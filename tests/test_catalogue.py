@@ -196,6 +196,9 @@ def test_steps_are_ordered_and_families_matched(parts):
     springs = parts.steps("primary_spring", "P-85")  # by force at the installed 2.50 in
     forces = [max(p.values["spring_points"])[1] for p in springs]
     assert forces == sorted(forces)
+    belts = parts.steps("belt", "comet 30")  # a belt's series is its family; maker matches
+    lengths = [p.values["outside_length"] for p in belts]
+    assert len(belts) == 6 and lengths == sorted(lengths)
     with pytest.raises(SetupError, match="matches no family"):
         parts.steps("helix", "dalton")
     with pytest.raises(SetupError, match="matches several families"):

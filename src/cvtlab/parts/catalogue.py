@@ -307,9 +307,16 @@ def _part(record: dict, label: str) -> CatalogPart:
         manufacturer=record.get("manufacturer", ""),
         designation=record.get("designation", ""), values=record["values"],
         source=record["source"].strip(), source_locator=record.get("source_locator", ""),
-        confidence=confidence, note=record.get("note", ""), family=record.get("family", ""),
+        confidence=confidence, note=record.get("note", ""), family=_family(record),
         part_number=record.get("part_number", ""), printed=record["printed"],
         attributes=record["attributes"], origin=record["origin"])
+
+
+def _family(record: dict) -> str:
+    """The clutch family; a belt table has none, so its series stands in."""
+    if record.get("family"):
+        return record["family"]
+    return record["attributes"].get("series", "") if record["kind"] == "belt" else ""
 
 
 def _where_of(record: dict, label: str):
@@ -413,12 +420,22 @@ class Catalogue:
         """The parts of one family in tuning order: rate (springs), angle (helices), mass
         (weights), outside length (belts). A primary spring given by force points is
         ordered by its force at the longest rated length (installed); parts without the
-        ordering value are left out. ``family`` may be any part of the family's name, any
-        case (``"gx9"``). Equal steps (the same value twice in the source) are both kept.
+        ordering value are left out. ``family`` may be any part of the family's name or of
+        "maker family", any case (``"gx9"``, ``"comet 30"``). Equal steps (the same value
+        twice in the source) are both kept.
+
+        Examples
+        --------
+        >>> from cvtlab.parts.catalogue import catalogue
+        >>> [p.part_id for p in catalogue().steps("primary_spring", "gx9")]
+        ['gaged-black', 'gaged-orange', 'gaged-purple']
         """
         families = self.families(kind)
-        exact = [f for f in families if f.lower() == family.lower()]
-        found = exact or [f for f in families if family.lower() in f.lower()]
+        makers = {f: " ".join(dict.fromkeys(p.manufacturer for p in self.parts(kind)
+                                            if p.family == f)) for f in families}
+        wanted = family.lower()
+        exact = [f for f in families if f.lower() == wanted]
+        found = exact or [f for f in families if wanted in f"{makers[f]} {f}".lower()]
         if len(found) != 1:
             what = "matches several families" if found else "matches no family"
             raise SetupError(f"'{family}' {what} of {kind}{did_you_mean(family, families)}"
