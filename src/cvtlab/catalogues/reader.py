@@ -81,8 +81,13 @@ ATTRIBUTES = ("series", "spring_type", "field_status", "alt_ramp_designation_as_
 UNIT_WORDS = {"in": "in", "inch": "in", "ft": "ft", "mm": "mm", "cm": "cm", "m": "m",
               "lbf": "lbf", "n": "N", "kn": "kN", "lb": "lb", "kg": "kg", "g": "g",
               "oz": "oz", "deg": "deg", "rad": "rad", "rev": "rev", "turn": "turn"}
+#: Unit words suggested for a column that lacks them, by dimension.
+_EXAMPLE_WORDS = {"stiffness": "lbf_per_in", "torsion_stiffness": "lbf_in_per_deg",
+                  "length": "in", "force": "lbf", "angle": "deg", "mass": "g"}
+
 
 def did_you_mean(word: str, known) -> str:
+    """``"; did you mean 'x'?"`` for the closest of ``known`` (difflib), or ``""``."""
     close = difflib.get_close_matches(word, list(known), n=3, cutoff=0.5)
     return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
 
@@ -134,9 +139,6 @@ def _column(kind: str, name: str, where) -> tuple[str, str, str | None]:
                      **where)
 
 
-_EXAMPLE_WORDS = {"stiffness": "lbf_per_in", "torsion_stiffness": "lbf_in_per_deg",
-                  "length": "in", "force": "lbf", "angle": "deg", "mass": "g"}
-
 
 def _quantity(number_text: str, unit: str, dimension: str, where) -> tuple[float, str]:
     """A CSV cell (a number; the unit is in the column name) -> (SI float, printed text)."""
@@ -166,6 +168,10 @@ def _read_csv(path: Path, default_kind: str | None, label: str) -> list[dict]:
     if not rows:
         raise SetupError("empty catalogue (no header row)", file=label)
     header = [h.strip() for h in rows[0]]
+    repeated = sorted({h for h in header if header.count(h) > 1})
+    if repeated:
+        raise SetupError("the header names a column twice", file=label,
+                         key=f"row 1 (header), column {repeated[0]}")
     required = ["manufacturer", "source"] + ([] if default_kind else ["kind"])
     for name in required:
         if name not in header:
@@ -219,7 +225,10 @@ def _csv_record(cells: dict, plan: dict, kind: str, label: str, line: int) -> di
             continue
         role, key, unit = plan[name]
         if role == "text":
-            if key in IDENTITY.values():
+            if key == "kind":
+                if cell and cell != kind:
+                    raise SetupError(f"this file holds {kind} parts", value=cell, **where)
+            elif key in IDENTITY.values():
                 record[key] = cell
             elif cell:
                 record["attributes"][key] = cell
