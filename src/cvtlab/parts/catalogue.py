@@ -62,17 +62,6 @@ def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
 
 
-def _check_values(kind: str, values: dict, where_of) -> None:
-    for name in ("helix_angle", "helix_start_angle", "helix_finish_angle"):
-        if name in values and not 0.0 < values[name] < math.pi / 2:
-            raise SetupError("helix angle must be between 0 and 90 deg", **where_of(name),
-                             value=f"{math.degrees(values[name]):.6g} deg")
-    for name in ("spring_rate", "flyweight_mass", "outside_length", "spring_free_length"):
-        if values.get(name) == 0.0:
-            raise SetupError("must be greater than zero", **where_of(name), value=0)
-
-
-
 @dataclass(frozen=True)
 class CatalogPart:
     """One catalogue row: a part, its values in SI floats, and where they come from.
@@ -256,7 +245,7 @@ def _maker_tag(record: dict) -> str:
 
 
 def _base_id(record: dict) -> str:
-    """The id rule per kind (see the module docs); collisions get a family tag."""
+    """The id rule per kind (docs/parts.md, "Part ids"); collisions get a family tag."""
     maker, number = _maker_tag(record), record.get("part_number", "")
     designation = record.get("designation", "")
     kind = record["kind"]
@@ -288,8 +277,19 @@ def _assign_ids(records: list[dict], label: str) -> None:
         if record["part_id"] in seen:
             raise SetupError(f"part id '{record['part_id']}' is used twice (also at "
                              f"{seen[record['part_id']]}); give each part its own part_id",
-                             file=label, key=record["origin"].rpartition(":")[2])
+                             **_where_of(record, label)("part_id"))
         seen[record["part_id"]] = record["origin"]
+
+
+def _check_values(values: dict, where_of) -> None:
+    """Ranges the setup schema would refuse: helix angles in (0, 90) deg, no zero rates."""
+    for name in ("helix_angle", "helix_start_angle", "helix_finish_angle"):
+        if name in values and not 0.0 < values[name] < math.pi / 2:
+            raise SetupError("helix angle must be between 0 and 90 deg", **where_of(name),
+                             value=f"{math.degrees(values[name]):.6g} deg")
+    for name in ("spring_rate", "flyweight_mass", "outside_length", "spring_free_length"):
+        if values.get(name) == 0.0:
+            raise SetupError("must be greater than zero", **where_of(name), value=0)
 
 
 def _part(record: dict, label: str) -> CatalogPart:
@@ -301,7 +301,7 @@ def _part(record: dict, label: str) -> CatalogPart:
     if confidence not in (*CONFIDENCE, "not stated"):
         raise SetupError(f"confidence must be one of {', '.join(CONFIDENCE)}",
                          **where_of("confidence"), value=confidence)
-    _check_values(record["kind"], record["values"], where_of)
+    _check_values(record["values"], where_of)
     return CatalogPart(
         part_id=record["part_id"], kind=record["kind"],
         manufacturer=record.get("manufacturer", ""),
