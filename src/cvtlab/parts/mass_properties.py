@@ -196,7 +196,10 @@ class MassProperties:
         >>> round(fly.mass * 1000, 2)  # g
         54.61
         """
-        mass = _si(volume, "m^3", "volume") * _si(density, "kg/m^3", "density")
+        volume, density = _si(volume, "m^3", "volume"), _si(density, "kg/m^3", "density")
+        if not (volume > 0.0 and density > 0.0):
+            raise SetupError("volume and density must be > 0", value=(volume, density))
+        mass = volume * density
         tensor = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
         return cls(mass, _vector(centre_of_mass, "centre_of_mass"), tensor)
 
@@ -211,9 +214,10 @@ class MassProperties:
         1.0
         """
         a, b, c = (float(s) for s in _vector(size, "size"))
-        if min(a, b, c) <= 0.0:
-            raise SetupError("box edges must be > 0 m", value=size)
-        mass = a * b * c * _si(density, "kg/m^3", "density")
+        rho = _si(density, "kg/m^3", "density")
+        if min(a, b, c) <= 0.0 or rho <= 0.0:
+            raise SetupError("box edges (m) and density must be > 0", value=(size, density))
+        mass = a * b * c * rho
         return cls(mass, _vector(centre, "centre"),
                    mass / 12.0 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b]))
 
