@@ -21,7 +21,9 @@ from rich.table import Table
 
 from cvtlab.errors import SetupError
 
-console = Console(highlight=False)
+# soft_wrap: a message line stays one line (the terminal wraps it), so it can be grepped;
+# tables are laid out to the console's width regardless
+console = Console(highlight=False, soft_wrap=True)
 
 SNOW_CHOICES = ("none", "groomed", "packed", "powder")
 #: (metric key, column heading) of the run metrics that ``show`` and ``add`` print.
@@ -217,9 +219,9 @@ def run_log_list(args) -> int:
         console.print(f"{escape(book.location)}: no entries yet ('cvtlab log add SETUP --run "
                       f"RUN.log' adds one)")
         return 0
-    # One line per entry: nothing wraps, the note (with the tags) is cut last, with an
-    # ellipsis. Rich squeezes every no-wrap column alike when a table is too wide, so the
-    # note gets a fixed width: what the other columns leave of the console.
+    # One line per entry: nothing wraps. In a terminal the note (with the tags) is cut last,
+    # with an ellipsis; rich squeezes every no-wrap column alike when a table is too wide, so
+    # the note gets a fixed width: what the other columns leave. Piped, notes stay whole.
     rows = [(str(entry.id), entry.when_text, entry.setup_name, entry.setup_hash[:8],
              str(entry.run_count),
              (entry.note.replace("\n", " ") + "".join(f" #{t}" for t in entry.tags)).strip())
@@ -231,7 +233,9 @@ def run_log_list(args) -> int:
     # each cell has one space of padding on either side (none at the table's edges) and one
     # between columns
     others = sum(widths[:-1]) + 3 * (len(columns) - 1)
-    widths[-1] = max(12, min(widths[-1], console.width - others - 1))
+    full_width = others + widths[-1] + 1
+    if console.is_terminal:
+        widths[-1] = max(12, min(widths[-1], console.width - others - 1))
     table = Table(title=f"logbook {escape(book.location)}", title_justify="left",
                   box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
     for (heading, justify), width in zip(columns, widths, strict=True):
@@ -239,7 +243,9 @@ def run_log_list(args) -> int:
                          overflow="ellipsis")
     for row in rows:
         table.add_row(*(escape(cell) for cell in row))
-    console.print(table)
+    out = console if console.is_terminal else Console(
+        highlight=False, width=max(console.width, full_width))
+    out.print(table)
     return 0
 
 

@@ -13,6 +13,7 @@ import dataclasses
 import json
 import math
 import tempfile
+import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
@@ -44,6 +45,10 @@ class LogInput:
     mapping : dict or None
         Generic CSV: ``{"time": "t_ms", "engine_speed": "rpm", "wheel_speed": "w"}``
         (read with :func:`~cvtlab.io.logs.read_csv_log`); None: Terps format.
+    idle_rpm : float or None
+        Terps format: the engine's idle for the drop-out and launch rules; default: the
+        file's row in a ``tunes.csv`` beside it, else its most frequent reading (give it
+        for an upload, which has no ``tunes.csv`` beside it).
     """
 
     path: Path | None = None
@@ -53,6 +58,7 @@ class LogInput:
     wheel: str = "RPM2"
     window: tuple[float, float] | None = None
     mapping: Mapping[str, str] | None = None
+    idle_rpm: float | None = None
 
     @classmethod
     def from_bytes(cls, name: str, content: bytes, **options) -> LogInput:
@@ -149,7 +155,7 @@ def _read(log: LogInput, path: Path):
     if row is not None:
         window, engine, wheel = row["window_ms"], row["engine_rpm_header"], row["wheel_rpm_header"]
         source = "tunes.csv"
-    run = read_terps_log(path, engine=engine, wheel=wheel, window=window)
+    run = read_terps_log(path, engine=engine, wheel=wheel, window=window, idle_rpm=log.idle_rpm)
     return run, {"reader": "terps", "engine": engine, "wheel": wheel,
                  "window": list(window) if window else None, "window_source": source,
                  "idle_rpm": run.meta.get("idle_rpm"), "idle_source": run.meta.get("idle_source")}
@@ -192,9 +198,14 @@ def log_payload(item, setup) -> RunPayload:
             temporary = Path(folder) / name
             temporary.write_bytes(content)
             try:
-                run, options = _read(log, temporary)
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    run, options = _read(log, temporary)
             except SetupError as exc:
                 raise _renamed(exc, temporary, name) from None
+        for warning in caught:  # told about the upload's name, not the temporary copy
+            warnings.warn(str(warning.message).replace(str(temporary), name),
+                          warning.category, stacklevel=3)
     else:
         path = Path(log.path)
         if not path.is_file():

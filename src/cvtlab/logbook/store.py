@@ -141,7 +141,7 @@ class Logbook:
         payloads = prepare_runs(setup, logs, simulations)
         digest, toml = canonical_setup(setup)
         moment, precision = (parse_when(when) if when is not None
-                             else (dt.datetime.now().replace(microsecond=0), "time"))
+                             else (dt.datetime.now().replace(second=0, microsecond=0), "time"))
         conditions = _as_conditions(conditions)
         tag_list = _tags(tags)
         created = _utc_now()
