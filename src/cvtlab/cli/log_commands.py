@@ -272,7 +272,10 @@ def run_log_show(args) -> int:
     if entry.runs:
         runs = Table(title="runs", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
         for heading in ("ID", "kind", "name", "kB"):
-            runs.add_column(heading, justify="left" if heading in ("kind", "name") else "right")
+            runs.add_column(heading, justify="left" if heading in ("kind", "name") else "right",
+                            no_wrap=heading != "name",
+                            min_width=max(len(run.name) for run in entry.runs)
+                            if heading == "name" else None)
         for key, label in SHOWN_METRICS:
             runs.add_column(f"{label} ({'s' if key.endswith('_s') else 'rpm'})", justify="right")
         for run in entry.runs:

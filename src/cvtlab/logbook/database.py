@@ -183,6 +183,11 @@ def migrate(engine, location: str) -> None:
 
     head = head_revision()
     with errors(location), engine.connect() as connection:
+        # the usual case, a logbook already at head, needs no write lock
+        with connection.begin():
+            if MigrationContext.configure(connection).get_current_revision() == head:
+                return
+    with errors(location), engine.connect() as connection:
         connection = connection.execution_options(logbook_write=True)
         with connection.begin():
             if connection.dialect.name == "postgresql":

@@ -56,6 +56,8 @@ class Logbook:
     ----------
     location : str
         The database as shown in messages (no password).
+    path : pathlib.Path or None
+        The SQLite file (None for PostgreSQL).
     engine : sqlalchemy.engine.Engine
         For callers that need SQL of their own (a web app's health check).
     """
