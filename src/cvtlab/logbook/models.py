@@ -44,7 +44,7 @@ class SetupRow(Base):
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     hash: Mapped[str] = mapped_column(String(64), nullable=False)
-    name: Mapped[str] = mapped_column(String(200), nullable=False, default="")
+    name: Mapped[str] = mapped_column(Text, nullable=False, default="")
     toml: Mapped[str] = mapped_column(Text, nullable=False)
     created: Mapped[dt.datetime] = mapped_column(DateTime, nullable=False)
 
@@ -85,12 +85,12 @@ class ConditionsRow(Base):
 
     entry_id: Mapped[int] = mapped_column(
         ForeignKey("entries.id", ondelete="CASCADE", name="fk_conditions_entry"), primary_key=True)
-    place: Mapped[str | None] = mapped_column(String(200))
+    place: Mapped[str | None] = mapped_column(Text)
     altitude_m: Mapped[float | None] = mapped_column(Float)
     air_temperature_k: Mapped[float | None] = mapped_column(Float)
-    surface: Mapped[str | None] = mapped_column(String(200))
+    surface: Mapped[str | None] = mapped_column(Text)
     snow: Mapped[str | None] = mapped_column(String(20))
-    driver: Mapped[str | None] = mapped_column(String(200))
+    driver: Mapped[str | None] = mapped_column(Text)
     notes: Mapped[str | None] = mapped_column(Text)
 
     entry: Mapped[EntryRow] = relationship(back_populates="conditions")

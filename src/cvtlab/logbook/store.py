@@ -140,12 +140,12 @@ class Logbook:
             Another writer held the lock past the busy timeout (nothing is stored).
         """
         setup = _as_setup(setup)
-        payloads = prepare_runs(setup, logs, simulations)
-        digest, toml = canonical_setup(setup)
         moment, precision = (parse_when(when) if when is not None
                              else (dt.datetime.now().replace(second=0, microsecond=0), "time"))
         conditions = _as_conditions(conditions)
         tag_list = _tags(tags)
+        payloads = prepare_runs(setup, logs, simulations)  # the slow checks last
+        digest, toml = canonical_setup(setup)
         created = _utc_now()
         with self._writing() as session:
             setup_id = self._setup_id(session, digest, setup.name or "", toml, created)
