@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import tomllib
 
 import pytest
 from test_logbook_support import (
@@ -47,7 +48,8 @@ def test_add_then_list_show_diff_export(db, capsys, tmp_path):  # noqa: F811
 
     code, out, _ = run_cli(["show", "2", "--db", db, "--json"], capsys)
     shown = json.loads(out)
-    assert shown["setup"]["toml"].count('helix_angle = "34 deg"') == 1
+    helix = tomllib.loads(shown["setup"]["toml"])["secondary"]["helix_angle"]
+    assert (helix["value"] if isinstance(helix, dict) else helix) == "34 deg"
     assert shown["runs"][0]["name"] == TUNE4_LOGS[0].name
 
     code, out, _ = run_cli(["diff", "1", "2", "--db", db], capsys)

@@ -187,6 +187,11 @@ def build_parser() -> argparse.ArgumentParser:
                                             "list them, or copy them to a folder")
     p.add_argument("-o", "--output", help="folder to copy them to")
 
+    from cvtlab.cli import log_commands, parts_commands
+
+    log_commands.register(sub)
+    parts_commands.register(sub)
+
     p = sub.add_parser("demo", help="run the main job on a bundled example into a folder")
     p.add_argument("-o", "--output", default="cvtlab-demo", help="folder (default cvtlab-demo)")
     p.add_argument("--example", default="thesis-arctic-cat-2004", help="bundled example")
@@ -222,6 +227,9 @@ def main(argv=None) -> int:
     try:
         from cvtlab.cli import commands, sim_commands, tune_commands
 
+        if getattr(args, "func", None) is not None:  # registered by the module that owns it
+            with _warnings_as_lines():
+                return args.func(args) or EXIT_OK
         name = "run_" + args.command.replace("-", "_")
         handler = next(getattr(module, name) for module in (sim_commands, tune_commands,
                                                             commands) if hasattr(module, name))

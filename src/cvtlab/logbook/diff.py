@@ -98,9 +98,12 @@ def flatten(value, prefix: str = "") -> dict[str, object]:
 
     Examples
     --------
-    >>> flatten({"a": {"b": 1, "c": [{"d": "2 mm"}]}})
-    {'a.b': 1, 'a.c[0].d': '2 mm'}
+    >>> flatten({"a": {"b": 1, "c": [{"d": "2 mm"}], "e": {"value": "3 s", "source": "x"}}})
+    {'a.b': 1, 'a.c[0].d': '2 mm', 'a.e': '3 s'}
     """
+    if isinstance(value, dict) and "value" in value and \
+            set(value) <= {"value", "source", "estimated", "note"}:
+        return {prefix: value["value"]}  # a field with its provenance: the value is what counts
     if isinstance(value, dict):
         out = {}
         for key, item in value.items():
