@@ -13,7 +13,6 @@ estimated. Every tolerance is explicit.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -298,7 +297,7 @@ def test_centrifugal_tension_only_offsets_the_tensions():
     assert fast.primary_clamp == pytest.approx(slow.primary_clamp, rel=1e-12)
 
 
-# --- the helix and the closure together, vectorisation, errors, timing --------------------
+# --- the helix and the closure together, vectorisation, errors ----------------------------
 
 def test_case2_low_ratio_with_case3_helix():
     # secondary torque from 25.4 N*m at the case-2 low ratio; helix of case 3, no springs
@@ -347,20 +346,3 @@ def test_bad_inputs_raise_setup_error(kwargs, key):
                 friction=MU, secondary_clamp=1000.0)
     with pytest.raises(SetupError, match=key):
         belt.closure(**{**base, **kwargs})
-
-
-def test_timing_10000_point_closure():
-    # performance sanity, not a timed assertion (DESIGN.md: benchmarks live elsewhere)
-    rng = np.random.default_rng(0)
-    n = 10_000
-    args = (rng.uniform(0, 40, n), rng.uniform(0.03, 0.08, n), rng.uniform(0.06, 0.1, n),
-            rng.uniform(2.4, 3.3, n), rng.uniform(3.0, 3.9, n), rng.uniform(0, 30, n), MPL,
-            BETA, MU, rng.uniform(300, 4000, n))
-    belt.closure(*args)
-    reps = 50
-    t0 = time.perf_counter()
-    for _ in range(reps):
-        belt.closure(*args)
-    ms = (time.perf_counter() - t0) / reps * 1e3
-    print(f"\n10,000-point closure: {ms:.2f} ms per call ({ms * 100:.1f} ns per point)")
-    assert np.isfinite(ms)

@@ -438,7 +438,7 @@ def calibration_logs(folder) -> list[tuple[LogRun, dict]]:
     Parameters
     ----------
     folder : str or pathlib.Path
-        E.g. ``shared/validation/terps-2024``.
+        E.g. ``cvtlab.examples.example_logs()``.
 
     Returns
     -------

@@ -1,6 +1,6 @@
 """Primary-clutch flyweight force models, reduced to tables over sheave travel.
 
-Physics (``/work/shared/DESIGN.md``, Physics -> Primary). In the frame rotating with
+Physics (docs/physics.md, "Primary"). In the frame rotating with
 the clutch at ``omega`` the flyweights' kinetic energy is ``(1/2) omega^2 J(s)`` with
 ``J = sum over arms of (m r^2 + own inertia)`` about the shaft axis, so the generalised
 axial force on the moving sheave's travel ``s`` (energy method / virtual work) is::
@@ -284,7 +284,7 @@ def pivot_arm_table(count: int, mass: float, arm_length: float, pivot_radius: fl
                     points: int = 401) -> FlyweightTable:
     """Pivoting arms with a roller at the tip riding a ramp (GX9 / Polaris / cinder).
 
-    Terps Racing convention (``validation/terps-2024/README.md``)::
+    Terps Racing convention (docs/validation.md, the Terps 2024 car)::
 
         r (radial)                    cage_radius
         ^  ______________________________|______ cage; ramp surface r = r_cage - h(x)

@@ -15,7 +15,7 @@ Conventions
   ``dphi = dx / (r_h tan theta_h)`` (frictionless kinematics, the virtual-work dual of the
   force law). The torsion spring winds up by this twist.
 
-Force law (DESIGN.md, "Physics: Secondary")::
+Force law (docs/physics.md, "Secondary")::
 
     T_torsion = kappa (phi0 + phi(x))                      (not shared)
     T_cam     = s tau_s + T_torsion,    s = torque_share (0.5: the moving sheave's half)
@@ -73,7 +73,7 @@ class HelixProfile:
     angles : float or sequence of float
         Ramp angle(s) in rad, each in (0, pi/2), in the order the buttons meet them as the
         sheave opens. A progressive 40-36 helix is ``(radians(40), radians(36))``
-        (validation/README.md case 4: Polaris 34-44 deg, progressive 40-36 and 38-36-34).
+        (docs/validation.md, case 4: Polaris 34-44 deg, progressive 40-36 and 38-36-34).
     breaks : sequence of float, optional
         Travel (m) where segment ``i`` ends and ``i + 1`` begins; ``len(angles) - 1`` of
         them, increasing and positive.
@@ -188,7 +188,7 @@ def torsion_torque(travel, *, helix: HelixProfile, helix_radius, torsion_rate, t
         kappa, N*m/rad.
     torsion_preload : float or array_like
         phi0, the spring's twist at x = 0 (pretension hole), rad; about 1/3 turn is typical
-        (validation/README.md case 6).
+        (docs/validation.md, case 6).
     """
     return torsion_rate * (torsion_preload + helix.twist(travel, helix_radius))
 
@@ -199,7 +199,7 @@ def secondary_clamp_force(secondary_torque, travel, *, helix: HelixProfile, heli
     """Axial clamp force of the secondary sheave on the belt, N.
 
     ``F = (s tau_s + T_torsion) / (r_h tan(theta_h(x) - d atan(mu_h))) + F0 + k x`` (module
-    docstring; DESIGN.md "Physics: Secondary"; thesis eq 13 is the ``s tau_s`` term).
+    docstring; docs/physics.md, "Secondary"; thesis eq 13 is the ``s tau_s`` term).
 
     Parameters
     ----------

@@ -6,7 +6,7 @@ ramp or a flyweight's cam face, built from segments laid end to end:
 * :func:`linear_segment` - length with start/end heights, or with a slope angle;
 * :func:`quadratic_segment` / :func:`polynomial_segment` - ``a x^2 + b x + c`` (or any
   power series) in the segment's own coordinate or in the ramp's coordinate. The Baja
-  GX9 scan (``/work/shared/validation/terps-2024/README.md``: linear 17.5 -> 16.475 mm
+  GX9 scan (docs/validation.md, the Terps 2024 car: linear 17.5 -> 16.475 mm
   over 0..5 mm, then ``h = 0.01 x^2 - 0.805 x + 20.25`` in mm with x from the ramp start)
   is :func:`gx9_ramp_profile`;
 * :func:`circular_segment` - a circular arc whose surface tangent turns uniformly with
@@ -550,7 +550,7 @@ def gx9_ramp_profile(length: float = 0.040) -> RampProfile:
 
     ``h`` = 17.5 -> 16.475 mm linear over x = 0..5 mm, then
     ``h = 0.01 x^2 - 0.805 x + 20.25`` (mm, x from the ramp start). Source:
-    ``/work/shared/validation/terps-2024/README.md``. The README gives no end of the
+    docs/validation.md (the Terps 2024 car). The team gives no end of the
     ramp; ``length`` (default 40 mm, just short of the parabola's vertex at 40.25 mm)
     is an assumption and covers the roller's path over the 0.8 in sheave travel.
     Note the slope jumps at x = 5 mm (-0.205 -> -0.705): a convex corner the roller

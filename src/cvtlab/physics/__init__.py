@@ -1,4 +1,5 @@
-"""Physics of the CVT (layer 4 of DESIGN.md): force balances, belt closure, capacity, losses.
+"""Physics of the CVT (layer 4 of docs/architecture.md): force balances, belt closure, capacity,
+losses.
 
 Functions take plain SI floats or numpy arrays and broadcast; scalars in give ``float`` out.
 They know belts and sheaves, not flyweights or helices (those laws live in

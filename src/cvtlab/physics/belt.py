@@ -5,7 +5,7 @@ Plain SI (N, m, rad, N*m, kg/m, m/s); inputs broadcast with numpy, scalars in gi
 six vectorised, safeguarded Halley steps, so a shift-curve solver can close thousands of
 points per call.
 
-Derivation (DESIGN.md "Physics: Belt closure"; the creep theory of Reynolds and Grashof,
+Derivation (docs/physics.md, "Belt closure"; the creep theory of Reynolds and Grashof,
 e.g. K. L. Johnson, *Contact Mechanics*, 1985; the V-belt form of the capstan equation in
 Shigley's *Mechanical Engineering Design*, flexible elements). A belt element on a sheave of
 pitch radius ``r`` spans ``dphi``, carries tension ``T(phi)`` and moves at ``v``; each of the
@@ -291,7 +291,7 @@ def primary_clamp_required(tight_tension, slack_tension, active_arc, primary_wra
 
 
 def torque_capacity(radius, clamp, friction, half_angle):
-    """Gross-slip torque of a sheave, ``2 mu r F / cos(beta)``, N*m (DESIGN.md "Capacity").
+    """Gross-slip torque of a sheave, ``2 mu r F / cos(beta)``, N*m (docs/physics.md, "Capacity").
 
     Closure (2)/(3) at ``alpha = theta``: the idle term vanishes and
     ``T1 - T2 = 2 mu' tan(beta) F = 2 mu F / cos(beta)``, independent of the wrap and of

@@ -6,7 +6,7 @@ ratio, secondary travel) and the primary's flyweight coefficient ``C(s) = F_fw /
 and spring force, and it evaluates at any ``(omega, s)`` — vectorised:
 
 * available primary clamp ``F_avail = C(s) omega^2 - F_spring(s)`` (thesis eq 14, with the
-  flyweight force from the energy method, DESIGN.md "Physics: Primary");
+  flyweight force from the energy method, docs/physics.md, "Primary");
 * the secondary clamp from the helix law at the secondary travel ``x_s(s)``;
 * the belt closure (:mod:`cvtlab.physics.belt`): tensions set by whichever sheave is not
   against a stop, the primary clamp the belt needs, capacities and slip margin.
@@ -123,7 +123,7 @@ class CvtModel:
         ratio falls along the dead zone (a ramp that steepens) the sheave then snaps onto the
         belt with a clamp of ``C(s_low) omega^2 - F_spring(s_low)``: the "grab" of a Baja or
         snowmobile clutch. It opens again only when that clamp is gone (the engagement of
-        DESIGN.md, ``F_fw = F_spring`` at the dead zone), a lower speed. Without a dead zone
+        docs/physics.md, ``F_fw = F_spring`` at the dead zone), a lower speed. Without a dead zone
         (or a ramp that flattens across it) this is that engagement speed.
         """
         at_stop = self.spring_force[0] / self.flyweight_coefficient[0]
@@ -236,7 +236,7 @@ class CvtModel:
 def _uniform_primary_clamp(secondary_clamp, primary_wrap, secondary_wrap, primary_half_angle,
                            secondary_half_angle):
     """Uniform-tension thrust balance: F_p tan(beta_p) / theta_p = F_s tan(beta_s) / theta_s
-    (DESIGN.md, the no-load closure, applied under load too: the thrust each sheave needs
+    (docs/physics.md, the no-load closure, applied under load too: the thrust each sheave needs
     per radian of wrap is the same, whatever the torque)."""
     return (secondary_clamp * math.tan(secondary_half_angle) / secondary_wrap * primary_wrap
             / math.tan(primary_half_angle))

@@ -20,7 +20,7 @@ speed (cruise at part throttle; grade or payload raise it): the operating line o
 vehicle holding speed. A heavier load in ``steady`` mode shows the backshift.
 
 Upshift (``direction="up"``) and backshift (``"down"``) differ by the helix button friction
-(tan(theta -/+ atan mu), DESIGN.md).
+(tan(theta -/+ atan mu), docs/physics.md).
 """
 
 from __future__ import annotations

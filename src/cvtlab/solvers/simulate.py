@@ -1,4 +1,4 @@
-"""Time-domain simulation of a CVT-driven vehicle (fidelity rung 4 of DESIGN.md).
+"""Time-domain simulation of a CVT-driven vehicle (fidelity rung 4 of docs/physics.md).
 
 :func:`simulate` integrates the hybrid model of :mod:`cvtlab.solvers.simulate_model`
 (engine/primary speed, secondary speed, sheave travel; belt stick/slip; sheave stops; a

@@ -17,7 +17,7 @@ Inertias
 shaft from the CvtModel table (``flyweight_inertia``), so their angular momentum changes as
 they fly out: ``d(J_e omega_e)/dt = T_e - tau_b``, i.e. ``J_e omega_e' = T_e - tau_b -
 J_fw'(s) s' omega_e``. The energy they hand to the sheave, ``(1/2) J_fw' s' omega_e^2`` (the
-energy form of the flyweight force ``F_fw = (1/2) omega^2 dJ/ds``, DESIGN.md), is booked as
+energy form of the flyweight force ``F_fw = (1/2) omega^2 dJ/ds``, docs/physics.md), is booked as
 *shift work*. ``J_v = J_secondary + (J_driveline + m r_w^2) / G^2`` on the secondary shaft.
 The belt (mass ``m_b``) moves along its path at ``v_b = omega_s r_s`` in every mode (the
 belt slips on the primary, never on the secondary); its momentum ``m_b v_b`` has no
