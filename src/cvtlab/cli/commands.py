@@ -192,8 +192,10 @@ def run_fixed_ratio(args) -> int:
     if args.json:
         print(result.to_json())
         return 0
-    _print_summary(f"fixed ratio {result.meta.get('model', '')} on {setup.name}",
-                   result.summary)
+    from cvtlab.cli.display import FIXED_RATIO_GROUPS, print_summary
+
+    print_summary(console, f"fixed ratio {result.meta.get('model', '')} on {setup.name}",
+                  result.summary, FIXED_RATIO_GROUPS)
     for path in (args.csv, args.plot):
         if path:
             console.print(f"wrote {path}")
@@ -349,8 +351,10 @@ def run_shift_curve(args) -> int:
         print(json.dumps({"summary": _jsonable(curve.summary), "meta": _jsonable(curve.meta),
                           "points": _jsonable(_points(curve))}, indent=1))
         return 0
-    _print_summary(f"shift curve of {setup.name or args.setup} ({options['mode']}, "
-                   f"{options['direction']}shift)", curve.summary)
+    from cvtlab.cli.display import SHIFT_CURVE_GROUPS, print_summary
+
+    print_summary(console, f"shift curve of {setup.name or args.setup} ({options['mode']}, "
+                  f"{options['direction']}shift)", curve.summary, SHIFT_CURVE_GROUPS)
     for path in (args.csv, args.plot, args.force_map, args.belt_plot):
         if path:
             console.print(f"wrote {path}")

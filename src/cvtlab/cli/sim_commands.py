@@ -9,7 +9,6 @@ from rich.table import Table
 
 from cvtlab.cli.commands import (
     _check_outputs,
-    _print_summary,
     compare_runs,
     console,
     load,
@@ -175,10 +174,10 @@ def run_simulate(args) -> int:
             document["measured_metrics"] = measured
         print(json.dumps(_jsonable(document), indent=1))
         return 0
-    first = {k: result.summary.get(k) for k in SIMULATION_METRICS if k in result.summary}
-    rest = {k: v for k, v in result.summary.items() if k not in first}
-    _print_summary(f"{args.scenario} on {setup.name or args.setup} "
-                   f"({args.shift_model} shift model)", {**first, **rest})
+    from cvtlab.cli.display import SIMULATION_GROUPS, print_summary
+
+    print_summary(console, f"{args.scenario} on {setup.name or args.setup} "
+                  f"({args.shift_model} shift model)", result.summary, SIMULATION_GROUPS)
     if measured:
         simulated = run_metrics(result, reduction=reduction, ratio_range=ratio_range)
         table = Table(title="simulated vs measured (same metrics, cvtlab.metrics)")
