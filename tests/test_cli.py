@@ -86,7 +86,7 @@ def test_fixed_ratio_explicit_ratio_and_bad_options(tmp_path, capsys):
     assert main(["fixed-ratio", "thesis-arctic-cat-2004", "--ratio", "4", "--torque",
                  "100 lbf*ft", "--driven-damping", "135.4 N*m*s/rad", "--no-vehicle"]) == 0
     out = capsys.readouterr().out
-    assert "equilibrium_driver_speed_rpm" in out
+    assert "driver (engine) speed" in out and "153 rpm" in out
     for bad in (["--ratio", "fast"], ["--ratio", "-2"], ["--torque", "100"],
                 ["--duration", "-1 s"], ["--plot", str(tmp_path / "x.jpg")],
                 ["--csv", str(tmp_path / "no" / "x.csv")],

@@ -28,7 +28,7 @@ def test_simulate_launch_writes_csv_plot_and_json(tmp_path, capsys):
     assert main(["simulate", "baja-gx9-ch440", "--duration", "6 s", "--csv", str(table),
                  "--plot", str(png)]) == 0
     out = capsys.readouterr().out
-    assert "held_shift_speed_rpm" in out and "energy_balance_residual" in out
+    assert "held shift speed" in out and "energy balance residual" in out
     with table.open() as handle:
         rows = list(csv.DictReader(handle))
     for column in REQUIRED_COLUMNS:
