@@ -142,6 +142,18 @@ def run_scenario_for(setup, args):
                          value=typed) from None
 
 
+def _curve_for(setup, result):
+    """The quasi-static curve under the run's grade and payload, for its plot (or None)."""
+    from cvtlab.api import shift_curve
+    from cvtlab.errors import CvtError
+
+    try:
+        return shift_curve(setup, grade=result.meta.get("grade_rad"),
+                           extra_mass=result.meta.get("extra_mass_kg") or 0.0)
+    except CvtError:  # e.g. a grade the engine cannot climb at a steady full throttle
+        return None
+
+
 def _log_label(path):
     from pathlib import Path
 
@@ -155,11 +167,17 @@ def run_simulate(args) -> int:
     _check_outputs(args.plot, (".png", ".html"), "--plot")
     _check_outputs(args.csv, (".csv",), "--csv")
     logs = [read_log(path, args) for path in args.compare_log]
+    if logs and args.duration is None:
+        # compare like with like: the run lasts as long as the longest log
+        import numpy as np
+
+        args.duration = f"{max(float(np.nanmax(log['time_s'])) for log in logs):.6g} s"
     result = run_scenario_for(setup, args)
     if args.csv:
         result.to_csv(args.csv)
     if args.plot:
-        result.plot(args.plot, overlays=logs, labels=[_log_label(p) for p in args.compare_log])
+        result.plot(args.plot, overlays=logs, labels=[_log_label(p) for p in args.compare_log],
+                    shift_curve=_curve_for(setup, result))
     ratio_range = (setup.ratio_range.low_ratio, setup.ratio_range.high_ratio)
     reduction = setup.driveline.reduction
     measured = {path: run_metrics(log, reduction=reduction, ratio_range=ratio_range)
@@ -202,5 +220,6 @@ def compare_scenario(args, specs):
                                       SIMULATION_METRICS, skip_empty=True)
     if args.plot:
         runs[0].plot(args.plot, overlays=runs[1:], labels=labels[1:],
+                     shift_curve=_curve_for(load(specs[0], args.overrides), runs[0]),
                      title=f"compare ({args.scenario}): " + " vs ".join(labels))
     return rows, labels

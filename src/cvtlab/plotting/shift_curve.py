@@ -10,6 +10,8 @@ from cvtlab.plotting.output import check_path, new_figure, save_figure
 
 PHASE_COLORS = {"free": "#7f7f7f", "slip": "#d62728", "low": "#1f77b4", "shift": "#2ca02c",
                 "overdrive": "#9467bd", "governor": "#8c564b"}
+#: Colours of overlaid curves: none of them is a phase's colour.
+OVERLAY_COLORS = ("#17becf", "#e377c2", "#000000", "#bcbd22", "#a05195", "#ff7f0e")
 MPH = 0.44704
 
 
@@ -57,14 +59,23 @@ def plot_shift_curve(curve, path=None, *, overlays=(), labels=(), title=None, ax
                 color=PHASE_COLORS.get(name, "black"), linewidth=2.5,
                 label=None if name in labelled else name)
         labelled.add(name)
-    for other, label in zip(overlays, list(labels) + [None] * len(overlays), strict=False):
+    for k, (other, label) in enumerate(zip(overlays, list(labels) + [None] * len(overlays),
+                                           strict=False)):
         ax.plot(other["vehicle_speed_mps"] / MPH, other["engine_speed_rpm"], linestyle="--",
-                linewidth=1.5, label=label or other.meta.get("setup", "other"))
+                linewidth=1.5, color=OVERLAY_COLORS[k % len(OVERLAY_COLORS)],
+                label=label or other.meta.get("setup", "other"))
     held = s.get("held_shift_speed_rpm")
-    if held:
-        ax.annotate(f"held shift {held:.0f} rpm", xy=(s["shift_out_vehicle_speed_mps"] / MPH,
-                                                      held), xytext=(0, 8),
-                    textcoords="offset points", fontsize=8, color=PHASE_COLORS["shift"])
+    shifting = phase == "shift"
+    if held and shifting.any():
+        # the label sits above the middle of the shift, clear of the ratio lines
+        middle = 0.5 * (v[shifting].min() + v[shifting].max())
+        ax.hlines(held, v[shifting].min(), v[shifting].max(), color=PHASE_COLORS["shift"],
+                  linewidth=0.8, linestyle=":")
+        ax.annotate(f"held shift {held:.0f} rpm", xy=(middle, held), xytext=(0, 10),
+                    textcoords="offset points", ha="center", fontsize=8,
+                    color=PHASE_COLORS["shift"],
+                    bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none",
+                          "alpha": 0.8})
     ax.set_xlim(0, v_max / MPH)
     ax.set_ylim(0, max(w.max(), s.get("power_band_high_rpm") or 0) * 1.15)
     ax.set_xlabel("vehicle speed (mph)")
@@ -111,7 +122,9 @@ def plot_belt(curve, path=None, *, title=None):
     """Belt tensions and slip margin vs vehicle speed."""
     check_path(path)
     fig, (top, bottom) = new_figure(2, 1, size=(8, 6.5))
+    bottom.sharex(top)  # one speed axis for both panels
     v = curve["vehicle_speed_mps"] / MPH
+    top.set_xlim(0, float(v.max()) * 1.02)
     top.plot(v, curve["tight_tension_n"], label="tight span T1")
     top.plot(v, curve["slack_tension_n"], label="slack span T2")
     top.plot(v, curve["centrifugal_tension_n"], label="centrifugal m' v^2", linestyle=":")

@@ -3,8 +3,8 @@
 A 2x2 figure: rpm vs time in the style of thesis Figures 31-33 (engine/driver dotted blue,
 secondary/driven solid red), vehicle speed and distance vs time, the CVT ratio (and sheave
 travel) vs time, and the run's engine-rpm-vs-speed path drawn over the quasi-static shift
-curve of the same setup (:func:`cvtlab.api.shift_curve`). Only result columns and the public
-API are used; no physics here.
+curve of the same setup when the caller passes it. Only result columns are read: no physics,
+no solver here.
 """
 
 from __future__ import annotations
@@ -14,6 +14,10 @@ import numpy as np
 from cvtlab.plotting.output import check_path, new_figure, save_figure
 
 MPH = 0.44704
+#: (engine, wheel) colours of overlaid runs: apart from each other and from this run's blue
+#: engine and red/dark-red secondary and wheel.
+OVERLAY_PAIRS = (("#ff7f0e", "#2ca02c"), ("#9467bd", "#17becf"), ("#e377c2", "#bcbd22"),
+                 ("#000000", "#7f7f7f"))
 
 
 def _shade_slip(ax, result):
@@ -55,9 +59,9 @@ def plot_simulation(result, path=None, *, shift_curve=None, title=None, overlays
     result : SimulationResult
     path : str or os.PathLike, optional
         ``*.png`` or ``*.html`` (PNG embedded with the summary table); written atomically.
-    shift_curve : ShiftCurve or False, optional
-        The quasi-static curve for the last panel; default: computed from the result's setup
-        (full throttle, the run's grade and payload). False: leave it out.
+    shift_curve : ShiftCurve, optional
+        The quasi-static curve for the last panel (:func:`cvtlab.api.shift_curve` of the same
+        setup and load); without it the panel shows the run's path alone.
     title : str, optional
     overlays : sequence, optional
         Further runs drawn over this one: simulations or logged runs
@@ -125,24 +129,14 @@ def plot_simulation(result, path=None, *, shift_curve=None, title=None, overlays
     ax_ratio.set_xlabel("time (s)")
     ax_ratio.set_ylabel("CVT ratio (secondary / primary)", color="C4")
     ax_travel = ax_ratio.twinx()
-    ax_travel.plot(time, result["sheave_travel_mm"], color="C1", linestyle=":",
+    ax_travel.plot(time, result["sheave_travel_mm"], color="0.45", linestyle=":",
                    label="primary sheave travel")
-    ax_travel.set_ylabel("primary sheave travel (mm)", color="C1")
+    ax_travel.set_ylabel("primary sheave travel (mm)", color="0.45")
     ax_ratio.set_title("ratio vs time")
     ax_ratio.grid(True, alpha=0.4)
 
-    # path over the quasi-static shift curve
+    # path over the quasi-static shift curve (given by the caller: a plot runs no solver)
     v = result["vehicle_speed_mps"] / MPH
-    if shift_curve is None and result.setup is not None:
-        from cvtlab.api import shift_curve as compute
-
-        try:
-            shift_curve = compute(result.setup, grade=meta.get("grade_rad"),
-                                  extra_mass=meta.get("extra_mass_kg") or 0.0)
-        except Exception as exc:  # the overlay is optional: say why it is missing
-            ax_path.annotate(f"quasi-static curve unavailable: {exc}", xy=(0.02, 0.02),
-                             xycoords="axes fraction", fontsize=7, color="red")
-            shift_curve = None
     if shift_curve is not None and shift_curve is not False:
         ax_path.plot(shift_curve["vehicle_speed_mps"] / MPH, shift_curve["engine_speed_rpm"],
                      color="black", linewidth=2.5, alpha=0.35, label="quasi-static (accelerate)")
@@ -158,10 +152,10 @@ def plot_simulation(result, path=None, *, shift_curve=None, title=None, overlays
     ax_path.plot(v, result["engine_speed_rpm"], color="blue", linestyle=":", linewidth=1.8,
                  label="this run")
     for k, (run, label) in enumerate(zip(overlays, labels, strict=False)):
-        color = f"C{(k + 5) % 10}"
+        color, wheel_color = OVERLAY_PAIRS[k % len(OVERLAY_PAIRS)]
         t_o, engine_o, wheel_o, speed_o, ratio_o = _overlay_columns(run, meta)
         ax_rpm.plot(t_o, engine_o, color=color, linewidth=1.0, label=f"{label}: engine")
-        ax_rpm.plot(t_o, wheel_o, color=color, linewidth=0.8, linestyle="--",
+        ax_rpm.plot(t_o, wheel_o, color=wheel_color, linewidth=0.9, linestyle="--",
                     label=f"{label}: wheel")
         if speed_o is not None:
             ax_speed.plot(t_o, speed_o, color=color, linewidth=1.0, label=label)
