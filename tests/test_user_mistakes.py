@@ -385,3 +385,39 @@ def test_overrides_name_their_option_and_replace_alternatives(capsys):
     single = override_setup(setup, ["secondary.helix_angle=36 deg"])
     assert single.secondary.helix_segments is None
     assert single.annotations["secondary.helix_angle"]["source"].startswith("--set")
+
+
+# --- random valid tunes: a clear answer or a clear error, never a traceback or a NaN -----------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(["baja-gx9-ch440", "thesis-arctic-cat-2004", "peer-reference-b"]),
+       mass_scale=st.floats(0.5, 2.0), spring_scale=st.floats(0.4, 2.5),
+       helix=st.floats(20.0, 50.0), preload=st.floats(0.0, 180.0),
+       grade=st.floats(-10.0, 30.0))
+def test_random_tunes_give_finite_answers_or_clear_errors(name, mass_scale, spring_scale, helix,
+                                                          preload, grade):
+    import math
+
+    import cvtlab
+    from cvtlab.api import shift_curve
+    from cvtlab.errors import CvtError
+
+    base = cvtlab.example(name)
+    spring = base.primary.spring_rate
+    overrides = [f"primary.flyweight_mass={base.primary.flyweight_mass * mass_scale * 1e3} g",
+                 f"secondary.helix_angle={helix} deg", f"secondary.torsion_preload={preload} deg"]
+    if spring is not None:
+        overrides.append(f"primary.spring_rate={spring * spring_scale} N/m")
+    try:
+        curve = shift_curve(cvtlab.example(name, overrides), grade=math.radians(grade))
+    except CvtError as exc:
+        assert str(exc)  # a message a user can read
+        return
+    for key, value in curve.summary.items():
+        if isinstance(value, float):
+            assert math.isfinite(value), key
+    assert curve.summary["min_slip_margin"] is None or curve.summary["min_slip_margin"] >= -1e-9
