@@ -205,3 +205,17 @@ def test_quantities_in_other_units_agree():
     b = eq.centrifugal_force(Q_(0.12 * LB, "kg"), Q_(2 * IN, "m"),
                              Q_(5000 * 2 * math.pi / 60, "rad/s"))
     assert a.to("N").magnitude == pytest.approx(b.to("N").magnitude, rel=1e-12)
+
+
+def test_the_packages_conversion_factors_are_pints():
+    """cvtlab.constants (used on SI floats, without pint) against pint's definitions."""
+    from cvtlab import constants
+    from cvtlab.units import Q_
+
+    for name, unit, si in (("RPM", "rpm", "rad/s"), ("MPH", "mph", "m/s"), ("KMH", "km/h", "m/s"),
+                           ("INCH", "in", "m"), ("FOOT", "ft", "m"), ("POUND", "lb", "kg"),
+                           ("LBF", "lbf", "N"), ("LBF_FT", "lbf*ft", "N*m"),
+                           ("DEG", "deg", "rad"), ("HP", "hp", "W"),
+                           ("GRAVITY", "g_0", "m/s^2")):
+        assert getattr(constants, name) == pytest.approx(Q_(1, unit).to(si).magnitude,
+                                                         rel=1e-14), name

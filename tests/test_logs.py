@@ -75,7 +75,8 @@ def test_dropouts_removed_over_whole_file(name):
     print(f"{name}: {meta['dropouts_in_file']} engine drop-outs removed at "
           f"{meta['dropout_times']} ms (floor {meta['dropout_floor_rpm']:.0f} rpm)")
     idle = IDLE_RPM[name]
-    assert meta["idle_rpm"] == idle and meta["idle_source"] == "tunes.csv"
+    assert meta["idle_rpm"] == pytest.approx(idle, rel=1e-12)
+    assert meta["idle_source"] == "tunes.csv"
     assert meta["dropouts_removed"] == meta["dropouts_in_file"] == len(meta["dropout_times"])
     if name in WITH_DROPOUTS:  # the others have no reading below the floor
         assert meta["dropouts_in_file"] > 0

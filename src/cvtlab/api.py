@@ -14,8 +14,6 @@ import numpy as np
 from cvtlab.errors import SetupError
 from cvtlab.setup import Setup
 
-RPM = math.pi / 30.0
-
 
 def resolve_ratio(setup: Setup, ratio) -> tuple[str, float]:
     """``"low"``/``"mid"``/``"high"`` or a number -> (label, ratio)."""

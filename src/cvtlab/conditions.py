@@ -16,10 +16,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from cvtlab.constants import DEG
 from cvtlab.errors import SetupError, UnitError
 from cvtlab.parts.spec import in_range, range_text
 
-DEG = math.pi / 180.0
 #: The longest run the time-domain solver accepts, s (1 h of simulated time: a long cruise
 #: or an endurance loop; the output grid coarsens so that memory stays bounded).
 MAX_DURATION = 3600.0

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cvtlab.constants import INCH
 from cvtlab.errors import GeometryError
 
 __all__ = [
@@ -28,7 +29,6 @@ __all__ = [
     "ratio_from_radii",
 ]
 
-_INCH = 0.0254  # m, only for error messages
 _TIE = 1e-12  # relative: two stops reached within this are a tie (ratio_range)
 
 
@@ -63,7 +63,7 @@ def _require(bad, what, unit="m", **values):
 
 
 def _m_in(x):
-    return f"{x:.6g} m ({x / _INCH:.4g} in)"
+    return f"{x:.6g} m ({x / INCH:.4g} in)"
 
 
 def _length(rp, rs, C):

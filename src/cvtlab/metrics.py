@@ -41,6 +41,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from cvtlab.constants import RPM
 from cvtlab.errors import SetupError
 from cvtlab.units import to_si
 
@@ -48,7 +49,6 @@ MOVE_THRESHOLD_RPM = 20.0
 RATIO_FLOOR_RPM = 50.0
 SMOOTH_S = 0.1
 BAND_MARGIN = 0.1
-RAD_S_PER_RPM = 2.0 * math.pi / 60.0
 
 
 def _column(run, name: str, required: bool = True):
@@ -243,7 +243,7 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         radius = _positive(to_si(wheel_radius, "length") if isinstance(wheel_radius, str)
                            else wheel_radius, "wheel_radius")
         ok = np.isfinite(wheel)
-        tw, speed = t[ok], wheel[ok] * RAD_S_PER_RPM * radius
+        tw, speed = t[ok], wheel[ok] * RPM * radius
         travelled = np.concatenate(([0.0], np.cumsum(np.diff(tw) * (speed[1:] + speed[:-1]) / 2)))
         for when in distance_times_s:
             inside_run = tw.size > 1 and tw[0] <= when <= tw[-1]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
@@ -10,8 +9,6 @@ from pathlib import Path
 from cvtlab import geometry
 from cvtlab.errors import SetupError
 from cvtlab.parts import Belt, Driveline, Engine, Layout, Primary, Secondary, Vehicle
-
-RPM = math.pi / 30.0
 
 
 @dataclass(frozen=True)

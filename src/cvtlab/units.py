@@ -12,6 +12,19 @@ import re
 
 import pint
 
+from cvtlab.constants import (  # noqa: F401  (re-exported: the package's one set)
+    DEG,
+    FOOT,
+    GRAVITY,
+    HP,
+    INCH,
+    KMH,
+    LBF,
+    LBF_FT,
+    MPH,
+    POUND,
+    RPM,
+)
 from cvtlab.errors import UnitError
 
 ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)

@@ -11,9 +11,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from cvtlab.conditions import condition, optional_condition
+from cvtlab.constants import HP, INCH, RPM
 from cvtlab.errors import SetupError
 
-RPM = math.pi / 30.0
 console = Console(highlight=False)
 
 
@@ -104,12 +104,12 @@ def check_summary(setup) -> dict:
         "high_ratio": rr.high_ratio,
         "low_limited_by": rr.low_limited_by,
         "high_limited_by": rr.high_limited_by,
-        "center_distance_in": distance / 0.0254,
-        "belt_pitch_length_in": setup.belt.length / 0.0254,
-        "low_primary_radius_in": wraps["low"][0] / 0.0254,
-        "low_secondary_radius_in": wraps["low"][1] / 0.0254,
-        "high_primary_radius_in": wraps["high"][0] / 0.0254,
-        "high_secondary_radius_in": wraps["high"][1] / 0.0254,
+        "center_distance_in": distance / INCH,
+        "belt_pitch_length_in": setup.belt.length / INCH,
+        "low_primary_radius_in": wraps["low"][0] / INCH,
+        "low_secondary_radius_in": wraps["low"][1] / INCH,
+        "high_primary_radius_in": wraps["high"][0] / INCH,
+        "high_secondary_radius_in": wraps["high"][1] / INCH,
         "low_wrap_primary_deg": wraps["low"][2],
         "low_wrap_secondary_deg": wraps["low"][3],
         "high_wrap_primary_deg": wraps["high"][2],
@@ -119,7 +119,7 @@ def check_summary(setup) -> dict:
         "governed_speed_rpm": top / RPM,
         "idle_speed_rpm": engine.idle_speed / RPM,
         "power_peak_speed_rpm": peak_speed / RPM,
-        "power_peak_hp": peak_power / 745.699872,
+        "power_peak_hp": peak_power / HP,
         "power_band_low_rpm": band_low / RPM,
         "power_band_high_rpm": band_high / RPM,
         "power_band_definition": "engine speeds with power >= 95 % of peak power",

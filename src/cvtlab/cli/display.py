@@ -12,7 +12,7 @@ import math
 from rich.console import Console
 from rich.table import Table
 
-MPH = 0.44704  # m/s
+from cvtlab.constants import FOOT, MPH
 
 
 def _speed(value):
@@ -40,7 +40,7 @@ def _format(key: str, value) -> str | None:
     if key.endswith("_s"):
         return f"{value:.3f} s" if value < 10 else f"{value:.2f} s"
     if key.endswith("_m"):
-        return f"{value:.1f} m ({value / 0.3048:.0f} ft)"
+        return f"{value:.1f} m ({value / FOOT:.0f} ft)"
     if key.endswith("_j"):
         return f"{value / 1e3:.2f} kJ"
     if key.endswith("_kg_m2"):

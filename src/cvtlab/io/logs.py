@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
+from cvtlab.constants import RPM
 from cvtlab.errors import SetupError, UnitError, warn
 from cvtlab.results import Result
 from cvtlab.units import to_si
 
-RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 DROPOUT_FRACTION = 0.85
 SPIKE_FRACTION = 0.75
 LAUNCH_RISE_FRACTION = 0.15
@@ -70,7 +70,7 @@ def _factor(unit: str, dimension: str, file, column: str) -> float:
     except UnitError as exc:
         raise SetupError(f"unit {unit!r} of column {column!r} is not a {dimension} unit "
                          f"({exc.detail})", file=str(file), key=column, value=unit) from None
-    return value * RPM_PER_RAD_S if dimension == "angular_speed" else value
+    return value / RPM if dimension == "angular_speed" else value
 
 
 def _resample(times, values, grid, gap_limit):
@@ -210,7 +210,7 @@ def _idle(path: Path, values) -> tuple[float, str]:
     tunes = path.parent / "tunes.csv"
     for row in read_tunes(tunes) if tunes.is_file() else []:
         if row["logfile"] == path.name:
-            return to_si(row["idle"], "angular_speed") * RPM_PER_RAD_S, "tunes.csv"
+            return to_si(row["idle"], "angular_speed") / RPM, "tunes.csv"
     found, counts = np.unique(np.round(values[values > 500.0], -1), return_counts=True)
     return (float(found[np.argmax(counts)]) if found.size else 0.0), "most frequent reading"
 
@@ -447,5 +447,5 @@ def calibration_logs(folder) -> list[tuple[LogRun, dict]]:
     """
     return [(read_terps_log(t["path"], engine=t["engine_rpm_header"], wheel=t["wheel_rpm_header"],
                             window=t["window_ms"],
-                            idle_rpm=to_si(t["idle"], "angular_speed") * RPM_PER_RAD_S), t)
+                            idle_rpm=to_si(t["idle"], "angular_speed") / RPM), t)
             for t in read_tunes(folder)]

@@ -13,6 +13,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from cvtlab.constants import INCH, RPM
 from cvtlab.errors import GeometryError, SetupError, UnitError
 from cvtlab.io.torque_file import read_torque_csv
 from cvtlab.parts import SECTIONS
@@ -215,8 +216,8 @@ def _make_curve(speeds, torques, file: str, key_path: str) -> TorqueCurve:
     for index in range(1, len(speeds)):
         if speeds[index] <= speeds[index - 1]:
             raise SetupError(
-                f"speeds must increase: point {index} ({speeds[index] * 30 / math.pi:.6g} rpm) "
-                f"is not above point {index - 1} ({speeds[index - 1] * 30 / math.pi:.6g} rpm)",
+                f"speeds must increase: point {index} ({speeds[index] / RPM:.6g} rpm) "
+                f"is not above point {index - 1} ({speeds[index - 1] / RPM:.6g} rpm)",
                 file=file, key=key_path)
     if any(t < 0 for t in torques):
         raise SetupError("full-throttle torque must not be negative", file=file, key=key_path,
@@ -276,7 +277,7 @@ def check_geometry(setup: Setup, file: str) -> None:
     except GeometryError as exc:
         raise SetupError(f"the belt cannot close: {exc}", file=file,
                          key="layout.center_distance",
-                         value=f"{setup.layout.center_distance / 0.0254:.4g} in") from None
+                         value=f"{setup.layout.center_distance / INCH:.4g} in") from None
 
 
 def _read_calibration(raw, file: str) -> dict:

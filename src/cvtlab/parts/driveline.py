@@ -5,10 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from cvtlab.constants import DEG, GRAVITY
 from cvtlab.parts.spec import flag, number, quantity, text
-
-DEG = math.pi / 180.0
-GRAVITY = 9.80665  # m/s^2, standard gravity
 
 # Added resistance coefficient (force / weight) of the snow under a snowmobile
 # track. cvtlab estimates, not measurements: compaction of packed or groomed

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,7 +10,6 @@ from scipy.interpolate import PchipInterpolator
 from cvtlab.errors import SetupError
 from cvtlab.parts.spec import flag, number, quantity, special, text
 
-RPM = math.pi / 30.0  # rad/s per rpm
 POWER_BAND_FRACTION = 0.95
 GOVERNOR_DROOP = 0.03
 

@@ -36,10 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
+from cvtlab.constants import INCH, POUND
 from cvtlab.errors import SetupError
 from cvtlab.parts.ramp import RampProfile, circular_segment, linear_segment, solve_roller_contact
-
-INCH, POUND = 0.0254, 0.45359237
 
 
 @dataclass(frozen=True, eq=False)

@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from cvtlab.constants import DEG, INCH
 from cvtlab.errors import SetupError
 from cvtlab.parts.spec import flag, integer, quantity, table_list, text
-
-DEG = math.pi / 180.0
 
 RAMP_KEYS = {"kind": "text", "length": "length", "start_height": "length",
              "end_height": "length", "angle": "angle", "a": "inverse_length",
@@ -32,12 +31,12 @@ def _check_coil_bind(section: str, installed: float, travel: float,
     floor = solid or 0.0
     shortest = installed - travel
     if shortest <= floor:
-        what = f"its solid length {floor / 0.0254:.4g} in" if solid else "zero"
+        what = f"its solid length {floor / INCH:.4g} in" if solid else "zero"
         raise SetupError(
-            f"the spring binds: installed at {installed / 0.0254:.4g} in, the sheave's full "
-            f"travel of {travel / 0.0254:.4g} in would squeeze it to {shortest / 0.0254:.4g} "
+            f"the spring binds: installed at {installed / INCH:.4g} in, the sheave's full "
+            f"travel of {travel / INCH:.4g} in would squeeze it to {shortest / INCH:.4g} "
             f"in, not more than {what}; a longer installed length, or less travel",
-            key=f"{section}.spring_installed_length", value=f"{installed / 0.0254:.4g} in")
+            key=f"{section}.spring_installed_length", value=f"{installed / INCH:.4g} in")
 
 
 def _shown(value, field: str):
@@ -185,8 +184,8 @@ class Primary:
         if self.spring_free_length is not None and \
                 self.spring_installed_length > self.spring_free_length:
             raise SetupError(
-                f"installed length {self.spring_installed_length / 0.0254:.4g} in is longer "
-                f"than the free length {self.spring_free_length / 0.0254:.4g} in; expected "
+                f"installed length {self.spring_installed_length / INCH:.4g} in is longer "
+                f"than the free length {self.spring_free_length / INCH:.4g} in; expected "
                 "installed <= free (a spring that is not compressed)",
                 key="primary.spring_installed_length", value=self.spring_installed_length)
         if self.max_pitch_radius <= self.min_pitch_radius:

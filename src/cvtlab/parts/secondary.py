@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from cvtlab.constants import DEG
 from cvtlab.errors import SetupError
 from cvtlab.parts.spec import flag, number, quantity, special, text
-
-DEG = math.pi / 180.0
 
 
 @dataclass(frozen=True)

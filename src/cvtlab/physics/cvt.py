@@ -28,8 +28,6 @@ from cvtlab.errors import SetupError
 from cvtlab.parts.helix import HelixProfile, secondary_clamp_force
 from cvtlab.physics import belt as belt_closure
 
-RPM = math.pi / 30.0
-
 
 @dataclass(frozen=True)
 class BeltState:

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from cvtlab.constants import MPH, RPM
 from cvtlab.plotting.output import check_path, new_figure, save_figure
 
-MPH = 0.44704
 _ORDINALS = {1: "1st", 2: "2nd", 3: "3rd"}
 
 
@@ -39,7 +39,7 @@ def plot_gearbox(run, path=None, *, curve=None, title=None):
     radius = meta.get("wheel_radius_m")
     for i, reduction in enumerate(meta.get("overall_reductions", []) if radius else [], 1):
         speeds = np.array([0.0, v_max])
-        rpm = reduction * speeds / radius * 30 / np.pi
+        rpm = reduction * speeds / radius / RPM
         top.plot(speeds / MPH, rpm, color="black", linewidth=0.8)
         end = min(1.0, w_top / rpm[-1] * 0.97)  # label where the line leaves the axes
         top.annotate(_ORDINALS.get(i, f"{i}th"), xy=(v_max * end / MPH, rpm[-1] * end),

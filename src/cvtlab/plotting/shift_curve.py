@@ -6,13 +6,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from cvtlab.constants import MPH, RPM
 from cvtlab.plotting.output import check_path, new_figure, save_figure
 
 PHASE_COLORS = {"free": "#7f7f7f", "slip": "#d62728", "low": "#1f77b4", "shift": "#2ca02c",
                 "overdrive": "#9467bd", "governor": "#8c564b"}
 #: Colours of overlaid curves: none of them is a phase's colour.
 OVERLAY_COLORS = ("#17becf", "#e377c2", "#000000", "#bcbd22", "#a05195", "#ff7f0e")
-MPH = 0.44704
 
 
 def _ratio_line(ax, curve, ratio, label, v_max):
@@ -22,7 +22,7 @@ def _ratio_line(ax, curve, ratio, label, v_max):
         return
     wheel_radius, reduction = factor
     v = np.array([0.0, v_max])
-    rpm = ratio * v * reduction / wheel_radius * 30 / np.pi
+    rpm = ratio * v * reduction / wheel_radius / RPM
     ax.plot(v / MPH, rpm, color="black", linewidth=1.0)
     ax.annotate(label, xy=(v_max / MPH, rpm[-1]), xytext=(-6, 4), textcoords="offset points",
                 ha="right", fontsize=8)

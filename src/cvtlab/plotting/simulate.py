@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from cvtlab.constants import MPH, RPM
 from cvtlab.plotting.output import check_path, new_figure, save_figure
 
-MPH = 0.44704
 #: (engine, wheel) colours of overlaid runs: apart from each other and from this run's blue
 #: engine and red/dark-red secondary and wheel.
 OVERLAY_PAIRS = (("#ff7f0e", "#2ca02c"), ("#9467bd", "#17becf"), ("#e377c2", "#bcbd22"),
@@ -42,7 +42,7 @@ def _overlay_columns(run, meta):
     wheel = np.asarray(columns["wheel_speed_rpm"], float)
     speed = columns.get("vehicle_speed_mps") if hasattr(columns, "get") else None
     if speed is None and meta.get("wheel_radius_m"):
-        speed = wheel * np.pi / 30 * meta["wheel_radius_m"]
+        speed = wheel * RPM * meta["wheel_radius_m"]
     ratio = columns.get("cvt_ratio") if hasattr(columns, "get") else None
     if ratio is None and meta.get("reduction"):
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -145,7 +145,7 @@ def plot_simulation(result, path=None, *, shift_curve=None, title=None, overlays
         ratio = meta.get(key)
         if ratio and meta.get("wheel_radius_m"):
             line = np.array([0.0, v_max * MPH])
-            rpm = ratio * line * meta["reduction"] / meta["wheel_radius_m"] * 30 / np.pi
+            rpm = ratio * line * meta["reduction"] / meta["wheel_radius_m"] / RPM
             ax_path.plot(line / MPH, rpm, color="gray", linewidth=0.8)
             ax_path.annotate(f"{label} {ratio:.2f}", xy=(v_max, rpm[-1]), xytext=(-4, 3),
                              textcoords="offset points", ha="right", fontsize=7)

@@ -20,10 +20,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from cvtlab.constants import RPM
 from cvtlab.errors import SetupError, SolverError
 from cvtlab.results import Result
 
-RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 # Fraction of a first-order step reached after one time constant: 1 - 1/e = 63.2 %.
 ONE_TIME_CONSTANT = 1.0 - math.exp(-1.0)
 # Upper end of the equilibrium search (about 10 million rpm): beyond any CVT.
@@ -156,10 +156,10 @@ def equilibrium_damping(ratio: float, engine_torque: float, driver_speed: float,
     margin = ratio * engine_torque - load
     if not margin > 0.0:
         raise SetupError(
-            f"at {driver_speed * RAD_S_TO_RPM:.6g} rpm the driven load alone takes "
+            f"at {driver_speed / RPM:.6g} rpm the driven load alone takes "
             f"{load / ratio:.4g} N·m at the driver, more than the {engine_torque:.4g} N·m "
             "given: no damping can settle there (a higher torque or speed, or no vehicle)",
-            key="equilibrium_speed", value=f"{driver_speed * RAD_S_TO_RPM:.6g} rpm")
+            key="equilibrium_speed", value=f"{driver_speed / RPM:.6g} rpm")
     return margin / driven_speed
 
 
@@ -260,8 +260,8 @@ def settled_duration(model: FixedRatioModel, initial_driver_speed: float = 0.0) 
                     events=settled, rtol=1e-8, atol=1e-9)
     if not sol.t_events[0].size:
         raise SolverError(f"{model.name}: the spin-up has not settled after "
-                          f"{SETTLE_HORIZON:g} s (at {sol.y[0, -1] * RAD_S_TO_RPM:.6g} rpm of "
-                          f"{omega_eq * RAD_S_TO_RPM:.6g}); give a duration")
+                          f"{SETTLE_HORIZON:g} s (at {sol.y[0, -1] / RPM:.6g} rpm of "
+                          f"{omega_eq / RPM:.6g}); give a duration")
     return 1.5 * float(sol.t_events[0][0])
 
 
@@ -337,8 +337,8 @@ def simulate_fixed_ratio(model: FixedRatioModel, duration: float, *,
     driven_torque = R * belt_torque
     columns = {
         "time_s": time,
-        "driver_speed_rpm": omega_p * RAD_S_TO_RPM,
-        "driven_speed_rpm": omega_s * RAD_S_TO_RPM,
+        "driver_speed_rpm": omega_p / RPM,
+        "driven_speed_rpm": omega_s / RPM,
         "driver_torque_nm": driver_torque,
         "belt_torque_driver_nm": belt_torque,
         "driven_torque_nm": driven_torque,
@@ -389,11 +389,11 @@ def _summary(model, sol, time, omega_p, driver_torque, driven_torque, omega_0, w
     return {
         "ratio": R,
         "effective_inertia_kg_m2": J_eff,
-        "equilibrium_driver_speed_rpm": None if omega_eq is None else omega_eq * RAD_S_TO_RPM,
+        "equilibrium_driver_speed_rpm": None if omega_eq is None else omega_eq / RPM,
         "equilibrium_driven_speed_rpm": (None if omega_eq is None
-                                         else omega_eq / R * RAD_S_TO_RPM),
-        "final_driver_speed_rpm": float(omega_p[-1] * RAD_S_TO_RPM),
-        "final_driven_speed_rpm": float(omega_p[-1] / R * RAD_S_TO_RPM),
+                                         else omega_eq / R / RPM),
+        "final_driver_speed_rpm": float(omega_p[-1] / RPM),
+        "final_driven_speed_rpm": float(omega_p[-1] / R / RPM),
         "time_constant_s": t63,
         "time_to_63pct_s": t63,
         "linearised_time_constant_s": _finite_or_none(tau),

@@ -8,14 +8,11 @@ the sheaves balance: the quasi-static shift point for that engine speed.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from cvtlab.constants import RPM
 from cvtlab.physics.cvt import CvtModel
 from cvtlab.results import Result
-
-RPM = math.pi / 30.0
 
 
 def clutch_force_map(model: CvtModel, engine_torque, engine_speeds, *, throttle: float = 1.0,

@@ -32,10 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cvtlab.constants import MPH, RPM
 from cvtlab.errors import SetupError, SolverError
 from cvtlab.results import Result
 
-RPM = math.pi / 30.0
 PHASES = ("launch", "gear", "shift")
 _TABLE = 8001
 
@@ -269,7 +269,7 @@ def _assemble(drive, box, out, G, eta, J_e, m_w, T_L, torque, road):
     engine_mass = np.where(launch | shift, 0.0, eta * J_e * (g / r) ** 2)  # reflected J_e
     force = steady_force - engine_mass * (steady_force - F_road) / (m_w + engine_mass)
     return GearboxRun({
-        "time_s": t, "vehicle_speed_mps": v, "vehicle_speed_mph": v / 0.44704,
+        "time_s": t, "vehicle_speed_mps": v, "vehicle_speed_mph": v / MPH,
         "engine_speed_rpm": omega / RPM, "gear": np.maximum(gear, 0),
         "phase": np.asarray(PHASES)[phase], "wheel_power_kw": force * v / 1e3,
         "steady_wheel_power_kw": steady_force * v / 1e3, "engine_power_kw": T * omega / 1e3,
@@ -296,7 +296,7 @@ def _summary(drive, run, shifts, w_launch, w_shift) -> dict:
     return {
         "time_in_power_band_s": time_in_band, "power_band_share": time_in_band / t[-1],
         "mean_wheel_power_kw": mean_power, "mean_power_until_s": t_top,
-        "top_vehicle_speed_mps": v_top, "top_vehicle_speed_mph": v_top / 0.44704,
+        "top_vehicle_speed_mps": v_top, "top_vehicle_speed_mph": v_top / MPH,
         "time_to_10_mps_s": _first_time(t, v, 10.0), "time_to_20_mps_s": _first_time(t, v, 20.0),
         "distance_at_10_s_m": float(np.interp(10.0, t, x)) if t[-1] >= 10.0 else None,
         "shifts": shifts, "launch_speed_rpm": w_launch / RPM, "shift_speed_rpm": w_shift / RPM,

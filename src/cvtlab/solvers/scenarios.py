@@ -30,6 +30,7 @@ import math
 import numpy as np
 
 from cvtlab.conditions import optional_condition
+from cvtlab.constants import MPH
 from cvtlab.errors import SetupError
 from cvtlab.solvers.simulate import SimulationResult, simulate
 
@@ -81,7 +82,7 @@ def drag(setup, *, distance=DEFAULT_DRAG_DISTANCE, duration=None, **options):
         needed = distance / max(top, 1e-9)
         if needed > MAX_DURATION:
             raise SetupError(
-                f"at its top speed of {top:.3g} m/s ({top / 0.44704:.3g} mph) the vehicle "
+                f"at its top speed of {top:.3g} m/s ({top / MPH:.3g} mph) the vehicle "
                 f"needs {needed / 3600:.3g} h for {distance / 1000:.4g} km, beyond the longest "
                 f"run ({MAX_DURATION / 3600:g} h)", key="distance", value=distance)
         duration = min(MAX_DURATION, max(120.0, 2.0 * needed + 30.0))
@@ -92,7 +93,7 @@ def drag(setup, *, distance=DEFAULT_DRAG_DISTANCE, duration=None, **options):
     summary["drag_distance_m"] = distance
     summary["target_reached"] = summary["elapsed_time_s"] is not None
     summary["trap_speed_mph"] = (None if summary["trap_speed_mps"] is None
-                                 else summary["trap_speed_mps"] / 0.44704)
+                                 else summary["trap_speed_mps"] / MPH)
     if not summary["target_reached"]:
         warn(f"the drag distance {distance:.4g} m was not reached in {summary['final_time_s']:g} "
              f"s (the run ended at {summary['final_distance_m']:.4g} m); give a longer "
@@ -180,8 +181,8 @@ def cruise(setup, *, speed=None, duration=30.0, **options):
     top = _top_speed(setup, options)
     if speed > top:
         raise SetupError(f"the vehicle's full-throttle top speed is {top:.3g} m/s "
-                         f"({top / 0.44704:.3g} mph) under this load; it cannot hold "
-                         f"{speed:.3g} m/s ({speed / 0.44704:.3g} mph)", key="speed",
+                         f"({top / MPH:.3g} mph) under this load; it cannot hold "
+                         f"{speed:.3g} m/s ({speed / MPH:.3g} mph)", key="speed",
                          value=speed)
     result = simulate(setup, duration=_si(duration, "duration"), cruise_speed=speed,
                       name="cruise", **options)

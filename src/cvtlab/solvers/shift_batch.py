@@ -16,12 +16,11 @@ import math
 
 import numpy as np
 
+from cvtlab.constants import RPM
 from cvtlab.metrics import BAND_MARGIN
 from cvtlab.physics import belt as belt_closure
 from cvtlab.physics.cvt import CvtModel, _uniform_primary_clamp
 from cvtlab.solvers.roots import solve_bracketed
-
-RPM = math.pi / 30.0
 
 
 def _column(value, default, count):

@@ -25,18 +25,17 @@ Upshift (``direction="up"``) and backshift (``"down"``) differ by the helix butt
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
+from cvtlab.constants import MPH, RPM
 from cvtlab.errors import SetupError, SolverError
 from cvtlab.physics.cvt import CvtModel
 from cvtlab.results import Result
 from cvtlab.solvers.roots import solve_bracketed
 
-RPM = math.pi / 30.0
 PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
 
 
@@ -419,7 +418,7 @@ def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
         speed_efficiency = np.where(omega > 0, ratio * omega_s / omega, 0.0)
     columns = {
         "vehicle_speed_mps": v,
-        "vehicle_speed_mph": v / 0.44704,
+        "vehicle_speed_mph": v / MPH,
         "engine_speed_rpm": omega / RPM,
         "secondary_speed_rpm": omega_s / RPM,
         "wheel_speed_rpm": omega_s / drive.reduction / RPM,
@@ -497,7 +496,7 @@ def _summary(model, drive, curve, omega_engage, launch) -> dict:
         else 0.0
     summary.update(
         top_vehicle_speed_mps=float(v[-1]),
-        top_vehicle_speed_mph=float(v[-1] / 0.44704),
+        top_vehicle_speed_mph=float(v[-1] / MPH),
         top_speed_engine_rpm=float(w[-1]),
         ratio_at_top_speed=float(curve["cvt_ratio"][-1]),
         overrev_at_top_speed_rpm=float(w[-1] - drive.power_peak_speed / RPM),

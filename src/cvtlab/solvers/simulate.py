@@ -32,6 +32,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from cvtlab.conditions import condition, optional_condition
+from cvtlab.constants import RPM
 from cvtlab.errors import CvtError, SetupError, SolverError
 from cvtlab.results import Result
 from cvtlab.solvers.simulate_model import SHEAVE_DAMPING, SimulationModel
@@ -54,7 +55,6 @@ from cvtlab.solvers.simulate_state import (
     W_S,
 )
 
-RPM = math.pi / 30.0
 #: Vehicle speeds (m/s) of the ``time_to_X_mps_s`` summary keys (always present; None where
 #: not reached) and further ones reported where reached.
 SPEED_MARKS = (5.0, 10.0, 15.0)

@@ -115,7 +115,6 @@ from cvtlab.solvers.simulate_state import (
     Aux,
 )
 
-RPM = math.pi / 30.0
 INF = math.inf
 
 SHIFT_MODELS = ("force", "quasi_static", "lag", "fixed")
