@@ -27,7 +27,6 @@ from cvtlab.errors import SetupError
 from cvtlab.examples import example_logs
 from cvtlab.io.logs import calibration_logs
 from cvtlab.metrics import run_metrics
-from cvtlab.solvers.scenarios import run_scenario
 from cvtlab.tuning.calibrate import LoggedRun, calibrate, calibrated_setup, tune_overrides
 
 from shared_data import HAS_TERPS_FULL, TERPS_FULL
@@ -49,7 +48,7 @@ def measured():
 
 def _synthetic_log(setup, seed, duration=5.0, noise=True):
     """A launch of ``setup`` sampled like a logger at 100 Hz, with rpm noise (seeded)."""
-    run = run_scenario(setup, "launch", duration=duration)
+    run = cvtlab.simulate(setup, "launch", duration=duration)
     rng = np.random.default_rng(seed)
     t = np.arange(0.0, duration, 0.01)
     engine = np.interp(t, run["time_s"], run["engine_speed_rpm"])
@@ -107,7 +106,7 @@ def test_shipped_calibrated_car_reproduces_each_calibration_run(measured):
             continue
         tuned = cvtlab.example("baja-gx9-ch440", tune_overrides(tune, setup))
         duration = float(np.nanmax(log["time_s"]))  # the same time span as the log
-        sim = _metrics(tuned, run_scenario(tuned, "launch", duration=duration))
+        sim = _metrics(tuned, cvtlab.simulate(tuned, "launch", duration=duration))
         meas = _metrics(tuned, log)
         print(f"{tune['logfile']:22s} {sim['held_shift_speed_rpm']:5.0f} / "
               f"{meas['held_shift_speed_rpm']:5.0f}     {sim['time_to_300_wheel_rpm_s']:.2f} / "
@@ -130,7 +129,7 @@ def test_tune_changes_predict_the_direction_a_tuner_expects():
     for helix, hole in ((28, 4), (28, 6), (38, 4), (38, 6)):
         setup = cvtlab.example("baja-gx9-ch440", [f"secondary.helix_angle={helix} deg",
                                                   f"secondary.torsion_preload={_hole(hole)}"])
-        m = _metrics(setup, run_scenario(setup, "launch", duration=6.0))
+        m = _metrics(setup, cvtlab.simulate(setup, "launch", duration=6.0))
         held[helix, hole] = m["held_shift_speed_rpm"]
         print(f"helix {helix} deg, hole {hole}: held {m['held_shift_speed_rpm']:.0f} rpm, "
               f"300 wheel rpm at {m['time_to_300_wheel_rpm_s']:.2f} s")

@@ -26,8 +26,9 @@ import numpy as np
 import pytest
 
 import cvtlab
-from cvtlab.api import drive_for, shift_curve
+from cvtlab.api import shift_curve
 from cvtlab.errors import OutputError, SetupError, SolverError
+from cvtlab.model import build_model
 from cvtlab.results import Result
 from cvtlab.solvers.gearbox import (
     Gearbox,
@@ -37,6 +38,14 @@ from cvtlab.solvers.gearbox import (
     simulate_gearbox,
 )
 from cvtlab.solvers.shift_curve import Drive, ShiftCurve
+
+
+def cvt_model(setup):
+    return build_model(setup).cvt
+
+
+def drive_for(setup):
+    return build_model(setup).drive()
 
 RPM = math.pi / 30.0
 

@@ -202,9 +202,9 @@ def test_simulations_store_summary_json_and_csv_text(book, baja):
 
 
 def test_a_real_simulation_gets_the_same_launch_metrics_as_a_log(book, baja):
-    from cvtlab.solvers.scenarios import launch
+    import cvtlab
 
-    result = launch(baja, duration=3.0)
+    result = cvtlab.simulate(baja, "launch", duration=3.0)
     run = book.add_entry(baja, simulations=[result]).runs[0]
     assert run.name == "launch.csv"
     assert run.summary["held_shift_speed_rpm"] == pytest.approx(

@@ -9,8 +9,17 @@ import numpy as np
 import pytest
 
 import cvtlab
-from cvtlab.api import cvt_model, drive_for, shift_curve
+from cvtlab.api import shift_curve
+from cvtlab.model import build_model
 from cvtlab.solvers.shift_batch import shift_metrics_batch
+
+
+def cvt_model(setup):
+    return build_model(setup).cvt
+
+
+def drive_for(setup):
+    return build_model(setup).drive()
 
 
 @pytest.mark.parametrize("name", ["baja-gx9-ch440", "peer-reference-b",

@@ -14,8 +14,17 @@ import numpy as np
 import pytest
 
 import cvtlab
-from cvtlab.api import cvt_model, drive_for, force_map, shift_curve
+from cvtlab.api import force_map, shift_curve
 from cvtlab.cli.main import main
+from cvtlab.model import build_model
+
+
+def cvt_model(setup):
+    return build_model(setup).cvt
+
+
+def drive_for(setup):
+    return build_model(setup).drive()
 
 RPM = math.pi / 30.0
 

@@ -22,13 +22,41 @@ import numpy as np
 import pytest
 
 import cvtlab
-from cvtlab import api
 from cvtlab.errors import SetupError, SolverError
+from cvtlab.experiments import NAMED as SCENARIOS
+from cvtlab.experiments import Experiment, Step
+from cvtlab.model import Conditions, ModelOptions, build_model
 from cvtlab.solvers.fixed_ratio import FixedRatioModel, simulate_fixed_ratio
-from cvtlab.solvers.scenarios import SCENARIOS, run_scenario
-from cvtlab.solvers.simulate import SimulationResult, simulate
-from cvtlab.solvers.simulate_model import SimulationModel
+from cvtlab.solvers.simulate import SimulationResult, SolverOptions
 from cvtlab.solvers.simulate_pieces import FastPieces
+
+MODEL_KEYS = {"shift_model", "sheave_damping", "sheave_mass", "shift_time_constant",
+              "fixed_travel", "belt_slip", "idle_control", "engine_torque"}
+SOLVER_KEYS = {"rtol", "atol", "method", "output_step", "pieces"}
+
+
+def _split(options):
+    model = ModelOptions(**{k: options.pop(k) for k in list(options) if k in MODEL_KEYS})
+    solver = SolverOptions(**{k: options.pop(k) for k in list(options) if k in SOLVER_KEYS})
+    return model, solver
+
+
+def simulate(setup, *, duration=30.0, grade=None, throttle=1.0, extra_mass=0.0,
+             extra_inertia=0.0, **options):
+    """One step at a constant throttle, through the facade (model and solver options
+    apart)."""
+    model, solver = _split(options)
+    assert not options, options
+    experiment = Experiment([Step(duration=duration, throttle=throttle, grade=grade)],
+                            extra_mass=extra_mass, extra_inertia=extra_inertia)
+    return cvtlab.simulate(setup, experiment, model_options=model, solver_options=solver)
+
+
+def run_scenario(setup, name, **arguments):
+    """A named experiment through the facade."""
+    model, solver = _split(arguments)
+    return cvtlab.simulate(setup, name, model_options=model, solver_options=solver,
+                           **arguments)
 
 RPM = math.pi / 30.0
 EXAMPLES = ("baja-gx9-ch440", "peer-reference-b", "thesis-arctic-cat-2004")
@@ -84,9 +112,9 @@ def _close(a, b, tol=PIECES_TOLERANCE, floor=1e-12):
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_fast_pieces_equal_cvt_model_methods(name):
     setup = VARIANTS[name]
-    model = api.cvt_model(setup)
-    drive = api.drive_for(setup)
-    fast = FastPieces(model, setup, [(setup.vehicle.grade, 0.0, 0.0, None)])
+    built = build_model(setup)
+    model, drive = built.cvt, built.drive()
+    fast = FastPieces(built, [Conditions()])
     rng = np.random.default_rng(7)
     span = model.high_travel - model.low_travel
     travel = rng.uniform(model.low_travel - 0.02 * span, model.high_travel + 0.02 * span, 300)
@@ -123,8 +151,9 @@ def test_fast_pieces_equal_cvt_model_methods(name):
 
 def test_fast_pieces_slopes_are_the_table_segments():
     setup = VARIANTS["baja-gx9-ch440"]
-    model = api.cvt_model(setup)
-    fast = FastPieces(model, setup, [(0.0, 0.0, 0.0, None)])
+    built = build_model(setup)
+    model = built.cvt
+    fast = FastPieces(built, [Conditions(grade=0.0)])
     k = 100
     s = float(0.3 * model.travel[k] + 0.7 * model.travel[k + 1])
     h = float(model.travel[k + 1] - model.travel[k])
@@ -191,7 +220,7 @@ def test_convergence_halving_tolerances(baja):
 
 def test_locked_fixed_ratio_reproduces_the_fixed_ratio_model(baja):
     """Sheave held on a stop, ideal belt, constant torque: the thesis's Adams model."""
-    model = api.cvt_model(baja)
+    model = build_model(baja).cvt
     for travel in (model.low_travel, model.high_travel):
         run = simulate(baja, duration=8.0, shift_model="fixed", fixed_travel=travel,
                        belt_slip=False, engine_torque=20.0, output_step=0.05, rtol=1e-10)
@@ -200,9 +229,9 @@ def test_locked_fixed_ratio_reproduces_the_fixed_ratio_model(baja):
             ratio=float(model.ratio_at(travel)),
             driver_inertia=baja.engine.inertia + baja.primary.inertia + float(
                 model._at(model.flyweight_inertia, travel)),
-            driven_inertia=api.reflected_driven_inertia(baja), engine_torque=20.0,
+            driven_inertia=build_model(baja).driven_inertia(), engine_torque=20.0,
             belt_mass=baja.belt.mass, primary_radius=r_p,
-            driven_load=lambda w: api.road_load_torque(baja, w)), 8.0, samples=161)
+            driven_load=lambda w: _road_load_torque(baja, w)), 8.0, samples=161)
         expected = reference["driver_speed_rpm"]
         got = np.interp(reference["time_s"], run["time_s"], run["engine_speed_rpm"])
         error = np.max(np.abs(got - expected)[1:] / expected[1:])
@@ -220,9 +249,9 @@ def test_slow_launch_follows_the_quasi_static_accelerate_curve(name):
     shift, so the engine's inertia torque vanishes) to 1 % in engine rpm; with the moving
     sheave's mass and sliding friction of the setup acting in both."""
     setup = VARIANTS[name]
-    drum = 20 * api.reflected_driven_inertia(setup) * setup.driveline.reduction ** 2
+    drum = 20 * build_model(setup).driven_inertia() * setup.driveline.reduction ** 2
     run = simulate(setup, duration=200.0, extra_inertia=drum, output_step=0.05)
-    curve = api.shift_curve(setup, points=400)
+    curve = cvtlab.shift_curve(setup, points=400)
     shift = curve["phase"] == "shift"
     v_q, w_q = curve["vehicle_speed_mps"][shift], curve["engine_speed_rpm"][shift]
     lo, hi = v_q.min(), v_q.max()
@@ -265,7 +294,7 @@ def test_belt_lock_is_located_by_its_event(baja_launch):
     assert kinds.index("engage") < kinds.index("lock")
     t_lock = dict((e, t) for t, e in reversed(events))["lock"]
     y = baja_launch.states_at([t_lock])[0][:, 0]
-    model = api.cvt_model(baja_launch.setup)
+    model = build_model(baja_launch.setup).cvt
     slip = y[0] - float(model.ratio_at(y[2])) * y[1]
     assert abs(slip) < 1e-6 * y[0]  # slip speed zero at the event (rad/s)
     assert baja_launch.summary["lock_up_time_s"] == pytest.approx(t_lock)
@@ -438,7 +467,7 @@ def test_bad_options(baja):
     with pytest.raises(SetupError):
         simulate(baja, throttle=1.5)
     with pytest.raises(SetupError):
-        SimulationModel(baja, sheave_damping=0.0)
+        ModelOptions(sheave_damping=0.0)
     with pytest.raises(SetupError):
         simulate(baja, shift_model="lag", sheave_mass=1.0)
 
@@ -447,15 +476,36 @@ def test_moving_sheave_mass_and_friction_of_the_setup_act(baja):
     """A field that is read must act: the peer case's 1.0681 kg moving sheave is the time
     domain's sheave mass, and sliding friction raises the upshift rpm as it does in the shift
     curve."""
+    from cvtlab import geometry
+
     peer = cvtlab.example("peer-reference-b")
     run = simulate(peer, duration=2.0)
-    assert run.meta["sheave_mass_kg"] == pytest.approx(1.0681)
+    # the secondary's moving sheave (0.705141 kg) moves with the primary's through the
+    # belt: a constant belt length gives theta_p dr_p + theta_s dr_s = 0, and each radius
+    # moves 1 / (2 tan beta) per unit of its sheave's travel, so dx_s/ds = (tan b_s /
+    # tan b_p) (theta_p / theta_s); the primary carries m_s (dx_s/ds)^2 (its mean here)
+    cvt = build_model(peer).cvt
+    theta_p, theta_s = geometry.wrap_angles(cvt.primary_radius, cvt.secondary_radius,
+                                            peer.layout.center_distance)
+    slope = (math.tan(peer.secondary.sheave_half_angle) / math.tan(
+        peer.primary.sheave_half_angle)) * theta_p / theta_s
+    expected = 1.0681 + 0.705141 * float(np.mean(slope**2))
+    assert run.meta["sheave_mass_kg"] == pytest.approx(expected, rel=1e-3)
     assert simulate(peer, duration=2.0, sheave_mass=0.0).meta["sheave_mass_kg"] == 0.0
     rough = VARIANTS["baja-sheave-friction"]
     plain = simulate(baja, duration=6.0).summary["held_shift_speed_rpm"]
     rubbing = simulate(rough, duration=6.0).summary["held_shift_speed_rpm"]
-    curve_plain = api.shift_curve(baja).summary["held_shift_speed_rpm"]
-    curve_rubbing = api.shift_curve(rough).summary["held_shift_speed_rpm"]
+    curve_plain = cvtlab.shift_curve(baja).summary["held_shift_speed_rpm"]
+    curve_rubbing = cvtlab.shift_curve(rough).summary["held_shift_speed_rpm"]
     print(f"\n20 lbf sheave friction: held {plain:.0f} -> {rubbing:.0f} rpm in time, "
           f"{curve_plain:.0f} -> {curve_rubbing:.0f} rpm quasi-static")
     assert rubbing > plain + 10 and curve_rubbing > curve_plain + 10
+
+
+def _road_load_torque(setup, driven_speed):
+    """Road-load torque on the secondary shaft at its speed (the fixed-ratio reference's
+    load): F r_w / (G eta) at v = omega_s r_w / G."""
+    built = build_model(setup)
+    speed = driven_speed / built.reduction * built.wheel_radius
+    return float(built.road_load(speed)) * built.wheel_radius / (built.reduction
+                                                                 * built.efficiency)

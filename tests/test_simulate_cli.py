@@ -127,7 +127,7 @@ def test_sled_running_into_powder_backshifts(capsys):
                  "--json"]) == 0
     document = json.loads(capsys.readouterr().out)
     s = document["summary"]
-    assert document["meta"]["step_force_n"] > 0
+    assert document["meta"]["experiment"]["steps"][1]["snow_condition"] == "powder"
     assert s["backshift"] > 0
     assert s["min_vehicle_speed_after_step_mps"] < s["vehicle_speed_before_step_mps"]
     assert s["energy_balance_residual"] < 5e-3

@@ -155,7 +155,9 @@ def test_warnings_are_lines_not_python_warnings(logs, capsys):
 def test_engagement_in_the_governor_droop_is_found_by_curve_and_run():
     import cvtlab
     from cvtlab.api import shift_curve
-    from cvtlab.solvers.simulate import simulate
+
+    def simulate(setup, duration):
+        return cvtlab.simulate(setup, "launch", duration=duration)
 
     # 55 g per arm: the flyweights beat the spring at 3859 rpm, above the governed 3800 rpm
     # but inside its 3 % droop (torque until 3914 rpm): both solvers must engage there
@@ -174,14 +176,14 @@ def test_held_shift_means_the_same_in_the_curve_the_batch_and_the_run(name):
     launch's engine inertia and shift lag are the difference; the thesis example ends its
     shift on the governor, which both leave out)."""
     import cvtlab
-    from cvtlab.api import cvt_model, drive_for, shift_curve
-    from cvtlab.solvers.shift_batch import shift_metrics_batch
-    from cvtlab.solvers.simulate import simulate
+    from cvtlab.api import shift_curve, shift_metrics
+
+    def simulate(setup, duration):
+        return cvtlab.simulate(setup, "launch", duration=duration)
 
     setup = cvtlab.example(name)
     curve = shift_curve(setup).summary["held_shift_speed_rpm"]
-    batch = shift_metrics_batch(cvt_model(setup), drive_for(setup), nodes=161)[
-        "held_shift_speed_rpm"][0]
+    batch = shift_metrics(setup, nodes=161)["held_shift_speed_rpm"][0]
     run = simulate(setup, duration=30.0).summary["held_shift_speed_rpm"]
     print(f"\n{name}: held shift curve {curve:.0f}, batch {batch:.0f}, run {run:.0f} rpm")
     assert batch == pytest.approx(curve, rel=2e-3)
@@ -249,7 +251,9 @@ def test_belt_tensions_are_physical_and_the_slip_margin_finite(name):
 
     import cvtlab
     from cvtlab.api import shift_curve
-    from cvtlab.solvers.simulate import simulate
+
+    def simulate(setup, duration):
+        return cvtlab.simulate(setup, "launch", duration=duration)
 
     setup = cvtlab.example(name)
     curve = shift_curve(setup)

@@ -128,10 +128,10 @@ def check_summary(setup) -> dict:
 
 
 def run_check(args) -> int:
-    from cvtlab.api import cvt_model
+    from cvtlab.model import build_model
 
     setup = load(args.setup, args.overrides)
-    cvt_model(setup)  # the solvers' own build: flyweight linkage, ramp, belt closure
+    build_model(setup)  # the solvers' own build: flyweight linkage, ramp, belt closure
     summary = check_summary(setup)
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -285,9 +285,9 @@ def _write_demo(setup, folder: Path) -> None:
                   f"{rpm('launch_speed_rpm')}, shifts out {rpm('shift_out_speed_rpm')}, holds "
                   f"{rpm('held_shift_speed_rpm')}, top speed {s['top_vehicle_speed_mph']:.1f} "
                   f"mph at {rpm('top_speed_engine_rpm')}")
-    from cvtlab.solvers.scenarios import run_scenario
+    from cvtlab.api import simulate
 
-    launch = run_scenario(setup, "launch")
+    launch = simulate(setup, "launch")
     launch.to_csv(folder / "launch.csv")
     launch.to_json(folder / "launch.json", include_columns=False)
     launch.plot(folder / "launch.png", shift_curve=curve)
@@ -505,29 +505,14 @@ def _pairs(text: str, option: str) -> dict[str, str]:
 
 
 def read_log(path: str, args):
-    """A log file as a LogRun: Terps format unless a --map is given. Channel flags given on
-    the command line win over a ``tunes.csv`` beside the log, which wins over the defaults."""
-    from cvtlab.io.logs import read_csv_log, read_terps_log, read_tunes
+    """A log file as a LogRun (:func:`cvtlab.io.logs.read_log`) from the log options."""
+    from cvtlab.io.logs import read_log as read
 
-    log = Path(path)
-    if log.is_dir():
-        raise SetupError("is a folder; expected a log file (e.g. a Terps .log or a CSV)",
-                         file=path)
-    if not log.is_file():
-        raise SetupError("log file not found", file=path)
     window = tuple(_numbers(args.window, "--window", 2)) if args.window else None
-    if args.map:
-        units = _pairs(args.units, "--units") if getattr(args, "units", None) else None
-        return read_csv_log(log, _pairs(args.map, "--map"), units=units, window=window)
-    row = None
-    tunes = log.parent / "tunes.csv"
-    if tunes.is_file():
-        row = next((r for r in read_tunes(tunes) if Path(r["path"]).name == log.name), None)
-    engine = args.engine or (row["engine_rpm_header"] if row else "RPM3")
-    wheel = args.wheel or (row["wheel_rpm_header"] if row else "RPM2")
-    if window is None and row is not None:
-        window = row["window_ms"]
-    return read_terps_log(log, engine=engine, wheel=wheel, window=window)
+    mapping = _pairs(args.map, "--map") if args.map else None
+    units = _pairs(args.units, "--units") if getattr(args, "units", None) else None
+    return read(path, engine=args.engine, wheel=args.wheel, window=window, mapping=mapping,
+                units=units)
 
 
 def run_log_metrics(args) -> int:

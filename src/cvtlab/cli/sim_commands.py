@@ -18,7 +18,7 @@ from cvtlab.conditions import condition
 from cvtlab.errors import SetupError
 
 SCENARIO_NAMES = ("launch", "drag", "hill", "load-step", "throttle", "cruise")
-SHIFT_MODELS = ("force", "quasi_static", "lag", "fixed")
+from cvtlab.model import SHIFT_MODELS  # noqa: E402
 
 #: Summary keys of a run, in the order ``simulate`` prints them first and ``compare
 #: --scenario`` tabulates them.
@@ -74,7 +74,7 @@ def _throttle_table(text):
     return table
 
 
-#: scenario option -> (the scenarios that take it, its run condition or None for text)
+#: option -> (the experiments that take it, its run condition or None for text)
 _PER_SCENARIO = {
     "distance": (("drag",), "distance"),
     "speed": (("cruise", "load_step"), "speed"),
@@ -86,14 +86,20 @@ _PER_SCENARIO = {
 }
 
 
-def scenario_arguments(args) -> tuple[str, dict]:
-    """(scenario name for :func:`run_scenario`, its keyword arguments) from the options;
-    every quantity is read by :func:`cvtlab.conditions.condition`, so a bad one names its
-    option and shows the value as written."""
+def experiment_from_options(args):
+    """The :class:`~cvtlab.experiments.Experiment` the options describe, and the model
+    options (shift model, lag time constant). Every quantity is read by
+    :func:`cvtlab.conditions.condition` with its option's name, so a bad one names it and
+    shows the value as typed."""
+    import dataclasses
+
+    from cvtlab.experiments import named_experiment
+    from cvtlab.model import ModelOptions
+
     name = args.scenario.replace("-", "_")
-    kwargs = {"shift_model": args.shift_model}
+    arguments = {}
     if args.duration is not None:
-        kwargs["duration"] = condition("duration", args.duration, option="--duration")
+        arguments["duration"] = condition("duration", args.duration, option="--duration")
     for key, (scenarios, quantity) in _PER_SCENARIO.items():
         value = getattr(args, key)
         if value is None:
@@ -103,43 +109,53 @@ def scenario_arguments(args) -> tuple[str, dict]:
             raise SetupError(f"the {args.scenario} scenario takes no {option}",
                              file="command line", key=option, value=value)
         if key == "throttle_table":
-            kwargs[key] = _throttle_table(value)
-        else:
-            kwargs[key] = value if quantity is None else condition(quantity, value,
-                                                                   option=option)
+            value = _throttle_table(value)
+        elif quantity is not None:
+            value = condition(quantity, value, option=option)
+        arguments[key] = value
     if args.grade is not None:
-        kwargs["grade"] = condition("grade", args.grade, option="--grade")
-    throttle = condition("throttle", args.throttle, option="--throttle")
-    if throttle != 1.0:
-        if name in ("throttle", "cruise"):
-            raise SetupError(f"the {args.scenario} scenario sets its own throttle",
-                             file="command line", key="--throttle", value=args.throttle)
-        kwargs["throttle"] = throttle
-    if args.shift_time_constant is not None:
-        kwargs["shift_time_constant"] = condition("shift_time_constant",
-                                                  args.shift_time_constant,
-                                                  option="--shift-time-constant")
+        arguments["grade"] = condition("grade", args.grade, option="--grade")
     if args.extra_mass is not None:
-        kwargs["extra_mass"] = condition("extra_mass", args.extra_mass, option="--extra-mass")
-    if args.snow is not None:
-        kwargs["snow_condition"] = args.snow
-    return name, kwargs
+        arguments["extra_mass"] = condition("extra_mass", args.extra_mass,
+                                            option="--extra-mass")
+    throttle = condition("throttle", args.throttle, option="--throttle")
+    if throttle != 1.0 and name in ("throttle", "cruise"):
+        raise SetupError(f"the {args.scenario} scenario sets its own throttle",
+                         file="command line", key="--throttle", value=args.throttle)
+    experiment = named_experiment(name, **arguments)
+    if throttle != 1.0 or args.snow is not None:
+        steps = [dataclasses.replace(step, throttle=throttle if step.hold_speed is None
+                                     else step.throttle) for step in experiment.steps]
+        if args.snow is not None:
+            steps[0] = dataclasses.replace(steps[0], snow_condition=args.snow)
+        experiment = dataclasses.replace(experiment, steps=tuple(steps))
+    options = {"shift_model": args.shift_model}
+    if args.shift_time_constant is not None:
+        options["shift_time_constant"] = condition(
+            "shift_time_constant", args.shift_time_constant, option="--shift-time-constant")
+    return experiment, ModelOptions(**options)
+
+
+#: keys an experiment or the simulation names in its errors -> the option they came from
+_OPTION_OF = {"speed": "speed", "distance": "distance", "duration": "duration",
+              "step_time": "step_time", "grade": "grade", "extra_mass": "extra_mass"}
 
 
 def run_scenario_for(setup, args):
-    """Run the scenario the options describe on ``setup``; an error about one of the run's
-    quantities names its option and shows the value as it was typed."""
-    from cvtlab.solvers.scenarios import run_scenario
+    """Run the experiment the options describe on ``setup``; an error about one of the
+    run's quantities names its option and shows the value as it was typed."""
+    from cvtlab.api import simulate
 
-    name, kwargs = scenario_arguments(args)
+    experiment, options = experiment_from_options(args)
     try:
-        return run_scenario(setup, name, **kwargs)
+        return simulate(setup, experiment, model_options=options)
     except SetupError as exc:
-        typed = getattr(args, exc.key or "", None) if exc.key in kwargs else None
+        attribute = _OPTION_OF.get(exc.key or "")
+        typed = getattr(args, attribute, None) if attribute else None
         if typed is None:
             raise
-        raise SetupError(exc.detail, file="command line", key="--" + exc.key.replace("_", "-"),
-                         value=typed) from None
+        raise SetupError(exc.detail, file="command line",
+                         key="--" + attribute.replace("_", "-"), value=typed) from None
 
 
 def _curve_for(setup, result):

@@ -449,3 +449,40 @@ def calibration_logs(folder) -> list[tuple[LogRun, dict]]:
                             window=t["window_ms"],
                             idle_rpm=to_si(t["idle"], "angular_speed") / RPM), t)
             for t in read_tunes(folder)]
+
+
+def read_log(path, *, engine: str | None = None, wheel: str | None = None, window=None,
+             mapping: dict | None = None, units: dict | None = None) -> LogRun:
+    """A logged run from a file: the Terps logger format, or any CSV with a ``mapping``.
+
+    Channel names given here win over a ``tunes.csv`` beside the log, which wins over the
+    defaults (``RPM3`` engine, ``RPM2`` wheel); the table also gives the run's window and
+    idle.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    engine, wheel : str, optional
+        Terps channel names.
+    window : (float, float), optional
+        Start and end in the log's time units.
+    mapping, units : dict, optional
+        A generic CSV: ``{"time": "t_ms", "engine_speed": "rpm", ...}`` and the units of
+        columns whose header gives none (:func:`read_csv_log`).
+    """
+    log = Path(path)
+    if log.is_dir():
+        raise SetupError("is a folder; expected a log file (e.g. a Terps .log or a CSV)",
+                         file=str(path))
+    if not log.is_file():
+        raise SetupError("log file not found", file=str(path))
+    if mapping:
+        return read_csv_log(log, mapping, units=units, window=window)
+    tunes = log.parent / "tunes.csv"
+    row = next((r for r in read_tunes(tunes) if Path(r["path"]).name == log.name),
+               None) if tunes.is_file() else None
+    if window is None and row is not None:
+        window = row["window_ms"]
+    return read_terps_log(log, engine=engine or (row["engine_rpm_header"] if row else "RPM3"),
+                          wheel=wheel or (row["wheel_rpm_header"] if row else "RPM2"),
+                          window=window)

@@ -13,6 +13,8 @@ from cvtlab.parts.spec import flag, number, quantity, text
 # trail costs a few percent of the weight; deep powder, where the track sinks
 # and packs the snow, costs several times more. Calibrate against your logs.
 SNOW_RESISTANCE = {"none": 0.0, "groomed": 0.015, "packed": 0.025, "powder": 0.12}
+#: Speed (m/s) over which the rolling resistance rises from zero at standstill (a tanh).
+ROLLING_SMOOTHING = 0.05
 
 
 @dataclass(frozen=True)
@@ -92,6 +94,6 @@ class Vehicle:
         speed = np.asarray(speed, dtype=float)
         weight = (self.mass + extra_mass) * GRAVITY
         rolling = (self.resistance_coefficient(snow_condition) * weight * math.cos(grade)
-                   * np.tanh(speed / 0.05))
+                   * np.tanh(speed / ROLLING_SMOOTHING))
         aero = 0.5 * self.air_density * self.drag_coefficient * self.frontal_area * speed**2
         return rolling + self.track_speed_drag * speed + aero + weight * math.sin(grade)

@@ -279,8 +279,9 @@ def _tensions_from_primary(primary_clamp, tension_difference, primary_wrap, half
     return belt_closure.TensionState(t1, t1 - D, alpha, slips)
 
 
-def build_cvt_model(setup, points: int = 801) -> CvtModel:
-    """Tabulate a setup's CVT over primary travel between its ratio stops."""
+def build_cvt_model(setup, points: int = 801, thrust_model: str | None = None) -> CvtModel:
+    """Tabulate a setup's CVT over primary travel between its ratio stops (``thrust_model``
+    overrides the belt's closure)."""
     primary, secondary = setup.primary, setup.secondary
     rr = setup.ratio_range
     tan_p = math.tan(primary.sheave_half_angle)
@@ -326,5 +327,6 @@ def build_cvt_model(setup, points: int = 801) -> CvtModel:
         torsion_preload=secondary.torsion_preload, secondary_spring_rate=secondary.spring_rate,
         secondary_spring_preload=secondary.spring_preload,
         helix_friction=secondary.helix_friction, low_limited_by=rr.low_limited_by,
-        high_limited_by=rr.high_limited_by, thrust_model=setup.belt.thrust_model,
+        high_limited_by=rr.high_limited_by,
+        thrust_model=thrust_model or setup.belt.thrust_model,
         sheave_friction=primary.sheave_friction)

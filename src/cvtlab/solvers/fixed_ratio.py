@@ -405,3 +405,80 @@ def _summary(model, sol, time, omega_p, driver_torque, driven_torque, omega_0, w
         "load_work_j": load_work,
         "energy_balance_residual": _finite_or_none(residual),
     }
+
+
+def resolve_ratio(built, ratio) -> tuple[str, float]:
+    """``"low"`` / ``"mid"`` (1:1) / ``"high"``, a number or ``"2.5:1"`` -> (label, ratio)."""
+    if isinstance(ratio, str):
+        text = ratio.strip().lower()
+        named = {"low": built.low_ratio, "mid": 1.0, "high": built.high_ratio}
+        if text in named:
+            return text, float(named[text])
+        try:
+            ratio = float(text[:-2]) if text.endswith(":1") else float(text)
+        except ValueError:
+            raise SetupError("expected low, mid, high or a number such as 2.5", key="ratio",
+                             value=ratio) from None
+    if isinstance(ratio, bool) or not (isinstance(ratio, int | float) and math.isfinite(ratio)
+                                       and ratio > 0):
+        raise SetupError("expected a ratio > 0", key="ratio", value=ratio)
+    return f"{ratio:g}:1", float(ratio)
+
+
+def _primary_radius(built, ratio: float) -> float:
+    """Primary pitch radius where the belt gives ``ratio`` (an explicit ratio beyond the
+    hardware's range: the nearest stop, for the belt's kinetic energy)."""
+    cvt = built.cvt
+    order = np.argsort(cvt.ratio)
+    return float(np.interp(ratio, cvt.ratio[order], cvt.primary_radius[order]))
+
+
+def run_fixed_ratio(built, ratio="low", *, torque: float | None = None,
+                    duration: float | None = None, driven_damping: float = 0.0,
+                    equilibrium_speed: float | None = None, include_vehicle: bool = True,
+                    samples: int = 401) -> FixedRatioResult:
+    """The thesis's fixed-ratio model (section 3.2) of a :class:`~cvtlab.model.Model`.
+
+    Parameters
+    ----------
+    built : Model
+    ratio : {"low", "mid", "high"}, float or str
+        ``low``/``high`` are the model's ratio stops, ``mid`` is 1:1.
+    torque : float, optional
+        Constant engine torque, N m; default: the engine's full-throttle curve.
+    duration : float, optional
+        Seconds; default :func:`settled_duration`.
+    driven_damping : float
+        Viscous resistance on the driven shaft, N m s/rad.
+    equilibrium_speed : float, optional
+        Driver speed (rad/s) the run should settle at: sets ``driven_damping`` so that the
+        constant ``torque`` balances there, the road load included (the thesis's 153 rpm).
+    include_vehicle : bool
+        Reflect the vehicle's inertia and road load to the driven shaft; False gives the
+        thesis's bare two-pulley Adams model.
+    """
+    label, value = resolve_ratio(built, ratio)
+    factor = built.wheel_radius / (built.reduction * built.efficiency)
+
+    def road_load_torque(driven_speed):
+        speed = driven_speed / built.reduction * built.wheel_radius
+        return float(built.road_load(speed)) * factor
+
+    load = road_load_torque if include_vehicle else None
+    if equilibrium_speed is not None:
+        if torque is None:
+            raise SetupError("an equilibrium speed needs a constant torque", key="torque",
+                             value=None)
+        driven_damping = equilibrium_damping(value, torque, equilibrium_speed, load)
+    driven_inertia = built.driven_inertia() if include_vehicle else built.secondary_inertia
+    model = FixedRatioModel(
+        ratio=value, driver_inertia=built.driver_inertia, driven_inertia=driven_inertia,
+        engine_torque=torque if torque is not None else built.engine.torque,
+        belt_mass=built.belt_mass, primary_radius=_primary_radius(built, value),
+        driven_damping=driven_damping, driven_load=load, name=label)
+    if duration is None:
+        duration = settled_duration(model)
+    result = simulate_fixed_ratio(model, duration, samples=samples)
+    result.meta.update(setup=built.name, include_vehicle=include_vehicle,
+                       driven_damping_n_m_s_per_rad=driven_damping)
+    return result

@@ -45,3 +45,16 @@ def clutch_force_map(model: CvtModel, engine_torque, engine_speeds, *, throttle:
             if crossing.size else None)
     return Result(columns, summary=balance,
                   meta={"engine_speeds_rpm": [w / RPM for w in engine_speeds]})
+
+
+def force_map(built, engine_speeds=None, *, throttle: float = 1.0) -> Result:
+    """The clutch force map of a :class:`~cvtlab.model.Model` at several engine speeds
+    (rad/s; default five from just above engagement to the governed speed)."""
+    model = built.cvt
+    if engine_speeds is None:
+        low = float(model.flyweight_speed_for_clamp(0.0, model.low_travel))
+        engine_speeds = np.linspace(max(low, built.engine.idle_speed) * 1.1,
+                                    built.engine.governed_speed, 5)
+    result = clutch_force_map(model, built.engine.torque, engine_speeds, throttle=throttle)
+    result.meta.update(setup=built.name)
+    return result

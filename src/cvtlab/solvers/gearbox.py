@@ -347,3 +347,31 @@ def compare_cvt_gearbox(curve, run, points: int = 4001) -> dict:
                       gearbox_power_band_share_time=g["power_band_share"],
                       gearbox_time_to_common_speed_s=_first_time(run["time_s"], v, v_common),
                       power_band_low_rpm=low, power_band_high_rpm=high)
+
+
+def gearbox_comparison(built, ratios=None, *, shift_speed: float | None = None,
+                       shift_time: float = 0.3, duration: float = 30.0, conditions=None):
+    """The model's engine and vehicle with an N-speed gearbox instead of the CVT (thesis
+    section 2.1.2): ``(GearboxRun, ShiftCurve, comparison dict)``.
+
+    ``ratios`` default to four gears spread geometrically over the CVT's ratio range.
+    """
+    from cvtlab.solvers.shift_curve import shift_curve
+
+    drive = built.drive(conditions)
+    curve = shift_curve(built, conditions)
+    options = {"shift_time": shift_time}
+    if shift_speed is not None:
+        options["shift_speed"] = shift_speed
+    if ratios is None:
+        box = default_gearbox(drive, built.low_ratio, built.high_ratio, **options)
+    else:
+        box = Gearbox(tuple(ratios), **options).resolved(drive)
+    run = simulate_gearbox(
+        drive, box, inertia_engine=built.driver_inertia,
+        inertia_vehicle_at_wheel=built.driveline_inertia
+        + built.secondary_inertia * built.reduction**2,
+        mass=built.vehicle.mass + (conditions.extra_mass if conditions else 0.0),
+        duration=duration)
+    run.meta.update(setup=built.name)
+    return run, curve, compare_cvt_gearbox(curve, run)

@@ -186,3 +186,8 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
         "shift_end_vehicle_speed_mps": pick(speed, last),
         "shift_complete": stable[:, -1],
     }
+
+
+def shift_metrics(built, conditions=None, **tunes) -> dict[str, np.ndarray]:
+    """:func:`shift_metrics_batch` on a :class:`~cvtlab.model.Model` under ``conditions``."""
+    return shift_metrics_batch(built.cvt, built.drive(conditions), **tunes)

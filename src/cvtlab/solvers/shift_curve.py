@@ -508,3 +508,18 @@ def _summary(model, drive, curve, omega_engage, launch) -> dict:
         max_force_residual=float(np.max(np.abs(curve["force_residual"]))),
     )
     return summary
+
+
+def shift_curve(built, conditions=None, *, throttle: float = 1.0, mode: str = "accelerate",
+                direction: str = "up", points: int = 200) -> ShiftCurve:
+    """The quasi-static shift curve of a :class:`~cvtlab.model.Model` under ``conditions``
+    (:class:`~cvtlab.model.Conditions`; default: the setup's own grade and snow)."""
+    from cvtlab.model import Conditions
+
+    conditions = conditions or Conditions()
+    curve = solve_shift_curve(built.cvt, built.drive(conditions), throttle=throttle,
+                              mode=mode, direction=direction, points=points)
+    curve.meta.update(setup=built.name, grade_rad=built.vehicle.grade
+                      if conditions.grade is None else conditions.grade,
+                      extra_mass_kg=conditions.extra_mass)
+    return curve

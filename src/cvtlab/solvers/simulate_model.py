@@ -117,11 +117,6 @@ from cvtlab.solvers.simulate_state import (
 
 INF = math.inf
 
-SHIFT_MODELS = ("force", "quasi_static", "lag", "fixed")
-
-#: Default overdamped sheave damping c, N s/m: a 25-45 ms time constant against the
-#: 35-65 kN/m force stiffness of the bundled examples (calibrate on logs).
-SHEAVE_DAMPING = 1500.0
 #: Time constant the ``quasi_static`` model sets c for, s.
 QUASI_STATIC_TIME_CONSTANT = 1e-3
 #: Idle governor: P control of the throttle from 0 at the idle speed to IDLE_THROTTLE at
@@ -129,181 +124,129 @@ QUASI_STATIC_TIME_CONSTANT = 1e-3
 IDLE_BAND = 0.05
 IDLE_THROTTLE = 0.15
 
+
+def load_cases(built, experiment):
+    """The :class:`~cvtlab.model.Conditions` of each step of ``experiment`` (grade, extra
+    force and snow carried from step to step, absolute or changed) and the step start
+    times."""
+    from cvtlab.model import Conditions
+
+    grade, force, snow = built.vehicle.grade, 0.0, built.vehicle.snow_condition
+    cases, starts, t = [], [], 0.0
+    for step in experiment.steps:
+        grade = step.grade if step.grade is not None else grade + (step.grade_change or 0.0)
+        force = step.extra_force if step.extra_force is not None else force + (
+            step.force_change or 0.0)
+        snow = step.snow_condition or snow
+        if not -math.pi / 2 < grade < math.pi / 2:
+            raise SetupError("the grade of a step must stay within +-90 deg",
+                             key="grade_change", value=f"{math.degrees(grade):.4g} deg")
+        cases.append(Conditions(grade=grade, extra_mass=experiment.extra_mass,
+                                extra_force=force, snow_condition=snow))
+        starts.append(t)
+        t += step.duration or 0.0
+    return cases, starts
+
+
 class SimulationModel(ModeLogic):
     """The hybrid ODE of a CVT-driven vehicle (module docstring): parameters, the right-hand
     side per mode, mode decisions and the event functions.
 
     Parameters
     ----------
-    setup : Setup
-    loads : sequence of (grade rad, extra force N)
-        Load cases; ``schedule`` says from when each applies.
-    schedule : sequence of float
-        Start time of each load case (the first is 0).
-    throttle : float, sequence of (time, throttle) or callable
-        Constant, a piecewise-linear table, or ``f(t) -> throttle``.
-    cruise : (speed m/s, kp, ki) or None
-        PI speed controller instead of ``throttle``: ``u = kp e + ki int e``, clipped to
-        [0, 1], back-calculation anti-windup with a 1 s time constant.
-    shift_model : {"force", "quasi_static", "lag", "fixed"}
-    sheave_damping : float
-        c, N s/m (``force``; ``quasi_static`` derives its own).
-    shift_time_constant : float
-        T of the ``lag`` model, s.
-    sheave_mass : float
-        Moving-sheave mass for ``force``, kg (0: overdamped, massless).
-    fixed_travel : float, optional
-        Travel of the ``fixed`` model, m (default the low stop).
-    belt_slip : bool
-        False: an ideal belt that never slips (the thesis's Adams models).
-    engine_torque : float or callable, optional
-        Constant torque (N m) or ``f(omega)`` instead of the engine curve x throttle.
-    extra_mass, extra_inertia : float
-        Payload (kg, on the mass and the road load) and inertia at the wheel axle (kg m^2,
-        e.g. an inertia dyno drum).
-    snow_condition : str, optional
-    idle_control : bool
-        Idle governor: below the idle speed the throttle rises (P control) to at most
-        :data:`IDLE_THROTTLE`; no engine braking is modelled (closed throttle = no torque).
+    built : Model
+        From :func:`cvtlab.model.build_model`: the CVT tables, the engine and vehicle, and
+        the model options (shift model, sheave damping and mass, belt slip, idle governor,
+        an engine replaced by a motor).
+    experiment : Experiment
+        The steps of the run: each its throttle (constant, table or a held speed) and load.
     pieces : {"fast", "model"}
+        The scalar fast path or the vectorised reference methods.
     """
 
-    def __init__(self, setup, *, loads=((None, 0.0),), schedule=(0.0,), throttle=1.0,
-                 cruise=None, shift_model="force", sheave_damping=SHEAVE_DAMPING,
-                 shift_time_constant=0.1, sheave_mass=0.0, fixed_travel=None, belt_slip=True,
-                 engine_torque=None, extra_mass=0.0, extra_inertia=0.0, snow_condition=None,
-                 idle_control=True, pieces="fast"):
-        from cvtlab.api import cvt_model, drive_for
-
-        if shift_model not in SHIFT_MODELS:
-            raise SetupError(f"unknown shift model; expected one of {', '.join(SHIFT_MODELS)}",
-                             key="shift_model", value=shift_model)
-        for key, value, positive in (("sheave_damping", sheave_damping, True),
-                                     ("shift_time_constant", shift_time_constant, True),
-                                     ("sheave_mass", sheave_mass, False),
-                                     ("extra_mass", extra_mass, False),
-                                     ("extra_inertia", extra_inertia, False)):
-            ok = isinstance(value, int | float) and math.isfinite(value) and (
-                value > 0 if positive else value >= 0)
-            if not ok:
-                raise SetupError(f"expected a finite number {'>' if positive else '>='} 0",
-                                 key=key, value=value)
-        if sheave_mass > 0 and shift_model not in ("force", "quasi_static"):
-            raise SetupError("a moving-sheave mass needs shift_model 'force' or 'quasi_static'",
-                             key="sheave_mass", value=sheave_mass)
-        self.setup = setup
-        self.model = model = cvt_model(setup)
+    def __init__(self, built, experiment, *, pieces="fast"):
+        options = built.options
+        self.built = built
+        self.experiment = experiment
+        self.setup = built.setup
+        self.model = model = built.cvt
         self.low, self.high = model.low_travel, model.high_travel
         self.travel_tolerance = 1e-9 * (self.high - self.low)
-        self.shift_model = shift_model
-        self.sheave_mass = float(sheave_mass)
-        self.shift_time_constant = float(shift_time_constant)
-        self.belt_slip = bool(belt_slip)
-        if fixed_travel is None:
-            fixed_travel = self.low
-        if not self.low <= fixed_travel <= self.high:
-            raise SetupError(f"fixed travel must lie between the stops {self.low:.6g} and "
-                             f"{self.high:.6g} m", key="fixed_travel", value=fixed_travel)
-        self.fixed_travel = float(fixed_travel)
-        grade0 = setup.vehicle.grade
-        self.loads = [(grade0 if g is None else float(g), float(f)) for g, f in loads]
-        self.schedule = [float(t) for t in schedule]
-        self.extra_mass = float(extra_mass)
-        self.snow_condition = snow_condition
-        self.drives = [drive_for(setup, grade=g, extra_mass=extra_mass,
-                                 snow_condition=snow_condition) for g, _ in self.loads]
+        self.shift_model = shift_model = options.shift_model
+        self.sheave_mass = float(built.sheave_mass) if shift_model in (
+            "force", "quasi_static") else 0.0
+        self.shift_time_constant = float(options.shift_time_constant)
+        self.belt_slip = bool(options.belt_slip)
+        self.fixed_travel = self.low if options.fixed_travel is None else float(
+            options.fixed_travel)
+        self.cases, self.schedule = load_cases(built, experiment)
+        self.steps = experiment.steps
         if pieces == "fast":
-            self.pieces = FastPieces(model, setup, [(g, f, extra_mass, snow_condition)
-                                                    for g, f in self.loads])
+            self.pieces = FastPieces(built, self.cases)
         elif pieces == "model":
-            self.pieces = ModelPieces(model, self.drives, [f for _, f in self.loads])
+            self.pieces = ModelPieces(built, self.cases)
         else:
             raise SetupError("expected 'fast' or 'model'", key="pieces", value=pieces)
-        driveline, vehicle = setup.driveline, setup.vehicle
-        G, r_w = driveline.reduction, driveline.wheel_radius
+        G, r_w = built.reduction, built.wheel_radius
         self.reduction, self.wheel_radius = G, r_w
         self.rw_over_G = r_w / G
-        self.load_factor = r_w / (G * driveline.efficiency)
-        self.J0 = setup.engine.inertia + setup.primary.inertia
-        self.Jv = setup.secondary.inertia + (driveline.inertia + extra_inertia + (
-            vehicle.mass + extra_mass) * r_w ** 2) / G ** 2
-        self.belt_mass = setup.belt.mass
+        self.load_factor = r_w / (G * built.efficiency)
+        self.J0 = built.driver_inertia
+        self.Jv = built.driven_inertia(self.cases[0]) + experiment.extra_inertia / G**2
+        self.belt_mass = built.belt_mass
         self.k_cap = 2.0 * model.belt_friction / math.cos(model.primary_half_angle)
         # helix button friction and the moving sheave's sliding friction both make the
         # clamp the sheave needs depend on its direction: a dead band where it sticks
         self.hysteresis = model.helix_friction > 0.0 or model.sheave_friction > 0.0
-        for direction in (1, -1):  # a self-locking helix raises SetupError here, not mid-run
-            model.secondary_clamp(0.0, model.travel, direction)
-        self.idle_speed = setup.engine.idle_speed
-        self.idle_control = bool(idle_control) and engine_torque is None
-        self.engine_override = engine_torque
-        if engine_torque is not None and not callable(engine_torque):
-            self._constant_torque = float(engine_torque)
-        self._set_throttle(throttle, cruise)
+        self.idle_speed = built.engine.idle_speed
+        motor = options.engine_torque
+        self.idle_control = bool(options.idle_control) and motor is None
+        self.engine_override = motor
+        if motor is not None and not callable(motor):
+            self._constant_torque = float(motor)
         # an open clutch (dead zone) first closes at the model's closing speed
-        self.engage_speed = model.closing_speed() if setup.primary.deadzone > 0 else None
+        self.engage_speed = built.engage_speed
         if shift_model == "quasi_static":
             self.damping = QUASI_STATIC_TIME_CONSTANT * self._force_stiffness()
         else:
-            self.damping = float(sheave_damping)
+            self.damping = float(built.sheave_damping)
 
     # ---- inputs -----------------------------------------------------------------------------
-    def _set_throttle(self, throttle, cruise):
-        self.cruise = None
-        self._throttle_table = None
-        self._throttle_fn = None
-        self._throttle_const = 1.0
-        if cruise is not None:
-            speed, kp, ki = (float(c) for c in cruise)
-            if not (speed > 0 and kp > 0 and ki > 0):
-                raise SetupError("cruise needs speed, kp and ki > 0", key="cruise", value=cruise)
-            self.cruise = (speed, kp, ki)
-        elif callable(throttle):
-            self._throttle_fn = throttle
-        elif isinstance(throttle, int | float):
-            if not 0.0 <= throttle <= 1.0:
-                raise SetupError("throttle must be in [0, 1]", key="throttle", value=throttle)
-            self._throttle_const = float(throttle)
-        else:
-            table = [(float(t), float(u)) for t, u in throttle]
-            times = [t for t, _ in table]
-            if not table or any(b <= a for a, b in zip(times, times[1:], strict=False)) or \
-                    any(not 0.0 <= u <= 1.0 for _, u in table):
-                raise SetupError("a throttle table needs increasing times and throttles in "
-                                 "[0, 1]", key="throttle_table", value=throttle)
-            self._throttle_table = (times, [u for _, u in table])
-
     @property
     def breakpoints(self):
-        """Times where an input changes its law (segment boundaries)."""
+        """Times where an input changes its law (segment boundaries): the step starts and
+        the corners of their throttle tables."""
         points = list(self.schedule[1:])
-        if self._throttle_table is not None:
-            points += self._throttle_table[0]
+        for start, step in zip(self.schedule, self.steps, strict=True):
+            if isinstance(step.throttle, tuple) and step.hold_speed is None:
+                points += [start + t for t, _ in step.throttle]
         return sorted(p for p in set(points) if p > 0.0)
 
     def case_at(self, t):
         return max(bisect.bisect_right(self.schedule, t) - 1, 0)
 
-    def throttle_at(self, t, v, integral):
-        """Throttle command and the controller integral's rate."""
-        if self.cruise is not None:
-            speed, kp, ki = self.cruise
+    def throttle_at(self, t, v, integral, case=None):
+        """Throttle command and the cruise controller integral's rate."""
+        k = self.case_at(t) if case is None else case
+        step = self.steps[k]
+        if step.hold_speed is not None:
+            (kp, ki), speed = step.cruise_gains, step.hold_speed
             error = speed - v
             raw = kp * error + ki * integral
             u = 0.0 if raw < 0.0 else (1.0 if raw > 1.0 else raw)
             return u, error + (u - raw) / ki
-        if self._throttle_table is not None:
-            times, values = self._throttle_table
-            if t <= times[0]:
-                return values[0], 0.0
-            if t >= times[-1]:
-                return values[-1], 0.0
-            k = bisect.bisect_right(times, t) - 1
-            f = (t - times[k]) / (times[k + 1] - times[k])
-            return values[k] + f * (values[k + 1] - values[k]), 0.0
-        if self._throttle_fn is not None:
-            return float(self._throttle_fn(t)), 0.0
-        return self._throttle_const, 0.0
+        table = step.throttle
+        if not isinstance(table, tuple):
+            return table, 0.0
+        local = t - self.schedule[k]
+        if local <= table[0][0]:
+            return table[0][1], 0.0
+        if local >= table[-1][0]:
+            return table[-1][1], 0.0
+        times = [p[0] for p in table]
+        j = bisect.bisect_right(times, local) - 1
+        f = (local - times[j]) / (times[j + 1] - times[j])
+        return table[j][1] + f * (table[j + 1][1] - table[j][1]), 0.0
 
     def engine_torque(self, we, throttle):
         if self.engine_override is not None:
@@ -320,7 +263,7 @@ class SimulationModel(ModeLogic):
     def _force_stiffness(self):
         """Largest |d(F_avail - F_req)/ds| over the travel at the governed speed, N/m."""
         P = self.pieces
-        w = self.setup.engine.top_speed
+        w = self.built.engine.governed_speed
         s = np.linspace(self.low, self.high, 41).tolist()
         f = []
         for x in s:
@@ -443,7 +386,7 @@ class SimulationModel(ModeLogic):
         locked = belt != SLIP
         if locked:
             we = R * ws
-        throttle, d_integral = self.throttle_at(t, v, integral)
+        throttle, d_integral = self.throttle_at(t, v, integral, case)
         T_e = self.engine_torque(we, throttle)
         F_av = P.available(we, s, geo)
         if not engaged and F_av > 0.0:

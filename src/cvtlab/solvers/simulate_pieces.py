@@ -15,10 +15,8 @@ import math
 
 import numpy as np
 
-from cvtlab.parts.driveline import GRAVITY
+from cvtlab.parts.driveline import ROLLING_SMOOTHING
 
-#: Rolling resistance smoothing speed of :meth:`Vehicle.road_load`, m/s.
-ROLLING_SMOOTHING = 0.05
 
 class _ScalarHelix:
     """Helix angle and ``r_h * twist`` at one travel, with :mod:`math` (HelixProfile's
@@ -101,15 +99,19 @@ def _creep_solve(S, D, theta, mu_eff):
 
 
 class FastPieces:
-    """Scalar evaluation of the CvtModel and the drive for the right-hand side.
+    """Scalar evaluation of the model for the right-hand side, derived from the
+    :class:`~cvtlab.model.Model` (its CvtModel tables, engine table and road-load
+    coefficients; nothing is read from the setup).
 
     ``at(s)`` returns the geometry tuple ``(r_p, r_s, theta_p, theta_s, x_s, C, F_spring,
     J_fw, dr_p/ds, dr_s/ds, dJ_fw/ds)`` by linear interpolation on the CvtModel's travel
     grid (values as ``np.interp``; the slopes those of the grid segment, the end segment's
-    beyond the stops).
+    beyond the stops). ``cases`` are the :class:`~cvtlab.model.Conditions` of the run's
+    load cases.
     """
 
-    def __init__(self, model, setup, loads, *, torque_points=8001):
+    def __init__(self, built, cases):
+        model = built.cvt
         travel = np.asarray(model.travel, float)
         tables = [model.primary_radius, model.secondary_radius, model.primary_wrap,
                   model.secondary_wrap, model.secondary_travel, model.flyweight_coefficient,
@@ -139,23 +141,18 @@ class FastPieces:
         # single-angle helix: r_h tan(theta -/+ rho) is a constant per direction
         a = self._helix.a0[0]
         self._den = {d: self._r_h * math.tan(a - d * self._rho) for d in (1, -1, 0)}
-        engine = setup.engine
-        grid = np.linspace(0.0, engine.top_speed * 1.2, torque_points)
-        torque = np.asarray(engine.torque(grid), float)
+        engine = built.engine
+        grid, torque = np.asarray(engine.speeds, float), np.asarray(engine.torques, float)
         self._tq = torque.tolist()
         self._tq_slope = (np.diff(torque) / np.diff(grid)).tolist()
         self._tq_grid = grid.tolist()
         self._tq_top = float(grid[-1])
-        self._tq_scale = (torque_points - 1) / self._tq_top
-        self._tq_last = torque_points - 2
-        vehicle = setup.vehicle
+        self._tq_scale = (grid.size - 1) / self._tq_top
+        self._tq_last = grid.size - 2
+        vehicle = built.vehicle
         self._track = vehicle.track_speed_drag
-        self._aero = 0.5 * vehicle.air_density * vehicle.drag_coefficient * vehicle.frontal_area
-        self._cases = []
-        for grade, extra_force, extra_mass, snow in loads:
-            weight = (vehicle.mass + extra_mass) * GRAVITY
-            self._cases.append((vehicle.resistance_coefficient(snow) * weight * math.cos(grade),
-                                weight * math.sin(grade) + extra_force))
+        self._aero = vehicle.drag_term
+        self._cases = [vehicle.load_terms(case) for case in cases]
 
     def at(self, s):
         """Geometry tuple at travel ``s`` (see the class docstring)."""
@@ -232,7 +229,7 @@ class FastPieces:
                 gain * self._share * (geo[1] / geo[0]) / den)
 
     def engine_torque(self, omega, throttle):
-        """Full-throttle table x throttle, N m (as ``api.engine_torque_table``)."""
+        """Full-throttle table x throttle, N m (as :meth:`EngineModel.torque`)."""
         if omega > self._tq_top:
             return 0.0
         if omega <= 0.0:
@@ -248,7 +245,7 @@ class FastPieces:
         return throttle * (self._tq_slope[k] * (omega - g[k]) + self._tq[k])
 
     def road_load(self, v, case):
-        """Road load, N (:meth:`Vehicle.road_load` plus the case's extra force)."""
+        """Road load, N (:meth:`VehicleModel.road_load` of the case)."""
         if v < 0.0:
             v = 0.0
         rolling, constant = self._cases[case]
@@ -258,12 +255,12 @@ class FastPieces:
 
 class ModelPieces:
     """The same interface as :class:`FastPieces`, evaluated by the vectorised CvtModel and
-    Drive methods (the modular reference path; slow)."""
+    Model methods (the modular reference path; slow)."""
 
-    def __init__(self, model, drives, extra_forces):
-        self.model = model
-        self.drives = drives
-        self.extra_forces = extra_forces
+    def __init__(self, built, cases):
+        self.model = model = built.cvt
+        self.built = built
+        self.cases = list(cases)
         self.thrust_model = model.thrust_model
         self._tables = (model.primary_radius, model.secondary_radius, model.flyweight_inertia)
 
@@ -289,7 +286,7 @@ class ModelPieces:
         return None
 
     def engine_torque(self, omega, throttle):
-        return float(self.drives[0].engine_torque(omega, throttle))
+        return float(self.built.engine.torque(omega, throttle))
 
     def road_load(self, v, case):
-        return float(self.drives[case].road_load(np.asarray(v))) + self.extra_forces[case]
+        return float(self.built.road_load(np.asarray(v), self.cases[case]))

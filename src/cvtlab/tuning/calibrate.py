@@ -101,9 +101,11 @@ class CalibrationResult(Result):
 
 def _simulate(setup, duration):
     """A logged launch is simulated as the ``launch`` scenario over the log's time span."""
-    from cvtlab.solvers.scenarios import run_scenario
+    from cvtlab.experiments import Experiment
+    from cvtlab.model import build_model
+    from cvtlab.solvers.simulate import simulate
 
-    return run_scenario(setup, "launch", duration=duration)
+    return simulate(build_model(setup), Experiment.launch(duration))
 
 
 def _trace_residuals(sim, log, column, sigma):
@@ -165,9 +167,8 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     A simulated "log" of the Baja car with 0.04 rolling resistance, fitted from 0.02:
 
     >>> import cvtlab
-    >>> from cvtlab.solvers.scenarios import run_scenario
     >>> truth = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.04"])
-    >>> log = run_scenario(truth, "launch", duration=4.0)
+    >>> log = cvtlab.simulate(truth, "launch", duration=4.0)
     >>> start = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.02"])
     >>> fit = calibrate(start, [(log, [])], ["vehicle.rolling_resistance"])
     >>> round(float(fit["fitted"][0]), 4)

@@ -1,0 +1,332 @@
+"""The output of a time-domain run: columns on the output grid, the summary, the steps.
+
+Columns come from the dense solution of every segment (:func:`assemble`); the summary's
+metrics are those of :func:`cvtlab.metrics.run_metrics`, the one definition for runs and
+logs; :func:`step_summaries` reports what each step of the experiment asked for (the line of
+a drag race, a held speed, the backshift after a load step).
+"""
+
+from __future__ import annotations
+
+import bisect
+
+import numpy as np
+
+from cvtlab.constants import MPH, RPM
+from cvtlab.errors import warn
+from cvtlab.numerics import brent
+from cvtlab.solvers.simulate_state import (
+    DISTANCE,
+    E_DRIVELINE,
+    E_ENGINE,
+    E_ROAD,
+    E_SHIFT,
+    E_SLIP,
+    FREE,
+    HIGH,
+    LOCK,
+    LOW,
+    SLIP,
+    TRAVEL,
+    W_E,
+    W_S,
+)
+
+#: Vehicle speeds (m/s) of the ``time_to_X_mps_s`` summary keys (always present; None where
+#: not reached) and further ones reported where reached.
+SPEED_MARKS = (5.0, 10.0, 15.0)
+EXTRA_SPEED_MARKS = (20.0, 25.0, 30.0)
+#: Times (s) of the ``distance_at_T_s_m`` summary keys.
+TIME_MARKS = (1.0, 2.0, 5.0, 10.0)
+#: A held speed counts as held when the mean error over the step's last quarter is within
+#: this share of it.
+CRUISE_TOLERANCE = 0.02
+
+
+def _dense_states(segments, times):
+    from cvtlab.solvers.simulate import _dense_states as dense
+
+    return dense(segments, times)
+
+
+def _mode_label(mode):
+    held = " held" if mode.held else ""
+    sign = "" if mode.belt == LOCK else ("+" if mode.sign > 0 else "-")
+    return f"belt {mode.belt}{sign}{held}, sheave {mode.sheave}"
+
+
+def assemble(model, segments, transitions, output_step, last_event):
+    """The :class:`SimulationResult` of an integrated run: the output grid's columns from
+    the dense solution and the summary."""
+    from cvtlab.solvers.simulate import SimulationResult
+
+    t_final = segments[-1].t1
+    grid = np.arange(0.0, t_final + 1e-12, output_step)
+    if t_final - grid[-1] > 1e-9 * max(1.0, t_final):
+        grid = np.append(grid, t_final)
+    states, index = _dense_states(segments, grid)
+    names = ("we ws R v s sd r_p slip cap tau_b T_e throttle F_av F_req F_s F_road T_L "
+             "locked held").split()
+    cols = {n: np.empty(grid.size) for n in names}
+    ke = np.empty(grid.size)
+    evaluate = model.evaluate
+    for i, (t, y, k) in enumerate(zip(grid.tolist(), states.T.tolist(), index.tolist(),
+                                      strict=True)):
+        mode = segments[k].mode
+        aux = evaluate(t, y, mode)[1]
+        cols["we"][i], cols["ws"][i], cols["R"][i], cols["v"][i] = aux.we, aux.ws, aux.R, aux.v
+        cols["s"][i], cols["sd"][i], cols["r_p"][i], cols["slip"][i] = (aux.s, aux.sd, aux.r_p,
+                                                                        aux.slip)
+        cols["cap"][i], cols["tau_b"][i], cols["T_e"][i] = aux.cap, aux.tau_b, aux.T_e
+        cols["throttle"][i], cols["F_av"][i], cols["F_req"][i] = (aux.throttle, aux.F_av,
+                                                                  aux.F_req)
+        cols["F_s"][i], cols["F_road"][i], cols["T_L"][i] = aux.F_s, aux.F_road, aux.T_L
+        cols["locked"][i] = mode.belt != SLIP
+        cols["held"][i] = mode.held
+        ke[i] = model.kinetic_energy(aux.we, aux.ws, aux.s)
+    we, ws, R, v = cols["we"], cols["ws"], cols["R"], cols["v"]
+    slip_speed = cols["r_p"] * cols["slip"]
+    slip_power = cols["tau_b"] * cols["slip"] * (1.0 - cols["locked"])
+    eta = model.built.efficiency
+    columns = {
+        "time_s": grid,
+        "engine_speed_rpm": we / RPM,
+        "secondary_speed_rpm": ws / RPM,
+        "wheel_speed_rpm": ws / model.reduction / RPM,
+        "vehicle_speed_mps": v,
+        "vehicle_speed_kmh": v * 3.6,
+        "distance_m": states[DISTANCE],
+        "cvt_ratio": R,
+        "sheave_travel_mm": cols["s"] * 1e3,
+        "sheave_speed_mm_s": cols["sd"] * 1e3,
+        "slip_speed_mps": slip_speed,
+        "belt_locked": cols["locked"].astype(int),
+        "vehicle_held": cols["held"].astype(int),
+        "throttle": cols["throttle"],
+        "engine_torque_nm": cols["T_e"],
+        "belt_torque_nm": cols["tau_b"],
+        "primary_capacity_nm": cols["cap"],
+        "primary_clamp_n": np.maximum(cols["F_av"], 0.0),
+        "primary_required_clamp_n": cols["F_req"],
+        "secondary_clamp_n": cols["F_s"],
+        "road_load_n": cols["F_road"],
+        "engine_power_kw": cols["T_e"] * we / 1e3,
+        "ground_power_kw": R * cols["tau_b"] * ws * eta / 1e3,
+        "slip_loss_kw": slip_power / 1e3,
+        "engine_work_j": states[E_ENGINE],
+        "kinetic_energy_j": ke,
+        "road_work_j": states[E_ROAD],
+        "slip_loss_j": states[E_SLIP],
+        "driveline_loss_j": states[E_DRIVELINE],
+        "shift_work_j": states[E_SHIFT],
+    }
+    # belt tensions: the pull T1 - T2 = tau_b / r_p exactly; their level and split from
+    # creep theory at the secondary clamp (physics.cvt.CvtModel.belt_state)
+    cvt = model.model
+    pull = cols["tau_b"] / cols["r_p"]
+    tensions = cvt.belt_state(np.abs(cols["tau_b"]), we, cols["s"])
+    columns.update(belt_pull_n=pull, belt_tight_tension_n=tensions.tight_tension,
+                   belt_slack_tension_n=tensions.slack_tension)
+    result = SimulationResult(columns)
+    result.summary.update(_summary(model, segments, transitions, result, last_event))
+    result.summary.update(step_summaries(model, result, last_event))
+    _report(result, model, last_event)
+    result.meta["transitions"] = [
+        {"time_s": t, "event": e, "mode": _mode_label(m)} for t, e, m in transitions]
+    return result
+
+
+def _first_crossing(segments, times, values, level, component, scale=1.0):
+    """First time the dense ``component`` (x ``scale``) reaches ``level``, or None."""
+    above = np.flatnonzero(values >= level)
+    if above.size == 0:
+        return None
+    i = int(above[0])
+    if i == 0:
+        return float(times[0])
+    lo, hi = float(times[i - 1]), float(times[i])
+    starts = [seg.t0 for seg in segments]
+
+    def f(t):
+        k = max(bisect.bisect_right(starts, t) - 1, 0)
+        return float(segments[k].sol(t)[component]) * scale - level
+
+    if f(lo) >= 0.0:
+        return lo
+    if f(hi) < 0.0:
+        return hi
+    return brent(f, lo, hi, xtol=1e-9)
+
+
+def _summary(model, segments, transitions, result, last_event):
+    time = result["time_s"]
+    v = result["vehicle_speed_mps"]
+    t_final = float(time[-1])
+    summary = {}
+    scale = model.rw_over_G
+    for mark in SPEED_MARKS + EXTRA_SPEED_MARKS:
+        reached = _first_crossing(segments, time, v, mark, W_S, scale)
+        if mark in SPEED_MARKS or reached is not None:
+            summary[f"time_to_{mark:g}_mps_s"] = reached
+    final_states = _dense_states(segments, np.array([t_final]))[0][:, 0]
+    for mark in TIME_MARKS:
+        summary[f"distance_at_{mark:g}_s_m"] = (
+            float(_dense_states(segments, np.array([mark]))[0][DISTANCE, 0])
+            if mark <= t_final + 1e-12 else None)
+    finished = model.experiment.until_distance is not None and last_event == "distance"
+    summary["elapsed_time_s"] = t_final if finished else None
+    summary["trap_speed_mps"] = float(v[-1]) if finished else None
+    # held shift: the one definition of cvtlab.metrics (median engine speed while the ratio
+    # is inside the band 10 % within its range), so a run and a log compare like for like
+    from cvtlab.metrics import run_metrics
+
+    s = result["sheave_travel_mm"] / 1e3
+    margin = 1e-4 * (model.high - model.low)
+    rpm = result["engine_speed_rpm"]
+    built = model.built
+    metrics = run_metrics(result, reduction=model.reduction, ratio_range=(
+        built.low_ratio, built.high_ratio), governed_speed_rpm=built.engine.governed_speed / RPM)
+
+    def finite(key):
+        value = metrics[key]
+        return value if np.isfinite(value) else None
+
+    summary["held_shift_speed_rpm"] = finite("held_shift_speed_rpm")
+    summary["held_shift_spread_rpm"] = finite("held_shift_spread_rpm")
+    summary["held_shift_band"] = metrics["held_shift_band"]
+    summary["held_shift_on_governor_s"] = metrics["held_shift_on_governor_s"]
+    summary["launch_speed_rpm"] = finite("launch_speed_rpm")
+    # the vehicle starts with the first segment not held (t = 0 if the clutch drags at idle)
+    start = next(((t, m) for t, _, m in transitions if not m.held), None)
+    summary["vehicle_start_time_s"] = start[0] if start else None
+    if start:
+        k = max(bisect.bisect_right([seg.t0 for seg in segments], start[0]) - 1, 0)
+        y = segments[k].sol(start[0]).tolist()
+        summary["engagement_speed_rpm"] = model.evaluate(start[0], y, segments[k].mode)[
+            1].we / RPM
+    else:
+        summary["engagement_speed_rpm"] = None
+    summary["lock_up_time_s"] = next((t for t, _, m in transitions if m.belt != SLIP), None)
+    if model.shift_model == "lag":
+        off = np.flatnonzero(s > model.low + margin)
+        top = np.flatnonzero(s > model.high - margin)
+        summary["shift_out_time_s"] = float(time[off[0]]) if off.size else None
+        summary["shift_end_time_s"] = float(time[top[0]]) if top.size else None
+    else:
+        summary["shift_out_time_s"] = next(
+            (t for (t, _, m), (_, _, p) in zip(transitions[1:], transitions, strict=False)
+             if p.sheave == LOW and m.sheave == FREE), None)
+        summary["shift_end_time_s"] = next((t for t, _, m in transitions if m.sheave == HIGH),
+                                           None)
+    clamped = result["primary_capacity_nm"] > 0
+    slip = np.abs(result["slip_speed_mps"]) * (result["belt_locked"] == 0)
+    summary["max_slip_speed_mps"] = float(slip[clamped].max()) if clamped.any() else 0.0
+    ke0 = model.kinetic_energy(*_initial_speeds(model, segments), segments[0].sol(0.0)[TRAVEL])
+    we_f, ws_f = float(result["engine_speed_rpm"][-1] * RPM), float(
+        result["secondary_speed_rpm"][-1] * RPM)
+    ke = model.kinetic_energy(we_f, ws_f, float(s[-1]))
+    engine = float(final_states[E_ENGINE])
+    parts = {"slip_energy_j": float(final_states[E_SLIP]),
+             "engine_work_j": engine, "kinetic_energy_j": ke - ke0,
+             "road_work_j": float(final_states[E_ROAD]),
+             "driveline_loss_j": float(final_states[E_DRIVELINE]),
+             "shift_work_j": float(final_states[E_SHIFT])}
+    summary.update(parts)
+    misfit = engine - parts["kinetic_energy_j"] - parts["road_work_j"] - parts[
+        "slip_energy_j"] - parts["driveline_loss_j"] - parts["shift_work_j"]
+    summary["energy_balance_residual"] = abs(misfit) / engine if engine > 0 else None
+    summary["max_vehicle_speed_mps"] = float(v.max())
+    summary["final_vehicle_speed_mps"] = float(v[-1])
+    summary["final_distance_m"] = float(result["distance_m"][-1])
+    summary["final_engine_speed_rpm"] = float(rpm[-1])
+    summary["final_cvt_ratio"] = float(result["cvt_ratio"][-1])
+    summary["max_engine_speed_rpm"] = float(rpm.max())
+    summary["final_time_s"] = t_final
+    return summary
+
+
+def _initial_speeds(model, segments):
+    y = segments[0].sol(segments[0].t0)
+    mode = segments[0].mode
+    we = y[W_E] if mode.belt == SLIP else y[W_S] * float(model.model.ratio_at(y[TRAVEL]))
+    return float(we), float(y[W_S])
+
+
+
+def _at(result, time):
+    """Index of the last output sample at or before ``time``."""
+    return max(int(np.searchsorted(result["time_s"], time, side="right")) - 1, 0)
+
+
+def step_summaries(model, result, last_event) -> dict:
+    """One record per step (``steps``) and the flat keys of the named experiments: a
+    distance (``elapsed_time_s`` ... ``target_reached``), a held speed (``cruise_*``,
+    ``target_reached``), a load step after the first step (``ratio_before_step`` ...
+    ``backshift``)."""
+    t, v = result["time_s"], result["vehicle_speed_mps"]
+    ratio, rpm = result["cvt_ratio"], result["engine_speed_rpm"]
+    steps, out = model.steps, {}
+    records = []
+    for k, (start, step) in enumerate(zip(model.schedule, steps, strict=True)):
+        end = model.schedule[k + 1] if k + 1 < len(steps) else float(t[-1])
+        inside = (t >= start) & (t <= end + 1e-12)
+        if not inside.any():
+            break
+        i0, i1 = np.flatnonzero(inside)[[0, -1]]
+        records.append({"label": step.label or f"step {k + 1}", "start_s": float(start),
+                        "end_s": float(t[i1]), "vehicle_speed_start_mps": float(v[i0]),
+                        "vehicle_speed_end_mps": float(v[i1]),
+                        "min_vehicle_speed_mps": float(v[inside].min()),
+                        "engine_speed_end_rpm": float(rpm[i1]),
+                        "cvt_ratio_start": float(ratio[i0]), "cvt_ratio_end": float(ratio[i1])})
+        if step.hold_speed is not None:
+            tail = inside & (t >= start + 0.75 * (end - start))
+            error = float(np.mean(np.abs(v[tail] - step.hold_speed)))
+            out.update(cruise_speed_mps=step.hold_speed, cruise_speed_error_mps=error,
+                       target_reached=error <= CRUISE_TOLERANCE * step.hold_speed,
+                       cruise_throttle=float(np.mean(result["throttle"][tail])),
+                       cruise_engine_speed_rpm=float(np.mean(rpm[tail])),
+                       cruise_cvt_ratio=float(np.mean(ratio[tail])))
+            records[-1]["speed_error_mps"] = error
+    out["steps"] = records
+    distance = model.experiment.until_distance
+    if distance is not None:
+        reached = last_event == "distance"
+        out.update(drag_distance_m=distance, target_reached=reached,
+                   trap_speed_mph=(float(v[-1]) / MPH if reached else None))
+    if len(records) >= 2:
+        before, after = _at(result, model.schedule[1] - 1e-9), t >= model.schedule[1]
+        out.update(step_time_s=model.schedule[1], ratio_before_step=float(ratio[before]),
+                   ratio_after_step=float(ratio[-1]),
+                   engine_speed_before_step_rpm=float(rpm[before]),
+                   engine_speed_after_step_rpm=float(rpm[-1]),
+                   vehicle_speed_before_step_mps=float(v[before]),
+                   min_vehicle_speed_after_step_mps=float(v[after].min()),
+                   backshift=float(ratio[-1] - ratio[before]))
+    return out
+
+
+def _report(result, model, last_event):
+    """``success``, ``message`` and the warnings a user should read."""
+    s, notes = result.summary, []
+    end = float(result["time_s"][-1])
+    distance = model.experiment.until_distance
+    if distance is not None and last_event != "distance":
+        notes.append(f"the distance {distance:.4g} m was not reached in {end:g} s (the run "
+                     f"ended at {s['final_distance_m']:.4g} m); give a longer duration")
+    hold = [step for step in model.steps if step.hold_speed is not None]
+    if hold and s.get("target_reached") is False and distance is None:
+        notes.append(f"the driver did not hold {hold[-1].hold_speed:.3g} m/s within "
+                     f"{CRUISE_TOLERANCE:.0%} over the last quarter of its step (mean error "
+                     f"{s['cruise_speed_error_mps']:.3g} m/s); give a longer duration")
+    engage = model.built.engage_speed
+    if engage is not None and engage < model.idle_speed:
+        notes.append(f"the clutch closes at {engage / RPM:.0f} rpm, below the "
+                     f"{model.idle_speed / RPM:.0f} rpm idle: it drags at idle")
+    result.success = True
+    result.message = (f"reached the line at {end:.3f} s" if last_event == "distance"
+                      else f"ran {end:g} s")
+    result.warnings = notes
+    result.meta["warnings"] = notes
+    for note in notes:
+        warn(note)
