@@ -107,21 +107,15 @@ def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return d
 
 
-class Pchip:
-    """Monotone piecewise-cubic Hermite interpolation through ``(x, y)`` (no overshoot
-    between the data), evaluated only inside ``[x[0], x[-1]]`` (callers clip).
+class CubicHermite:
+    """Piecewise-cubic Hermite interpolation through ``(x, y)`` with slopes ``dydx`` at the
+    knots (as :class:`scipy.interpolate.CubicHermiteSpline`), evaluated inside
+    ``[x[0], x[-1]]`` (callers clip); ``derivative()`` gives the slope function."""
 
-    Examples
-    --------
-    >>> p = Pchip([0.0, 1.0, 2.0], [0.0, 1.0, 1.0])
-    >>> float(p(0.5)), float(p(1.5))
-    (0.6875, 1.0)
-    """
-
-    def __init__(self, x, y):
+    def __init__(self, x, y, dydx):
         self.x = np.asarray(x, dtype=float)
         self.y = np.asarray(y, dtype=float)
-        self.slopes = pchip_slopes(self.x, self.y)
+        self.slopes = np.asarray(dydx, dtype=float)
 
     def __call__(self, x, nu: int = 0):
         """Value (``nu = 0``), slope (1) or second derivative (2) at ``x``."""
@@ -133,11 +127,33 @@ class Pchip:
         m0, m1 = self.slopes[k] * h, self.slopes[k + 1] * h
         if nu == 0:
             t2, t3 = t * t, t * t * t
-            return ((2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * m0
-                    + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * m1)
-        if nu == 1:
+            out = ((2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * m0
+                   + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * m1)
+        elif nu == 1:
             t2 = t * t
-            return ((6 * t2 - 6 * t) * y0 + (3 * t2 - 4 * t + 1) * m0
-                    + (-6 * t2 + 6 * t) * y1 + (3 * t2 - 2 * t) * m1) / h
-        return ((12 * t - 6) * y0 + (6 * t - 4) * m0 + (-12 * t + 6) * y1
-                + (6 * t - 2) * m1) / (h * h)
+            out = ((6 * t2 - 6 * t) * y0 + (3 * t2 - 4 * t + 1) * m0
+                   + (-6 * t2 + 6 * t) * y1 + (3 * t2 - 2 * t) * m1) / h
+        else:
+            out = ((12 * t - 6) * y0 + (6 * t - 4) * m0 + (-12 * t + 6) * y1
+                   + (6 * t - 2) * m1) / (h * h)
+        return out
+
+    def derivative(self, nu: int = 1):
+        """The ``nu``-th derivative as a function of x."""
+        return lambda x: self(x, nu)
+
+
+class Pchip(CubicHermite):
+    """Monotone piecewise-cubic Hermite interpolation through ``(x, y)`` (no overshoot
+    between the data), evaluated only inside ``[x[0], x[-1]]`` (callers clip).
+
+    Examples
+    --------
+    >>> p = Pchip([0.0, 1.0, 2.0], [0.0, 1.0, 1.0])
+    >>> float(p(0.5)), float(p(1.5))
+    (0.6875, 1.0)
+    """
+
+    def __init__(self, x, y):
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        super().__init__(x, y, pchip_slopes(x, y))

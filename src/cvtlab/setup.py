@@ -67,7 +67,7 @@ class Setup:
 
     def radii_at_ratio(self, ratio: float) -> tuple[float, float]:
         """(primary, secondary) pitch radii, m, where the belt gives ``ratio``."""
-        from scipy.optimize import brentq
+        from cvtlab.numerics import brent
 
         length, distance = self.belt.length, self.layout.center_distance
         rr = self.ratio_range
@@ -79,7 +79,7 @@ class Setup:
         if not (rr.high_ratio - 1e-12 <= ratio <= rr.low_ratio + 1e-12):
             raise SetupError(f"outside the setup's range {rr.low_ratio:.4g} .. "
                              f"{rr.high_ratio:.4g}", key="ratio", value=ratio)
-        primary = brentq(mismatch, rr.low_primary_radius, rr.high_primary_radius,
+        primary = brent(mismatch, rr.low_primary_radius, rr.high_primary_radius,
                          xtol=1e-14) if rr.low_primary_radius != rr.high_primary_radius \
             else rr.low_primary_radius
         return primary, geometry.secondary_radius(length, distance, primary)

@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from cvtlab.errors import SetupError
+from cvtlab.numerics import Pchip
 from cvtlab.parts.spec import flag, number, quantity, special, text
 
 POWER_BAND_FRACTION = 0.95
@@ -44,8 +44,8 @@ class TorqueCurve:
         if np.any(np.diff(speeds) <= 0):
             raise SetupError("torque curve speeds must increase strictly",
                              key="engine.torque_curve")
-        object.__setattr__(self, "_interp", PchipInterpolator(speeds, np.asarray(
-            self.torques, dtype=float), extrapolate=False))
+        object.__setattr__(self, "_interp", Pchip(speeds, np.asarray(self.torques,
+                                                                    dtype=float)))
 
     def torque(self, speed):
         """Torque (N*m) at engine speed ``speed`` (rad/s); scalar or array."""

@@ -34,10 +34,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
 from cvtlab.constants import INCH, POUND
 from cvtlab.errors import SetupError
+from cvtlab.numerics import CubicHermite, Pchip
 from cvtlab.parts.ramp import RampProfile, circular_segment, linear_segment, solve_roller_contact
 
 
@@ -96,10 +96,10 @@ class FlyweightTable:
                                  key=f"flyweights.{name}", value=a.shape)
             a.flags.writeable = False
             object.__setattr__(self, name, a)
-        object.__setattr__(self, "_coef", PchipInterpolator(t, self.force_coefficient))
-        object.__setattr__(self, "_radius", PchipInterpolator(t, self.cg_radius))
-        object.__setattr__(self, "_J", CubicHermiteSpline(t, self.inertia,
-                                                          2.0 * self.force_coefficient))
+        object.__setattr__(self, "_coef", Pchip(t, self.force_coefficient))
+        object.__setattr__(self, "_radius", Pchip(t, self.cg_radius))
+        object.__setattr__(self, "_J", CubicHermite(t, self.inertia,
+                                                    2.0 * self.force_coefficient))
 
     def __repr__(self) -> str:
         return (f"FlyweightTable({self.model}: {self.travel.size} points, travel 0.."
@@ -200,7 +200,7 @@ def point_mass_table(count: int, mass: float, travel, radius, *, own_inertia: fl
                 np.any(np.diff(ts) <= 0):
             raise SetupError("radius table needs >= 2 travel points from 0, increasing",
                              key="travel", value=ts.tolist())
-        pc, s = PchipInterpolator(ts, rs), np.linspace(0.0, ts[-1], points)
+        pc, s = Pchip(ts, rs), np.linspace(0.0, ts[-1], points)
         r, dr = pc(s), pc.derivative()(s)
     if np.any(r <= 0):
         raise SetupError("c.g. radius must be > 0 m", key="radius", value=float(np.min(r)))

@@ -33,10 +33,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
-from scipy.optimize import brentq
 
 from cvtlab.errors import SetupError
+from cvtlab.numerics import Pchip, brent
 
 GAP_TOLERANCE = 1e-9  # m, largest height mismatch between two segments that still joins
 _Fn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -104,7 +103,7 @@ class Segment:
         shift, h0 = 0.0, float(hs[0])
         if p["relative"]:
             shift, h0 = h_prev - hs[0], None
-        pc = PchipInterpolator(xs, hs + shift)
+        pc = Pchip(xs, hs + shift)
         p1, p2 = pc.derivative(1), pc.derivative(2)
         return (lambda x: (pc(x - x0), p1(x - x0), p2(x - x0))), h0
 
@@ -459,7 +458,7 @@ def solve_roller_contact(profile: RampProfile, r_roller: float, centre, travel, 
     roller radius, the roller on the +y side. A coarse scan over theta at up to 33
     travels brackets the first contact met as theta grows from ``theta_range[0]`` (the
     arm swinging out); vectorised Newton on all travels then converges it (residual
-    ~1e-17 m), with a per-point scan + brentq fallback.
+    ~1e-17 m), with a per-point scan + Brent fallback.
 
     Parameters
     ----------
@@ -511,7 +510,7 @@ def solve_roller_contact(profile: RampProfile, r_roller: float, centre, travel, 
         vals = _signed_distance(profile, *centre(fine, np.full_like(fine, s[i]))[:2])[0]
         t0 = _first_crossing(fine, vals - r_roller, s[i], keys, True)
         j = np.searchsorted(fine, t0)
-        theta[i] = brentq(f, fine[j - 1], fine[j], xtol=1e-16, rtol=1e-15)
+        theta[i] = brent(f, fine[j - 1], fine[j], xtol=1e-16, rtol=1e-15)
     X, Y, Xt, Yt, Xs, Ys = centre(theta, s)
     sd, fx, fh, dist, sign = _signed_distance(profile, X, Y)
     nx, ny = (X - fx) / dist, (Y - fh) / dist

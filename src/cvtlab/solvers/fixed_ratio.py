@@ -17,11 +17,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 from cvtlab.constants import RPM
 from cvtlab.errors import SetupError, SolverError
+from cvtlab.numerics import brent
 from cvtlab.results import Result
 
 # Fraction of a first-order step reached after one time constant: 1 - 1/e = 63.2 %.
@@ -173,7 +172,7 @@ def find_equilibrium(model: FixedRatioModel, start_speed: float = 0.0) -> float 
     With one degree of freedom the speed moves monotonically in the direction
     of the net torque, so it stops at the first root of the torque balance
     T_e(omega) = (c omega / R + T_load(omega / R)) / R in that direction.
-    The root is bracketed on a geometric grid and refined with brentq.
+    The root is bracketed on a geometric grid and refined with Brent's method.
     None if there is no resistance to balance the engine (or the engine
     cannot hold the speed above zero).
     """
@@ -196,7 +195,7 @@ def find_equilibrium(model: FixedRatioModel, start_speed: float = 0.0) -> float 
             return hi
         if (f_hi > 0) != (f_lo > 0):
             a, b = sorted((lo, hi))
-            return float(brentq(f, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps,
+            return float(brent(f, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps,
                                 maxiter=200))
         if hi == 0.0:
             return None
@@ -242,6 +241,8 @@ def settled_duration(model: FixedRatioModel, initial_driver_speed: float = 0.0) 
     SolverError
         The model has not settled after :data:`SETTLE_HORIZON` seconds.
     """
+    from scipy.integrate import solve_ivp
+
     omega_eq = find_equilibrium(model, initial_driver_speed)
     if omega_eq is None or omega_eq == initial_driver_speed:
         return 10.0
@@ -296,6 +297,8 @@ def simulate_fixed_ratio(model: FixedRatioModel, duration: float, *,
     SolverError
         The integrator failed (says at what time and why) or speeds became non-finite.
     """
+    from scipy.integrate import solve_ivp
+
     _positive("duration", duration)
     _positive("initial_driver_speed", initial_driver_speed, allow_zero=True)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
@@ -376,7 +379,7 @@ def _summary(model, sol, time, omega_p, driver_torque, driven_torque, omega_0, w
             if i == 0:
                 t63 = 0.0
             else:
-                t63 = float(brentq(lambda t: sol.sol(t)[0] - target, time[i - 1], time[i],
+                t63 = float(brent(lambda t: sol.sol(t)[0] - target, time[i - 1], time[i],
                                    xtol=1e-14, rtol=4 * np.finfo(float).eps))
 
     engine_work, damping_work, load_work = (float(w) for w in work)

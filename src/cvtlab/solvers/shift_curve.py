@@ -28,10 +28,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from cvtlab.constants import MPH, RPM
 from cvtlab.errors import SetupError, SolverError
+from cvtlab.numerics import brent
 from cvtlab.physics.cvt import CvtModel
 from cvtlab.results import Result
 from cvtlab.solvers.roots import solve_bracketed
@@ -356,7 +356,7 @@ def _top_speed(model, drive, demand, throttle, sign, mode):
         f, _, _ = _tractive_force(model, drive, full, v_arr, w, s, p)
         return float(f[0] - drive.road_load(v_arr)[0])
 
-    return float(brentq(surplus_at, grid[k - 1], grid[k], xtol=1e-9))
+    return brent(surplus_at, grid[k - 1], grid[k], xtol=1e-9)
 
 
 def _top_speed_on_high_line(model, drive, full, sign, v_limit):
@@ -372,7 +372,7 @@ def _top_speed_on_high_line(model, drive, full, sign, v_limit):
     v_low = 0.3 * v_limit
     if surplus(v_low) <= 0 or surplus(v_limit) > 0:
         return None
-    v_top = float(brentq(surplus, v_low, v_limit, xtol=1e-10))
+    v_top = brent(surplus, v_low, v_limit, xtol=1e-10)
     omega, _, phase, _ = _solve_at_speeds(model, drive, full, np.array([v_top]), sign)
     if PHASES[phase[0]] in ("overdrive", "governor") and abs(
             omega[0] - ratio * drive.secondary_speed(v_top)) < 1e-9 * omega[0]:

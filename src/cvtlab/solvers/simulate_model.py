@@ -100,9 +100,9 @@ import bisect
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from cvtlab.errors import SetupError
+from cvtlab.numerics import brent
 from cvtlab.solvers.simulate_modes import ModeLogic
 from cvtlab.solvers.simulate_pieces import FastPieces, ModelPieces
 from cvtlab.solvers.simulate_state import (
@@ -347,7 +347,7 @@ class SimulationModel(ModeLogic):
         """The first root of ``residual(x, direction)`` from ``s`` in the direction it
         pushes (the stop if none). The balance can have several roots, some a fraction of a
         millimetre apart, so the search steps geometrically from one travel-grid spacing
-        (h, 2h, 4h, ...) and then brentq."""
+        (h, 2h, 4h, ...) and then Brent's method."""
         up = residual(s, 1)
         if up > 0.0:
             direction, end, f0 = 1, self.high, up
@@ -365,7 +365,8 @@ class SimulationModel(ModeLogic):
             fb = residual(b, direction)
             if (fb > 0.0) != (f0 > 0.0) or fb == 0.0:
                 lo, hi = (a, b) if a < b else (b, a)
-                return brentq(residual, lo, hi, args=(direction,), xtol=1e-13, rtol=1e-12)
+                return brent(lambda x: residual(x, direction), lo, hi, xtol=1e-13,
+                             rtol=1e-12)
             if b == end:
                 return end
             a, f0 = b, fb
