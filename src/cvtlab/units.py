@@ -3,14 +3,18 @@
 Units live at the edges: setup files and the :mod:`cvtlab.equations` functions
 take quantities; everything inside works on SI floats (pint in an inner loop
 is about 100x slower).
+
+pint is the one authority on units, built once and only when needed (``ureg`` and ``Q_``
+are created on first use, from pint's own definition cache): the common units of setup
+files are read through :mod:`cvtlab.unit_table`, a table generated from pint and held to it
+by the tests, so loading a setup and running a solver need no registry at all. Anything the
+table does not hold (and every error message) goes through pint.
 """
 
 from __future__ import annotations
 
 import math
 import re
-
-import pint
 
 from cvtlab.constants import (  # noqa: F401  (re-exported: the package's one set)
     DEG,
@@ -27,9 +31,31 @@ from cvtlab.constants import (  # noqa: F401  (re-exported: the package's one se
 )
 from cvtlab.errors import UnitError
 
-ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
-ureg.formatter.default_format = "~P"
-Q_ = ureg.Quantity
+_REGISTRY = None
+
+
+def registry():
+    """The package's pint registry (built on first use)."""
+    global _REGISTRY
+    if _REGISTRY is None:
+        import pint
+
+        try:
+            _REGISTRY = pint.UnitRegistry(autoconvert_offset_to_baseunit=True,
+                                          cache_folder=":auto:")
+        except Exception:  # an unwritable or broken cache: build it afresh
+            _REGISTRY = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+        _REGISTRY.formatter.default_format = "~P"
+    return _REGISTRY
+
+
+def __getattr__(name):
+    if name == "ureg":
+        return registry()
+    if name == "Q_":
+        return registry().Quantity
+    raise AttributeError(f"module 'cvtlab.units' has no attribute {name!r}")
+
 
 # Dimensions used by the setup schema, as pint dimensionality strings; the
 # value is the SI unit a float of that dimension is stored in.
@@ -57,21 +83,76 @@ DIMENSIONS: dict[str, str] = {
 }
 
 _ANGLE_WORDS = ("rad", "rev", "deg", "turn", "rpm", "cycle", "°", "rps")
+_TOKEN = re.compile(r"^([A-Za-z%]+)(?:(?:\^|\*\*)([-+]?\d+))?$")
+_QUANTITY_TEXT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(\S.*?)?\s*$")
+
+
+def _table_unit(unit: str):
+    """``(SI factor, dimension exponents)`` of a product/quotient of table units such as
+    ``lbf*in/deg``, ``kg*m^2`` or ``1/mm``; None if any part is not in the table."""
+    from cvtlab.unit_table import UNITS
+
+    factor, dims = 1.0, [0] * 7
+    text = unit.replace(" ", "").replace("**", "^")
+    if not text or "(" in text or "//" in text:
+        return None
+    parts = re.split(r"([*/])", text)
+    if parts[0] == "1" and len(parts) > 1 and parts[1] == "/":
+        parts = parts[2:]
+        parts.insert(0, "/")
+    else:
+        parts.insert(0, "*")
+    for op, token in zip(parts[::2], parts[1::2], strict=False):
+        match = _TOKEN.match(token)
+        if op not in "*/" or match is None:
+            return None
+        symbol, power = match.group(1), int(match.group(2) or 1)
+        symbol = "percent" if symbol == "%" else symbol
+        if symbol not in UNITS:
+            return None
+        sign = 1 if op == "*" else -1
+        f, d = UNITS[symbol]
+        factor *= f ** (sign * power)
+        dims = [a + sign * power * b for a, b in zip(dims, d, strict=True)]
+    return factor, tuple(dims)
+
+
+def _fast_si(value, dimension: str):
+    """The SI float of a plain quantity string in table units, or None (then pint reads
+    it: other units, and every error message)."""
+    from cvtlab.unit_table import DIMENSION_VECTORS
+
+    if not isinstance(value, str):
+        return None
+    match = _QUANTITY_TEXT.match(value)
+    if match is None or match.group(2) is None:
+        return None
+    unit = match.group(2)
+    found = _table_unit(unit)
+    if found is None or found[1] != DIMENSION_VECTORS[dimension]:
+        return None
+    angle_needed = dimension in ("angle", "angular_speed", "torsion_stiffness",
+                                 "rotational_damping")
+    if angle_needed and not any(word in unit.lower() for word in _ANGLE_WORDS):
+        return None
+    number = float(match.group(1)) * found[0]
+    return number if math.isfinite(number) else None
 
 _NUMBER_ONLY = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
 
 
-def _si_unit(dimension: str) -> pint.Unit:
+def _si_unit(dimension: str):
+    ureg = registry()
     return ureg.Unit(DIMENSIONS[dimension]) if DIMENSIONS[dimension] else ureg.dimensionless
 
 
 def _dimensionality(dimension: str):
     if dimension == "angle" or dimension == "dimensionless":
-        return ureg.dimensionless.dimensionality
+        return registry().dimensionless.dimensionality
     return _si_unit(dimension).dimensionality
 
 
-def _check_angle_units(quantity: pint.Quantity, text: str, dimension: str) -> None:
+def _check_angle_units(quantity, text: str, dimension: str) -> None:
     """Radians are dimensionless in pint; make 'rpm' vs 'Hz' vs bare numbers explicit."""
     units = str(quantity.units)
     if dimension == "angle" and quantity.dimensionless and units in ("", "dimensionless"):
@@ -84,7 +165,7 @@ def _check_angle_units(quantity: pint.Quantity, text: str, dimension: str) -> No
                         f"'turn/s' (1 Hz is ambiguous: 1 turn/s or 1 rad/s)")
 
 
-def parse_quantity(value: object, dimension: str) -> pint.Quantity:
+def parse_quantity(value: object, dimension: str):
     """Parse a quantity string (or accept a pint Quantity) of a given dimension.
 
     Parameters
@@ -110,6 +191,8 @@ def parse_quantity(value: object, dimension: str) -> pint.Quantity:
     """
     if dimension not in DIMENSIONS:
         raise KeyError(f"unknown dimension {dimension!r}")
+    import pint
+
     if isinstance(value, pint.Quantity):
         quantity = value
         text = str(value)
@@ -119,7 +202,7 @@ def parse_quantity(value: object, dimension: str) -> pint.Quantity:
         if not math.isfinite(value):
             raise UnitError(f"{value!r} is not a finite number")
         if dimension == "dimensionless":
-            return Q_(float(value), "")
+            return registry().Quantity(float(value), "")
         raise UnitError(
             f"a bare number has no unit; write it as a string with a unit of "
             f"{dimension} (e.g. '{value} {example_unit(dimension)}')"
@@ -135,12 +218,12 @@ def parse_quantity(value: object, dimension: str) -> pint.Quantity:
                 f"such as '{text} {example_unit(dimension)}'"
             )
         try:
-            quantity = ureg.Quantity(text)
+            quantity = registry().Quantity(text)
         except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError,
                 AttributeError, TypeError, ValueError, SyntaxError, AssertionError) as exc:
             raise UnitError(f"cannot read {text!r} as a quantity ({exc})") from None
         if not isinstance(quantity, pint.Quantity):
-            quantity = Q_(float(quantity), "")
+            quantity = registry().Quantity(float(quantity), "")
     else:
         raise UnitError(f"expected a quantity string of {dimension}, got {type(value).__name__}")
     if not quantity.check(_dimensionality(dimension)):
@@ -163,6 +246,14 @@ def to_si(value: object, dimension: str) -> float:
     >>> round(to_si("5500 rpm", "angular_speed"), 3)
     575.959
     """
+    if dimension not in DIMENSIONS:
+        raise KeyError(f"unknown dimension {dimension!r}")
+    if isinstance(value, int | float) and not isinstance(value, bool) and \
+            dimension == "dimensionless" and math.isfinite(value):
+        return float(value)
+    fast = _fast_si(value, dimension)
+    if fast is not None:
+        return fast
     quantity = parse_quantity(value, dimension)
     unit = DIMENSIONS[dimension]
     return float(quantity.to(unit).magnitude) if unit else float(quantity.to("").magnitude)
@@ -189,5 +280,9 @@ def format_quantity(si_value: float, dimension: str, unit: str | None = None,
     unit = unit or example_unit(dimension)
     if not unit:
         return f"{si_value:.{digits}g}"
-    value = Q_(si_value, DIMENSIONS[dimension]).to(unit).magnitude
+    found = _table_unit(unit)
+    if found is not None:
+        value = si_value / found[0]  # a table unit: no registry needed
+    else:
+        value = registry().Quantity(si_value, DIMENSIONS[dimension]).to(unit).magnitude
     return f"{value:.{digits}g} {unit}"
