@@ -509,3 +509,32 @@ def _road_load_torque(setup, driven_speed):
     speed = driven_speed / built.reduction * built.wheel_radius
     return float(built.road_load(speed)) * built.wheel_radius / (built.reduction
                                                                  * built.efficiency)
+
+
+@pytest.mark.parametrize("shift_model, extra", [("force", {}), ("quasi_static", {}),
+                                                ("fixed", {}), ("force", {"sheave_mass": 1.0})],
+                         ids=["force", "quasi_static", "fixed", "sheave-mass"])
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_vectorised_output_equals_the_right_hand_side(name, shift_model, extra):
+    """The output grid's columns (simulate_columns, numpy) equal the integrator's own
+    right-hand side (SimulationModel.evaluate, floats) point by point, in every mode."""
+    from cvtlab.solvers.simulate_columns import NAMES, segment_aux
+    from cvtlab.solvers.simulate_model import SimulationModel
+
+    built = build_model(VARIANTS[name], ModelOptions(shift_model=shift_model, **extra))
+    experiment = Experiment([Step(duration=4.0), Step(duration=2.0, throttle=0.5,
+                                                      grade_change="5 %")])
+    run = cvtlab.simulate(built, experiment)
+    model = SimulationModel(built, experiment)
+    checked = 0
+    for segment in run._segments:
+        times = np.linspace(segment.t0, segment.t1, 5)
+        states = segment.sol(times)
+        vector = segment_aux(model, times, states, segment.mode)
+        for i, (t, y) in enumerate(zip(times.tolist(), states.T.tolist(), strict=True)):
+            aux = model.evaluate(t, y, segment.mode)[1]
+            for key in NAMES:
+                assert _close(vector[key][i], getattr(aux, key), tol=1e-9, floor=1e-9), (
+                    key, segment.mode, t)
+            checked += 1
+    assert checked >= 10

@@ -98,15 +98,19 @@ CONDITIONS: dict[str, Condition] = {c.name: c for c in (
 
 def _fraction(text: str) -> float:
     """``"0.8"``, ``"80 %"`` or ``"80 percent"`` as a float."""
-    from cvtlab.units import Q_
-
     raw = text.strip().replace("%", " percent")
     try:
         return float(raw)
     except ValueError:
         pass
+    from cvtlab import units
+
     try:
-        return float(Q_(raw).to("").magnitude)
+        return units.to_si(raw, "dimensionless")
+    except UnitError:
+        pass
+    try:
+        return float(units.registry().Quantity(raw).to("").magnitude)
     except Exception:  # pint raises many kinds for garbage; all mean "not a fraction"
         raise UnitError("expected a fraction such as 0.8 or '80 %'") from None
 

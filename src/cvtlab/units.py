@@ -274,15 +274,19 @@ def example_unit(dimension: str) -> str:
     return _EXAMPLE_UNITS[dimension]
 
 
+def from_si(si_value: float, dimension: str, unit: str) -> float:
+    """An SI float in ``unit`` (a table unit needs no registry)."""
+    found = _table_unit(unit)
+    if found is not None:
+        return si_value / found[0]
+    return float(registry().Quantity(si_value, DIMENSIONS[dimension]).to(unit).magnitude)
+
+
 def format_quantity(si_value: float, dimension: str, unit: str | None = None,
                     digits: int = 6) -> str:
     """Write an SI float back as a quantity string, e.g. ``"60 lbf/in"``."""
     unit = unit or example_unit(dimension)
     if not unit:
         return f"{si_value:.{digits}g}"
-    found = _table_unit(unit)
-    if found is not None:
-        value = si_value / found[0]  # a table unit: no registry needed
-    else:
-        value = registry().Quantity(si_value, DIMENSIONS[dimension]).to(unit).magnitude
+    value = from_si(si_value, dimension, unit)
     return f"{value:.{digits}g} {unit}"

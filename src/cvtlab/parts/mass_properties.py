@@ -41,8 +41,9 @@ from pathlib import Path
 
 import numpy as np
 
+from cvtlab import units
 from cvtlab.errors import SetupError, UnitError
-from cvtlab.units import format_quantity, ureg
+from cvtlab.units import format_quantity
 
 __all__ = ["MassProperties", "PivotArmMoments", "combine", "edge_strip"]
 
@@ -58,6 +59,7 @@ def _si(value, unit: str, what: str) -> float:
     if not isinstance(value, str):
         raise UnitError(f"{what}: expected a number (SI) or a quantity string", value=value)
     try:
+        ureg = units.registry()
         quantity = ureg.Quantity(value)
         if not isinstance(quantity, ureg.Quantity) or quantity.dimensionless:
             raise UnitError(f"{what}: '{value}' has no unit; e.g. '{value} {unit}'", value=value)

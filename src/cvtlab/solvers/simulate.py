@@ -144,9 +144,22 @@ def _dense_states(segments, times):
 
 
 def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
-    """Segment loop: integrate a mode until a terminal event or an input breakpoint."""
-    from scipy.integrate import solve_ivp
+    """Segment loop: integrate a mode until a terminal event or an input breakpoint.
 
+    RK45 runs on :func:`cvtlab.solvers.integrate.dopri5` (SciPy's algorithm on plain
+    floats); the other methods on :func:`scipy.integrate.solve_ivp`."""
+    if method == "RK45":
+        from cvtlab.solvers.integrate import dopri5
+
+        def solve(fun, span, y, events):
+            return dopri5(fun, span[0], span[1], y, rtol=rtol, atol=atol, events=events)
+    else:
+        from scipy.integrate import solve_ivp
+
+        def solve(fun, span, y, events):
+            return solve_ivp(fun, span, np.asarray(y, float), method=method,
+                             events=events or None, dense_output=True, rtol=rtol,
+                             atol=atol)
     t = 0.0
     mode, y = model.decide(0.0, y0, None, None)
     transitions = [(0.0, "start", mode)]
@@ -160,7 +173,7 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
         cache = [None, None, None]
 
         def evaluate(tt, yy, current=current, cache=cache):
-            values = yy.tolist()
+            values = yy if isinstance(yy, list) else yy.tolist()
             if tt == cache[0] and values == cache[1]:
                 return cache[2]
             try:
@@ -180,11 +193,10 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
         for kind, g, direction in model.events(current, stop_distance):
             kinds.append(kind)
             functions.append(_event(g, direction, t, evaluate))
-        sol = solve_ivp(fun, (t, t_end), np.asarray(y, float), method=method,
-                        events=functions or None, dense_output=True, rtol=rtol, atol=atol)
+        sol = solve(fun, (t, t_end), y, functions)
         nfev += sol.nfev
         if sol.status == -1:
-            raise SolverError(f"solve_ivp ({method}) failed at t = {sol.t[-1]:.6g} s "
+            raise SolverError(f"the integrator ({method}) failed at t = {sol.t[-1]:.6g} s "
                               f"(segment from {t:.6g} s, mode {current}): {sol.message}")
         t_new = float(sol.t[-1])
         segments.append(_Segment(t, t_new, sol.sol, current))

@@ -55,6 +55,28 @@ def _mode_label(mode):
     return f"belt {mode.belt}{sign}{held}, sheave {mode.sheave}"
 
 
+def aux_columns(model, segments, grid, states, index) -> dict:
+    """The auxiliary values on the output grid, segment by segment: vectorised
+    (:func:`cvtlab.solvers.simulate_columns.segment_aux`) where it can be, else point by
+    point through the model's own right-hand side."""
+    from cvtlab.solvers.simulate_columns import NAMES, segment_aux
+
+    cols = {n: np.empty(grid.size) for n in (*NAMES, "locked", "held")}
+    for k in np.unique(index):
+        sel = np.flatnonzero(index == k)
+        mode = segments[k].mode
+        found = segment_aux(model, grid[sel], states[:, sel], mode)
+        if found is None:
+            rows = [model.evaluate(t, y, mode)[1] for t, y in
+                    zip(grid[sel].tolist(), states[:, sel].T.tolist(), strict=True)]
+            found = {n: np.array([getattr(row, n) for row in rows]) for n in NAMES}
+        for name in NAMES:
+            cols[name][sel] = found[name]
+        cols["locked"][sel] = mode.belt != SLIP
+        cols["held"][sel] = mode.held
+    return cols
+
+
 def assemble(model, segments, transitions, output_step, last_event):
     """The :class:`SimulationResult` of an integrated run: the output grid's columns from
     the dense solution and the summary."""
@@ -65,25 +87,12 @@ def assemble(model, segments, transitions, output_step, last_event):
     if t_final - grid[-1] > 1e-9 * max(1.0, t_final):
         grid = np.append(grid, t_final)
     states, index = _dense_states(segments, grid)
-    names = ("we ws R v s sd r_p slip cap tau_b T_e throttle F_av F_req F_s F_road T_L "
-             "locked held").split()
-    cols = {n: np.empty(grid.size) for n in names}
-    ke = np.empty(grid.size)
-    evaluate = model.evaluate
-    for i, (t, y, k) in enumerate(zip(grid.tolist(), states.T.tolist(), index.tolist(),
-                                      strict=True)):
-        mode = segments[k].mode
-        aux = evaluate(t, y, mode)[1]
-        cols["we"][i], cols["ws"][i], cols["R"][i], cols["v"][i] = aux.we, aux.ws, aux.R, aux.v
-        cols["s"][i], cols["sd"][i], cols["r_p"][i], cols["slip"][i] = (aux.s, aux.sd, aux.r_p,
-                                                                        aux.slip)
-        cols["cap"][i], cols["tau_b"][i], cols["T_e"][i] = aux.cap, aux.tau_b, aux.T_e
-        cols["throttle"][i], cols["F_av"][i], cols["F_req"][i] = (aux.throttle, aux.F_av,
-                                                                  aux.F_req)
-        cols["F_s"][i], cols["F_road"][i], cols["T_L"][i] = aux.F_s, aux.F_road, aux.T_L
-        cols["locked"][i] = mode.belt != SLIP
-        cols["held"][i] = mode.held
-        ke[i] = model.kinetic_energy(aux.we, aux.ws, aux.s)
+    cols = aux_columns(model, segments, grid, states, index)
+    cvt = model.model
+    jfw = cvt._at(cvt.flyweight_inertia, cols["s"])
+    r_s = cvt._at(cvt.secondary_radius, cols["s"])
+    ke = 0.5 * ((model.J0 + jfw) * cols["we"]**2
+                + (model.Jv + model.belt_mass * r_s**2) * cols["ws"]**2)
     we, ws, R, v = cols["we"], cols["ws"], cols["R"], cols["v"]
     slip_speed = cols["r_p"] * cols["slip"]
     slip_power = cols["tau_b"] * cols["slip"] * (1.0 - cols["locked"])

@@ -31,9 +31,9 @@ class Parameter:
         """SI value -> number in :attr:`unit`."""
         if self.dimension == "dimensionless":
             return float(value)
-        from cvtlab.units import DIMENSIONS, Q_
+        from cvtlab.units import from_si
 
-        return float(Q_(value, DIMENSIONS[self.dimension]).to(self.unit).magnitude)
+        return from_si(value, self.dimension, self.unit)
 
     def text(self, value: float, digits: int = 4) -> str:
         """SI value -> quantity string for a setup file (``"3.2 mm"``)."""
