@@ -6,15 +6,10 @@ import json
 import math
 from pathlib import Path
 
-from rich.console import Console
-from rich.markup import escape
-from rich.table import Table
-
+from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.conditions import condition, optional_condition
 from cvtlab.constants import HP, INCH, RPM
 from cvtlab.errors import SetupError
-
-console = Console(highlight=False)
 
 
 def load(spec: str, overrides=()):
@@ -44,7 +39,7 @@ def parse_option(text: str | None, dimension: str, option: str) -> float | None:
 def run_examples(args) -> int:
     from cvtlab.examples import list_examples
 
-    table = Table(title="bundled examples (cvtlab example NAME -o FILE)")
+    table = new_table(title="bundled examples (cvtlab example NAME -o FILE)")
     table.add_column("name")
     table.add_column("description")
     for name, description in list_examples().items():
@@ -137,7 +132,7 @@ def run_check(args) -> int:
         print(json.dumps(summary, indent=2))
         return 0
     s = summary
-    table = Table(title=f"{setup.name or args.setup}: valid setup", show_header=False)
+    table = new_table(title=f"{setup.name or args.setup}: valid setup", show_header=False)
     table.add_column("what")
     table.add_column("value")
     rows = [
@@ -209,7 +204,7 @@ def _check_outputs(path: str | None, suffixes: tuple[str, ...], option: str) -> 
 
 
 def _print_summary(title: str, summary: dict) -> None:
-    table = Table(title=title, show_header=False)
+    table = new_table(title=title, show_header=False)
     table.add_column("metric")
     table.add_column("value", justify="right")
     for key, value in summary.items():
@@ -426,7 +421,7 @@ def run_compare(args) -> int:
     names = [chr(ord("A") + i) for i in range(len(labels))]
     for name, label in zip(names, labels, strict=True):
         console.print(f"[bold]{name}[/]: {escape(label)}")
-    table = Table(title="compare (differences against A)")
+    table = new_table(title="compare (differences against A)")
     table.add_column("metric")
     for name in names:
         table.add_column(name, justify="right")
@@ -531,7 +526,7 @@ def run_log_metrics(args) -> int:
         print(json.dumps(_jsonable(results), indent=1))
         return 0
     for path, metrics in results.items():
-        table = Table(title=f"log metrics: {path}", show_header=False)
+        table = new_table(title=f"log metrics: {path}", show_header=False)
         table.add_column("metric")
         table.add_column("value", justify="right")
         for label, text in format_metrics(metrics):

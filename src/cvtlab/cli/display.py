@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import math
 
-from rich.console import Console
-from rich.table import Table
-
+from cvtlab.cli.terminal import new_table
 from cvtlab.constants import FOOT, MPH
 
 
@@ -133,9 +131,9 @@ FIXED_RATIO_GROUPS = (
 )
 
 
-def print_summary(console: Console, title: str, summary: dict, groups) -> None:
+def print_summary(console, title: str, summary: dict, groups) -> None:
     """Print ``summary`` as one table of labelled groups (rows with no value left out)."""
-    table = Table(title=title, show_header=False, title_justify="left")
+    table = new_table(title=title, show_header=False, title_justify="left")
     table.add_column("what")
     table.add_column("value", justify="right")
     for name, rows in groups:

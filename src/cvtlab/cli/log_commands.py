@@ -14,16 +14,11 @@ import json
 import math
 from pathlib import Path
 
-from rich import box
-from rich.console import Console
-from rich.markup import escape
-from rich.table import Table
-
+from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.errors import SetupError
 
 # soft_wrap: a message line stays one line (the terminal wraps it), so it can be grepped;
 # tables are laid out to the console's width regardless
-console = Console(highlight=False, soft_wrap=True)
 
 SNOW_CHOICES = ("none", "groomed", "packed", "powder")
 #: (metric key, column heading) of the run metrics that ``show`` and ``add`` print.
@@ -236,13 +231,15 @@ def run_log_list(args) -> int:
     full_width = others + widths[-1] + 1
     if console.is_terminal:
         widths[-1] = max(12, min(widths[-1], console.width - others - 1))
-    table = Table(title=f"logbook {escape(book.location)}", title_justify="left",
-                  box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
+    table = new_table(title=f"logbook {escape(book.location)}", title_justify="left",
+                  box=_box().SIMPLE_HEAD, pad_edge=False, show_edge=False)
     for (heading, justify), width in zip(columns, widths, strict=True):
         table.add_column(heading, justify=justify, no_wrap=True, width=width,
                          overflow="ellipsis")
     for row in rows:
         table.add_row(*(escape(cell) for cell in row))
+    from rich.console import Console
+
     out = console if console.is_terminal else Console(
         highlight=False, width=max(console.width, full_width))
     out.print(table)
@@ -256,7 +253,7 @@ def run_log_show(args) -> int:
         data = entry.to_dict()
         data["setup"] = entry.setup.to_dict(include_toml=True)
         return _print_json({"logbook": book.location, **data})
-    table = Table(title=f"entry {entry.id} ({escape(book.location)})", show_header=False,
+    table = new_table(title=f"entry {entry.id} ({escape(book.location)})", show_header=False,
                   title_justify="left")
     table.add_column("field")
     table.add_column("value")
@@ -270,7 +267,7 @@ def run_log_show(args) -> int:
     table.add_row("added", f"{entry.created.isoformat(sep=' ', timespec='seconds')} UTC")
     console.print(table)
     if entry.runs:
-        runs = Table(title="runs", title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
+        runs = new_table(title="runs", title_justify="left", box=_box().SIMPLE_HEAD, pad_edge=False)
         for heading in ("ID", "kind", "name", "kB"):
             runs.add_column(heading, justify="left" if heading in ("kind", "name") else "right",
                             no_wrap=heading != "name",
@@ -299,7 +296,7 @@ def run_log_diff(args) -> int:
     if diff.same_setup:
         console.print(f"setup: the same in entries {old} and {new}")
     else:
-        table = Table(title=f"setup changes, entry {old} -> {new}", title_justify="left")
+        table = new_table(title=f"setup changes, entry {old} -> {new}", title_justify="left")
         for heading in ("field", f"entry {old}", f"entry {new}", "change"):
             table.add_column(heading)
         for change in diff.setup_changes:
@@ -307,7 +304,7 @@ def run_log_diff(args) -> int:
                           escape(change.delta or ""))
         console.print(table)
     if diff.condition_changes:
-        table = Table(title="condition changes", title_justify="left")
+        table = new_table(title="condition changes", title_justify="left")
         for heading in ("condition", f"entry {old}", f"entry {new}", "change"):
             table.add_column(heading)
         for change in diff.condition_changes:
@@ -315,7 +312,7 @@ def run_log_diff(args) -> int:
                           escape(change.new or "-"), escape(change.delta or ""))
         console.print(table)
     for comparison in diff.runs:
-        table = Table(title=f"results: {escape(comparison.old_name)} -> "
+        table = new_table(title=f"results: {escape(comparison.old_name)} -> "
                             f"{escape(comparison.new_name)} ({comparison.kind}s paired by "
                             f"{comparison.paired_by})", title_justify="left")
         for heading in ("metric", f"entry {old}", f"entry {new}", "change"):
@@ -348,3 +345,9 @@ def run_log_export(args) -> int:
 
 __all__ = ["register", "run_log_add", "run_log_diff", "run_log_export", "run_log_list",
            "run_log_show"]
+
+
+def _box():
+    from rich import box
+
+    return box

@@ -16,10 +16,7 @@ from __future__ import annotations
 
 import json
 
-from rich.console import Console
-from rich.markup import escape
-from rich.table import Table
-
+from cvtlab.cli.terminal import escape, new_table
 from cvtlab.units import DIMENSIONS, format_quantity
 
 KIND_CHOICES = ("primary_spring", "secondary_spring", "helix", "flyweight", "belt")
@@ -55,7 +52,9 @@ def run_parts(args) -> int:
     return args.func(args)
 
 
-def _console() -> Console:
+def _console():
+    from rich.console import Console
+
     return Console(highlight=False)
 
 
@@ -124,7 +123,7 @@ def run_parts_list(args) -> int:
     if args.json:
         print(json.dumps([_record(p) for p in parts], indent=1))
         return 0
-    table = Table(title=f"parts catalogue ({len(parts)} parts; details and setup fields: "
+    table = new_table(title=f"parts catalogue ({len(parts)} parts; details and setup fields: "
                         "cvtlab parts show PART_ID)")
     table.add_column("id", no_wrap=True)
     table.add_column("kind", no_wrap=True)
@@ -154,7 +153,7 @@ def run_parts_show(args) -> int:
         print(json.dumps({**_record(part), "setup_values": setup,
                           "setup_values_missing_because": reason}, indent=1))
         return 0
-    table = Table(title=f"{part.part_id} ({part.kind})", show_header=False)
+    table = new_table(title=f"{part.part_id} ({part.kind})", show_header=False)
     table.add_column("what", style="bold")
     table.add_column("value", overflow="fold")
     for label, text in (("manufacturer", part.manufacturer), ("family", part.family),

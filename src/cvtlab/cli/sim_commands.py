@@ -4,16 +4,13 @@ from __future__ import annotations
 
 import json
 
-from rich.markup import escape
-from rich.table import Table
-
 from cvtlab.cli.commands import (
     _check_outputs,
     compare_runs,
-    console,
     load,
     read_log,
 )
+from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.conditions import condition
 from cvtlab.errors import SetupError
 
@@ -214,7 +211,7 @@ def run_simulate(args) -> int:
                   f"({args.shift_model} shift model)", result.summary, SIMULATION_GROUPS)
     if measured:
         simulated = run_metrics(result, reduction=reduction, ratio_range=ratio_range)
-        table = Table(title="simulated vs measured (same metrics, cvtlab.metrics)")
+        table = new_table(title="simulated vs measured (same metrics, cvtlab.metrics)")
         table.add_column("metric")
         table.add_column("simulated", justify="right")
         for path in measured:

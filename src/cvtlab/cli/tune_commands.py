@@ -6,9 +6,8 @@ import json
 import shutil
 from pathlib import Path
 
-from rich.table import Table
-
-from cvtlab.cli.commands import _check_outputs, console, load, read_log
+from cvtlab.cli.commands import _check_outputs, load, read_log
+from cvtlab.cli.terminal import console, new_table
 from cvtlab.errors import SetupError
 
 
@@ -85,7 +84,7 @@ def run_calibrate(args) -> int:
         print(json.dumps(_jsonable({"summary": result.summary, "meta": result.meta,
                                     "calibration": record.calibration}), indent=1))
         return 0
-    table = Table(title=f"calibration of {setup.name or args.setup} on {len(runs)} logs")
+    table = new_table(title=f"calibration of {setup.name or args.setup} on {len(runs)} logs")
     for column in ("parameter", "start", "fitted", "std error", "bounds"):
         table.add_column(column, justify="left" if column == "parameter" else "right")
     from cvtlab.tuning.parameters import PARAMETERS
