@@ -40,6 +40,7 @@ from __future__ import annotations
 import argparse
 import csv
 import datetime
+import gc
 import json
 import os
 import platform
@@ -242,17 +243,23 @@ def measure(args, console) -> dict:
         start = time.perf_counter()
         projected = run_case(case)
         peer_first = time.perf_counter() - start
+        peer = trajectory(projected)
+        del projected, case  # the report table is not kept alive
     for block in blocks:
+        gc.collect()  # each side starts with the other's garbage gone
         block_runs = [launch() for _ in block]
         ours_runs += block_runs
         if args.skip_peer:
             continue
+        gc.collect()
         start = time.perf_counter()
         case = load_case(args.peer_case)
         decode = time.perf_counter() - start
         start = time.perf_counter()
         projected = run_case(case)
         wall = time.perf_counter() - start
+        peer = trajectory(projected)
+        del projected, case
         peer_runs.append({"decode_s": decode, "run_and_project_s": wall})
         pair_ratios.append(wall / statistics.median(r["wall_s"] for r in block_runs))
         console.print(f"  cinder warm run {len(peer_runs)}: {wall:.1f} s")
@@ -278,7 +285,6 @@ def measure(args, console) -> dict:
                            "run_and_project_s": stats(r["run_and_project_s"] for r in peer_runs)}
         solve["ratio_by_block"] = pair_ratios
         solve["ratio_median"] = statistics.median(pair_ratios)
-        peer = trajectory(projected)
     report["solve_vs_solve"] = solve
 
     console.print("[bold]whole process against whole process[/] (cold, A B A B)")
@@ -417,7 +423,10 @@ def print_report(report, console):
     table.add_row("sum of the parts", ms(total))
     table.add_row("CLI main(...) in a fresh interpreter (imports, load, launch, JSON)",
                   ms(cold["cli_main_s"]["median"]))
-    table.add_row("whole CLI process (median above)", ms(process["cvtlab_wall_s"]["median"]))
+    whole = process["cvtlab_wall_s"]["median"]
+    table.add_row("whole CLI process (median above)", ms(whole))
+    table.add_row("  of which interpreter start + exit (whole - main)",
+                  ms(whole - cold["cli_main_s"]["median"]))
     console.print(table)
     imports = cold["importtime"]
     table = Table(title="python -X importtime of the CLI process: self time by top-level "
