@@ -296,6 +296,8 @@ def measure(args, console) -> dict:
         document = json.loads(a["stdout"])
         pair = {"cvtlab_wall_s": a["wall_s"], "cvtlab_cpu_s": a["cpu_s"],
                 "cvtlab_final_time_s": document["summary"].get("final_time_s")}
+        if pair["cvtlab_final_time_s"] not in (None, 30.0):
+            console.print(f"[red]the CLI ran {pair['cvtlab_final_time_s']} s, not 30 s[/]")
         if not args.skip_peer:
             b = run_process(peer_command)
             inner = json.loads(b["stdout"])["timings_s"]
@@ -405,6 +407,11 @@ def print_report(report, console):
     console.print(table)
     for side in ("cvtlab", "cinder"):
         console.print(f"  [dim]{process['commands'][side]}: {process['included'][side]}[/]")
+    inner = [p["cinder_parts_s"] for p in process["pairs"] if "cinder_parts_s" in p]
+    if inner:
+        console.print("  [dim]cinder process, its own timings (median): " + ", ".join(
+            f"{key.replace('_', ' ')} {statistics.median(i[key] for i in inner):.2f} s"
+            for key in inner[0]) + "[/]")
 
     table = Table(title="cvtlab cold start in parts (fresh interpreter, median of 3)")
     table.add_column("part")
