@@ -215,17 +215,6 @@ def measure(args, console) -> dict:
                           else args.peer_repeat, "process_pairs": args.pairs},
               "targets": TARGETS}
 
-    console.print("[bold]cvtlab cold start[/] (fresh interpreters)")
-    startup = [run_process([sys.executable, "-c", "pass"])["wall_s"] for _ in range(3)]
-    probes = [json.loads(run_process(commands["probe_parts"])["stdout"]) for _ in range(3)]
-    cold = {key: stats([p[key] for p in probes]) for key in probes[0]}
-    cold["cli_main_s"] = stats(json.loads(run_process(commands["probe_cli"])["stdout"])
-                               ["cli_main_s"] for _ in range(3))
-    cold["interpreter_start_s"] = stats(startup)
-    timed = run_process(commands["importtime"])
-    cold["importtime"] = importtime_summary(timed["stderr"])
-    report["cold_start"] = cold
-
     console.print("[bold]solve against solve[/] (warm, this process)")
     launch = cvtlab_launcher()
     first = launch()
@@ -287,12 +276,16 @@ def measure(args, console) -> dict:
         solve["ratio_median"] = statistics.median(pair_ratios)
     report["solve_vs_solve"] = solve
 
-    console.print("[bold]whole process against whole process[/] (cold, A B A B)")
+    console.print("[bold]whole process against whole process[/] (cold, A B A B; cvtlab's "
+                  "cold-start parts measured beside each A)")
     peer_command = [sys.executable, str(HERE / "peer_cinder_process.py"), "--case",
                     str(args.peer_case)]
-    pairs = []
+    pairs, startup, probes, mains = [], [], [], []
     for k in range(args.pairs):
         a = run_process(commands["cli"])
+        startup.append(run_process([sys.executable, "-c", "pass"])["wall_s"])
+        probes.append(json.loads(run_process(commands["probe_parts"])["stdout"]))
+        mains.append(json.loads(run_process(commands["probe_cli"])["stdout"])["cli_main_s"])
         document = json.loads(a["stdout"])
         pair = {"cvtlab_wall_s": a["wall_s"], "cvtlab_cpu_s": a["cpu_s"],
                 "cvtlab_final_time_s": document["summary"].get("final_time_s")}
@@ -323,6 +316,10 @@ def measure(args, console) -> dict:
                        wall_ratio_median=statistics.median(p["wall_ratio"] for p in pairs),
                        cpu_ratio_median=statistics.median(p["cpu_ratio"] for p in pairs))
     report["process_vs_process"] = process
+    cold = {key: stats([p[key] for p in probes]) for key in probes[0]}
+    cold.update(cli_main_s=stats(mains), interpreter_start_s=stats(startup))
+    cold["importtime"] = importtime_summary(run_process(commands["importtime"])["stderr"])
+    report["cold_start"] = cold
 
     ours = ours_runs[-1]["columns"]
     if peer is None:
@@ -413,7 +410,8 @@ def print_report(report, console):
             f"{key.replace('_', ' ')} {statistics.median(i[key] for i in inner):.2f} s"
             for key in inner[0]) + "[/]")
 
-    table = Table(title="cvtlab cold start in parts (fresh interpreter, median of 3)")
+    table = Table(title=f"cvtlab cold start in parts (fresh interpreters beside each process "
+                        f"pair, median of {cold['cli_main_s']['n']})")
     table.add_column("part")
     table.add_column("time", justify="right")
     parts = (("interpreter start (python -c pass)", "interpreter_start_s"),

@@ -61,7 +61,8 @@ def markdown(report: dict) -> str:
              ("example load (includes building the pint unit registry)", "example_load_s"),
              ("model build", "model_build_s"), ("solve", "solve_s"),
              ("output grid", "output_s")]
-    lines += ["", "cvtlab cold start, fresh interpreter (median of 3): "
+    lines += ["", f"cvtlab cold start, fresh interpreters beside the process pairs (median of "
+              f"{cold['cli_main_s']['n']}): "
               + ", ".join(f"{label} {ms(cold[key]['median'])}" for label, key in parts)
               + f"; the CLI's `main()` as a whole {ms(cold['cli_main_s']['median'])} of the "
               f"{ms(wall['median'])} process."]
