@@ -19,9 +19,10 @@ example's header says how). One run of this script measures:
    against ``python benchmarks/peer_cinder_process.py`` (import, validate, decode with the
    compilation, run, report table, a JSON summary), alternated A B A B; wall and CPU
    (``getrusage(RUSAGE_CHILDREN)``) per process, the ratio pair by pair.
-3. cvtlab's cold start in parts, in a fresh interpreter (interpreter start, import of
-   ``cvtlab.cli.main``, of the simulate module, example load, model build, solve, output),
-   and ``python -X importtime`` of the real CLI process summed by top-level package.
+3. cvtlab's cold start in parts, in fresh interpreters run beside each process pair
+   (interpreter start, import of ``cvtlab.cli.main``, of the simulate module, example
+   load, model build, solve, output; the CLI's ``main()`` as a whole), and
+   ``python -X importtime`` of the real CLI process summed by top-level package.
 
 Then the trajectory agreement (engine rpm, speed, ratio, distance at 0.5 ... 30 s), the
 primary slip window and the shift-out time. ``--skip-peer`` runs no cinder: the agreement
@@ -324,9 +325,9 @@ def measure(args, console) -> dict:
     ours = ours_runs[-1]["columns"]
     if peer is None:
         peer = peer_from_summary(args.peer_case)
-        source = "published 0.25 s summary (reference_b_summary.csv)"
+        source = "cinder's published 0.25 s summary (reference_b_summary.csv)"
     else:
-        source = "this run (10 ms report table)"
+        source = "cinder's 10 ms report table from this run"
     summary = ours_runs[-1]["summary"]
     report["agreement"] = {
         "cinder_source": source,
@@ -447,8 +448,8 @@ def print_report(report, console):
     console.print(table)
 
     agree = report["agreement"]
-    table = Table(title=f"cvtlab ({EXAMPLE}) / cinder-cvt 1.2.0 (reference_b.json; "
-                        f"{agree['cinder_source']})")
+    table = Table(title=f"cvtlab ({EXAMPLE}) / cinder-cvt 1.2.0 (reference_b.json): "
+                        f"{agree['cinder_source']}")
     table.add_column("t (s)")
     for _, label, _ in QUANTITIES:
         table.add_column(label)

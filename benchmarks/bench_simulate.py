@@ -7,7 +7,8 @@ with the vectorised CvtModel / Drive methods (``pieces="model"``), the default w
 tabulated scalar pieces (``pieces="fast"``). Each side runs once untimed (tables built,
 caches warm), then the two alternate A B A B for ``--repeat`` pairs in one process; the
 ratio is taken pair by pair and the medians (min-max) are quoted. The two trajectories
-are compared on the output grid (they must agree: same model, same tolerances). Not a test.
+are compared on the output grid (same model and tolerances: they agree to the integration
+tolerance; the step sequences may differ). Not a test.
 
     python benchmarks/bench_simulate.py [--example baja-gx9-ch440 ...] [--repeat 5]
 """

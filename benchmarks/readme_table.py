@@ -78,9 +78,11 @@ def markdown(report: dict) -> str:
             if isinstance(cell, dict) and cell["relative_difference"] is not None:
                 worst[key] = max(worst.get(key, 0.0), abs(cell["relative_difference"]))
     slip, shift = agree["slip_window_s"], agree["shift_out_time_s"]
-    text = ", ".join(f"{k.replace('_', ' ')} {v:.1%}" for k, v in worst.items())
-    lines += ["", f"Agreement ({agree['cinder_source']}), largest difference at 0.5-30 s: "
-              f"{text}."]
+    labels = {"engine_speed_rpm": "engine speed", "vehicle_speed_mps": "vehicle speed",
+              "cvt_ratio": "ratio", "distance_m": "distance"}
+    text = ", ".join(f"{labels.get(k, k)} {v:.1%}" for k, v in worst.items())
+    lines += ["", f"Trajectory agreement with {agree['cinder_source']}: the largest relative "
+              f"difference at 0.5, 1, 2, 3, 5, 8, 10 and 30 s is {text}."]
     if slip["cinder"] and shift["cinder"]:
         lines.append(f"Primary slip window {slip['cvtlab'][0]:.2f}-{slip['cvtlab'][1]:.2f} s "
                      f"(cinder {slip['cinder'][0]:.2f}-{slip['cinder'][1]:.2f} s); shift-out "
