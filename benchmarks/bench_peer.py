@@ -75,13 +75,12 @@ def cvtlab_launcher(example: str = EXAMPLE):
     """Import cvtlab and load ``example``; return ``launch()``: one 30 s full-throttle launch
     with its full output, as a dict of the trajectory columns, summary and timing parts."""
     import cvtlab
-    from cvtlab.solvers.simulate import simulate
 
     setup = cvtlab.example(example)
 
     def launch() -> dict:
         start = time.perf_counter()
-        result = simulate(setup, duration=30.0)
+        result = cvtlab.simulate(setup, "launch", duration=30.0)
         wall = time.perf_counter() - start
         columns, summary, meta = result.columns, result.summary, result.meta
         keep = ("time_s", "engine_speed_rpm", "vehicle_speed_mps", "cvt_ratio", "distance_m",

@@ -38,11 +38,12 @@ def cvtlab_pieces(example: str):
     """Everything this script asks of cvtlab: the curve, the batch, and the force balance
     (with its travel range, ratio and drive) that the naive baselines solve."""
     import cvtlab
-    from cvtlab.api import cvt_model, drive_for, shift_curve
+    from cvtlab.api import shift_curve
     from cvtlab.solvers.shift_batch import shift_metrics_batch
 
     setup = cvtlab.example(example)
-    model, drive = cvt_model(setup), drive_for(setup)
+    built = cvtlab.build_model(setup)
+    model, drive = built.cvt, built.drive()
 
     def curve():
         c = shift_curve(setup)

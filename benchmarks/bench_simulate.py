@@ -31,13 +31,13 @@ def cvtlab_launcher(example: str):
     """Everything this script asks of cvtlab: load ``example``; return ``launch(pieces)``,
     one 30 s launch with its full output (``pieces`` selects the right-hand side)."""
     import cvtlab
-    from cvtlab.solvers.simulate import simulate
 
     setup = cvtlab.example(example)
 
     def launch(pieces: str) -> dict:
         start = time.perf_counter()
-        result = simulate(setup, duration=30.0, pieces=pieces)
+        result = cvtlab.simulate(setup, "launch", duration=30.0,
+                                 solver_options=cvtlab.SolverOptions(pieces=pieces))
         wall = time.perf_counter() - start
         columns = result.columns
         return {"wall_s": wall, "rhs_evaluations": result.meta["rhs_evaluations"],

@@ -32,14 +32,13 @@ def probe(kind: str) -> dict:
     import cvtlab.cli.main  # noqa: F401
 
     cli = time.perf_counter()
-    from cvtlab.solvers.simulate import simulate
+    import cvtlab
+    from cvtlab.solvers import simulate  # noqa: F401  (the solver's modules)
 
     imported = time.perf_counter()
-    import cvtlab
-
     setup = cvtlab.example(EXAMPLE)
     loaded = time.perf_counter()
-    result = simulate(setup, duration=30.0)
+    result = cvtlab.simulate(setup, "launch", duration=30.0)
     ran = time.perf_counter()
     json.dumps({k: v for k, v in result.summary.items() if isinstance(v, float | int | None)})
     meta = result.meta
