@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+from cvtlab.cli.options import add_load_options, add_log_options, add_set
 from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.conditions import condition, optional_condition
 from cvtlab.constants import HP, INCH, RPM
@@ -533,3 +534,96 @@ def run_log_metrics(args) -> int:
             table.add_row(label, text)
         console.print(table)
     return 0
+
+
+def register(sub) -> None:
+    """Add this module's commands to the ``cvtlab`` parser."""
+    from cvtlab.cli.sim_commands import add_scenario_options
+
+    p = sub.add_parser("examples", help="list the bundled example setups")
+    p.set_defaults(func=run_examples)
+
+    p = sub.add_parser("example", help="write a bundled example setup to a file")
+    p.add_argument("name")
+    p.add_argument("-o", "--output", help="file to write (default: print to the terminal)")
+    p.set_defaults(func=run_example)
+
+    p = sub.add_parser("check", help="validate a setup and print its geometry and engine summary")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    add_set(p)
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run_check)
+
+    p = sub.add_parser("fixed-ratio", help="the thesis's fixed-ratio model: RPM vs time")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    add_set(p)
+    p.add_argument("--ratio", default="low", help="low, mid (1:1), high or a number (default low)")
+    p.add_argument("--torque", help='constant engine torque, e.g. "100 lbf*ft" '
+                                    "(default: the setup's torque curve)")
+    p.add_argument("--duration", help='run time, e.g. "2 s" (default: 8 time constants)')
+    p.add_argument("--driven-damping", help='viscous resistance on the driven shaft, '
+                                            'e.g. "135 N*m*s/rad"')
+    p.add_argument("--equilibrium-speed", help='driver speed to settle at, e.g. "153 rpm": '
+                                               "sets the driven damping (needs --torque)")
+    p.add_argument("--no-vehicle", action="store_true",
+                   help="pulleys only, as the thesis's Adams model (no vehicle inertia/road load)")
+    p.add_argument("--csv", help="write the time series to this CSV file")
+    p.add_argument("--plot", help="write the RPM-vs-time plot (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print summary and series as JSON")
+    p.set_defaults(func=run_fixed_ratio)
+
+    p = sub.add_parser("shift-curve", help="quasi-static shift curve: engine rpm vs vehicle "
+                                          "speed from the clutch hardware")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    add_set(p)
+    add_load_options(p)
+    p.add_argument("--csv", help="write the curve's points to this CSV file")
+    p.add_argument("--plot", help="write the thesis-style plot (.png or .html)")
+    p.add_argument("--force-map", help="write the clutch force map plot (.png or .html)")
+    p.add_argument("--belt-plot", help="write belt tension / slip margin vs speed (.png/.html)")
+    p.add_argument("--json", action="store_true", help="print summary and points as JSON")
+    p.set_defaults(func=run_shift_curve)
+
+    p = sub.add_parser("compare", help="compare setups: overlaid shift curves and a table of "
+                                       "metric differences")
+    p.add_argument("setups", nargs="+", help="setup files or bundled example names; with one "
+                                             "setup, --set-b makes the second")
+    add_set(p)
+    p.add_argument("--set-b", dest="overrides_b", action="append", default=[],
+                   metavar="KEY=VALUE", help="override applied to the second (and later) setups")
+    add_load_options(p)
+    add_scenario_options(p, load_options=False)
+    p.add_argument("--plot", help="write the overlaid shift curves, or with --scenario the "
+                                  "overlaid runs (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    p.set_defaults(func=run_compare)
+
+    p = sub.add_parser("gearbox", help="the same engine and vehicle with an N-speed gearbox, "
+                                       "against the CVT (thesis section 2.1.2)")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    add_set(p)
+    p.add_argument("--ratios", help="gear ratios, comma-separated, e.g. 3.9,2.4,1.5,0.9 "
+                                    "(default: 4 gears spanning the CVT's range)")
+    p.add_argument("--shift-speed", help='upshift engine speed, e.g. "3600 rpm"')
+    p.add_argument("--shift-time", default="0.3 s", help='time with no drive per shift')
+    p.add_argument("--duration", default="30 s", help="length of the acceleration run")
+    p.add_argument("--csv", help="write the gearbox run to this CSV file")
+    p.add_argument("--plot", help="write the gearbox-vs-CVT plot (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    p.set_defaults(func=run_gearbox)
+
+    p = sub.add_parser("log-metrics", help="launch metrics of a logged run (the same ones as "
+                                           "a simulation's)")
+    p.add_argument("logs", nargs="+", help="logger files (Terps format, or CSV with --map)")
+    add_log_options(p)
+    p.add_argument("--reduction", default="8.32", help="secondary-to-wheel reduction "
+                                                       "(for the CVT ratio)")
+    p.add_argument("--ratio-range", default=None,
+                   help="CVT ratio range for the shifting band, e.g. 3.9,0.9")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.set_defaults(func=run_log_metrics)
+
+    p = sub.add_parser("demo", help="run the main job on a bundled example into a folder")
+    p.add_argument("-o", "--output", default="cvtlab-demo", help="folder (default cvtlab-demo)")
+    p.add_argument("--example", default="thesis-arctic-cat-2004", help="bundled example")
+    p.set_defaults(func=run_demo)

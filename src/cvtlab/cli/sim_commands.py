@@ -10,6 +10,7 @@ from cvtlab.cli.commands import (
     load,
     read_log,
 )
+from cvtlab.cli.options import add_log_options, add_set
 from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.conditions import condition
 from cvtlab.errors import SetupError
@@ -236,3 +237,20 @@ def compare_scenario(args, specs):
                      shift_curve=_curve_for(load(specs[0], args.overrides), runs[0]),
                      title=f"compare ({args.scenario}): " + " vs ".join(labels))
     return rows, labels
+
+
+def register(sub) -> None:
+    """Add this module's commands to the ``cvtlab`` parser."""
+    p = sub.add_parser("simulate", help="time-domain run: launch, drag race, hill, load step, "
+                                        "throttle table or cruise, with a shifting, slipping "
+                                        "CVT")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    add_set(p)
+    add_scenario_options(p, default="launch")
+    p.add_argument("--csv", help="write the time series (10 ms) to this CSV file")
+    p.add_argument("--plot", help="write the 2x2 run plot (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print summary and metadata as JSON")
+    p.add_argument("--compare-log", action="append", default=[], metavar="LOG",
+                   help="overlay a logged run and compare its metrics (repeatable)")
+    add_log_options(p)
+    p.set_defaults(func=run_simulate)

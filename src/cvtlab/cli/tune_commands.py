@@ -7,6 +7,7 @@ import shutil
 from pathlib import Path
 
 from cvtlab.cli.commands import _check_outputs, load, read_log
+from cvtlab.cli.options import add_log_options, add_set, positive_int
 from cvtlab.cli.terminal import console, new_table
 from cvtlab.errors import SetupError
 
@@ -125,3 +126,33 @@ def run_example_logs(args) -> int:
             shutil.copyfile(path, staging / path.name)
     console.print(f"wrote {len(files)} files to {target}/ ({', '.join(p.name for p in files)})")
     return 0
+
+
+def register(sub) -> None:
+    """Add this module's commands to the ``cvtlab`` parser."""
+    p = sub.add_parser("calibrate", help="fit uncertain physical parameters to logged "
+                                         "launches and write the calibrated setup")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    p.add_argument("logs", nargs="+", help="logged runs (Terps format, or CSV with --map); a "
+                                           "tunes.csv beside them gives each its window and "
+                                           "tune")
+    p.add_argument("--fit", required=True, metavar="KEY[,KEY...]",
+                   help="parameters to fit, e.g. belt.friction,primary.deadzone "
+                        "(see the README for the list)")
+    p.add_argument("--bounds", action="append", default=[], metavar="KEY=LOW,HIGH",
+                   help='bounds with units, e.g. "primary.deadzone=0 mm,6 mm" (repeatable)')
+    p.add_argument("-o", "--output", required=True, help="calibrated setup to write (.toml)")
+    p.add_argument("--plot", help="measured vs simulated runs (.png or .html)")
+    p.add_argument("--json", action="store_true", help="print the fit as JSON")
+    p.add_argument("--max-evaluations", type=positive_int, default=200,
+                   help="limit on model evaluations (default 200)")
+    p.add_argument("--no-tunes", action="store_true",
+                   help="ignore a tunes.csv beside the logs (all runs use the setup as given)")
+    add_set(p)
+    add_log_options(p)
+    p.set_defaults(func=run_calibrate)
+
+    p = sub.add_parser("example-logs", help="the bundled calibration logs (Terps Racing 2024): "
+                                            "list them, or copy them to a folder")
+    p.add_argument("-o", "--output", help="folder to copy them to")
+    p.set_defaults(func=run_example_logs)
