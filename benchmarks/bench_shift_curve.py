@@ -55,15 +55,15 @@ def cvtlab_pieces(example: str):
 
     def balance(omega, s, scale=1.0):
         """Upshift sheave balance, N: flyweights x scale - spring - belt need - friction."""
-        coefficient = float(model._at(model.flyweight_coefficient, s))
-        spring = float(model._at(model.spring_force, s))
+        coefficient = float(model.at(model.flyweight_coefficient, s))
+        spring = float(model.at(model.spring_force, s))
         need = float(model.sheave_force_required(drive.engine_torque(omega), omega, s))
         return scale * coefficient * omega**2 - spring - need
 
     def lowest_speed(s, scale=1.0):
         """Engine speed where the scaled flyweights first beat the spring and friction."""
-        push = float(model._at(model.spring_force, s)) + model.sheave_friction
-        return math.sqrt(max(push, 0.0) / (scale * float(model._at(model.flyweight_coefficient,
+        push = float(model.at(model.spring_force, s)) + model.sheave_friction
+        return math.sqrt(max(push, 0.0) / (scale * float(model.at(model.flyweight_coefficient,
                                                                    s))))
 
     return {

@@ -128,8 +128,8 @@ def test_fast_pieces_equal_cvt_model_methods(name):
         expected = [float(v) for v in model.geometry_at(s)]
         got = [geo[0], geo[1], geo[2], geo[3], geo[4], geo[1] / geo[0]]
         assert all(_close(a, b) for a, b in zip(got, expected, strict=True)), (s, got, expected)
-        assert _close(geo[5], float(model._at(model.flyweight_coefficient, s)))
-        assert _close(geo[7], float(model._at(model.flyweight_inertia, s)))
+        assert _close(geo[5], float(model.at(model.flyweight_coefficient, s)))
+        assert _close(geo[7], float(model.at(model.flyweight_inertia, s)))
         assert _close(fast.available(w, s, geo), float(model.primary_available(w, s)),
                       floor=1e-9)
         cap = 2 * model.belt_friction * geo[0] * max(fast.available(w, s, geo), 0.0) / math.cos(
@@ -224,11 +224,11 @@ def test_locked_fixed_ratio_reproduces_the_fixed_ratio_model(baja):
     for travel in (model.low_travel, model.high_travel):
         run = simulate(baja, duration=8.0, shift_model="fixed", fixed_travel=travel,
                        belt_slip=False, engine_torque=20.0, output_step=0.05, rtol=1e-10)
-        r_p = float(model._at(model.primary_radius, travel))
+        r_p = float(model.at(model.primary_radius, travel))
         reference = simulate_fixed_ratio(FixedRatioModel(
             ratio=float(model.ratio_at(travel)),
             driver_inertia=baja.engine.inertia + baja.primary.inertia + float(
-                model._at(model.flyweight_inertia, travel)),
+                model.at(model.flyweight_inertia, travel)),
             driven_inertia=build_model(baja).driven_inertia(), engine_torque=20.0,
             belt_mass=baja.belt.mass, primary_radius=r_p,
             driven_load=lambda w: _road_load_torque(baja, w)), 8.0, samples=161)

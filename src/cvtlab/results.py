@@ -19,17 +19,18 @@ import numpy as np
 from cvtlab.io.atomic import write_text
 
 
-def _jsonable(value):
+def jsonable(value):
+    """``value`` with numpy arrays and scalars as lists and floats, NaN/inf as None."""
     if isinstance(value, np.ndarray):
-        return [_jsonable(v) for v in value.tolist()]
+        return [jsonable(v) for v in value.tolist()]
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, Mapping):
-        return {k: _jsonable(v) for k, v in value.items()}
+        return {k: jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     return value
 
 
@@ -88,9 +89,9 @@ class Result:
         write_text(path, self.to_csv_text())
 
     def to_dict(self, include_columns: bool = True) -> dict:
-        out = {"summary": _jsonable(self.summary), "meta": _jsonable(self.meta)}
+        out = {"summary": jsonable(self.summary), "meta": jsonable(self.meta)}
         if include_columns:
-            out["columns"] = {k: _jsonable(v) for k, v in self.columns.items()}
+            out["columns"] = {k: jsonable(v) for k, v in self.columns.items()}
         return out
 
     def to_json(self, path=None, include_columns: bool = True) -> str:

@@ -342,10 +342,10 @@ def run_shift_curve(args) -> int:
 
         plot_belt(curve, args.belt_plot)
     if args.json:
-        from cvtlab.results import _jsonable
+        from cvtlab.results import jsonable
 
-        print(json.dumps({"summary": _jsonable(curve.summary), "meta": _jsonable(curve.meta),
-                          "points": _jsonable(_points(curve))}, indent=1))
+        print(json.dumps({"summary": jsonable(curve.summary), "meta": jsonable(curve.meta),
+                          "points": jsonable(_points(curve))}, indent=1))
         return 0
     from cvtlab.cli.display import SHIFT_CURVE_GROUPS, print_summary
 
@@ -415,9 +415,9 @@ def run_compare(args) -> int:
     else:
         rows, labels = _compare_curves(args, specs)
     if args.json:
-        from cvtlab.results import _jsonable
+        from cvtlab.results import jsonable
 
-        print(json.dumps({"setups": labels, "metrics": _jsonable(rows)}, indent=1))
+        print(json.dumps({"setups": labels, "metrics": jsonable(rows)}, indent=1))
         return 0
     names = [chr(ord("A") + i) for i in range(len(labels))]
     for name, label in zip(names, labels, strict=True):
@@ -464,10 +464,10 @@ def run_gearbox(args) -> int:
     if args.plot:
         run.plot(args.plot, curve=curve)
     if args.json:
-        from cvtlab.results import _jsonable
+        from cvtlab.results import jsonable
 
-        print(json.dumps({"gearbox": _jsonable(run.summary), "cvt": _jsonable(curve.summary),
-                          "comparison": _jsonable(comparison)}, indent=1))
+        print(json.dumps({"gearbox": jsonable(run.summary), "cvt": jsonable(curve.summary),
+                          "comparison": jsonable(comparison)}, indent=1))
         return 0
     _print_summary(f"gearbox vs CVT on {setup.name or args.setup}", comparison)
     for path in (args.csv, args.plot):
@@ -522,9 +522,9 @@ def run_log_metrics(args) -> int:
         run = read_log(path, args)
         results[path] = run_metrics(run, reduction=reduction, ratio_range=ratio_range)
     if args.json:
-        from cvtlab.results import _jsonable
+        from cvtlab.results import jsonable
 
-        print(json.dumps(_jsonable(results), indent=1))
+        print(json.dumps(jsonable(results), indent=1))
         return 0
     for path, metrics in results.items():
         table = new_table(title=f"log metrics: {path}", show_header=False)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 from cvtlab.cli.commands import (
-    _check_outputs,
     compare_runs,
     load,
     read_log,
@@ -14,6 +13,7 @@ from cvtlab.cli.options import add_log_options, add_set
 from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.conditions import condition
 from cvtlab.errors import SetupError
+from cvtlab.io.atomic import check_output
 
 SCENARIO_NAMES = ("launch", "drag", "hill", "load-step", "throttle", "cruise")
 from cvtlab.model import SHIFT_MODELS  # noqa: E402
@@ -178,8 +178,8 @@ def run_simulate(args) -> int:
     from cvtlab.metrics import format_metrics, run_metrics
 
     setup = load(args.setup, args.overrides)
-    _check_outputs(args.plot, (".png", ".html"), "--plot")
-    _check_outputs(args.csv, (".csv",), "--csv")
+    check_output(args.plot, (".png", ".html"), "--plot")
+    check_output(args.csv, (".csv",), "--csv")
     logs = [read_log(path, args) for path in args.compare_log]
     if logs and args.duration is None:
         # compare like with like: the run lasts as long as the longest log
@@ -197,14 +197,14 @@ def run_simulate(args) -> int:
     measured = {path: run_metrics(log, reduction=reduction, ratio_range=ratio_range)
                 for path, log in zip(args.compare_log, logs, strict=True)}
     if args.json:
-        from cvtlab.results import _jsonable
+        from cvtlab.results import jsonable
 
         document = result.to_dict(include_columns=False)
         if measured:
             document["simulated_metrics"] = run_metrics(result, reduction=reduction,
                                                         ratio_range=ratio_range)
             document["measured_metrics"] = measured
-        print(json.dumps(_jsonable(document), indent=1))
+        print(json.dumps(jsonable(document), indent=1))
         return 0
     from cvtlab.cli.display import SIMULATION_GROUPS, print_summary
 

@@ -6,10 +6,11 @@ import json
 import shutil
 from pathlib import Path
 
-from cvtlab.cli.commands import _check_outputs, load, read_log
+from cvtlab.cli.commands import load, read_log
 from cvtlab.cli.options import add_log_options, add_set, positive_int
 from cvtlab.cli.terminal import console, new_table
 from cvtlab.errors import SetupError
+from cvtlab.io.atomic import check_output
 
 
 def _tune_row(path: Path):
@@ -59,8 +60,8 @@ def run_calibrate(args) -> int:
     setup = load(args.setup, args.overrides)
     keys = [k.strip() for k in args.fit.split(",") if k.strip()]
     bounds = _bounds(args.bounds)
-    _check_outputs(args.output, (".toml",), "--output")
-    _check_outputs(args.plot, (".png", ".html"), "--plot")
+    check_output(args.output, (".toml",), "--output")
+    check_output(args.plot, (".png", ".html"), "--plot")
     runs = []
     for spec in args.logs:
         path = Path(spec)
@@ -80,9 +81,9 @@ def run_calibrate(args) -> int:
     if args.plot:
         result.plot(args.plot)
     if args.json:
-        from cvtlab.results import _jsonable
+        from cvtlab.results import jsonable
 
-        print(json.dumps(_jsonable({"summary": result.summary, "meta": result.meta,
+        print(json.dumps(jsonable({"summary": result.summary, "meta": result.meta,
                                     "calibration": record.calibration}), indent=1))
         return 0
     table = new_table(title=f"calibration of {setup.name or args.setup} on {len(runs)} logs")

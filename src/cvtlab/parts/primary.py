@@ -24,7 +24,7 @@ MODEL_FIELDS = {
 }
 
 
-def _check_coil_bind(section: str, installed: float, travel: float,
+def check_coil_bind(section: str, installed: float, travel: float,
                      solid: float | None) -> None:
     """The spring, compressed by the full sheave travel, must stay longer than its solid
     length (coil bind), or than zero when that is not given."""
@@ -191,7 +191,7 @@ class Primary:
         if self.max_pitch_radius <= self.min_pitch_radius:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="primary.max_pitch_radius", value=self.max_pitch_radius)
-        _check_coil_bind("primary", self.spring_installed_length, self.max_travel,
+        check_coil_bind("primary", self.spring_installed_length, self.max_travel,
                          self.spring_solid_length)
         if self.ramp is not None:
             self.ramp_profile()  # every segment checked now, not when a solver first asks

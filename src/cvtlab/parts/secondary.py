@@ -79,9 +79,9 @@ class Secondary:
         if self.max_pitch_radius <= self.min_pitch_radius:
             raise SetupError("max_pitch_radius must exceed min_pitch_radius",
                              key="secondary.max_pitch_radius", value=self.max_pitch_radius)
-        from cvtlab.parts.primary import _check_coil_bind
+        from cvtlab.parts.primary import check_coil_bind
 
-        _check_coil_bind("secondary", self.spring_installed_length, self.max_travel,
+        check_coil_bind("secondary", self.spring_installed_length, self.max_travel,
                          self.spring_solid_length)
 
     def helix_profile(self):

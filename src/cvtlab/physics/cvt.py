@@ -94,23 +94,24 @@ class CvtModel:
     def high_travel(self) -> float:
         return float(self.travel[-1])
 
-    def _at(self, table, s):
+    def at(self, table, s):
+        """A table over travel (one of this model's arrays) at travel ``s``, linear."""
         return np.interp(s, self.travel, table)
 
     def geometry_at(self, s):
         """(r_p, r_s, theta_p, theta_s, x_s, ratio) at primary travel ``s``."""
-        r_p = self._at(self.primary_radius, s)
-        r_s = self._at(self.secondary_radius, s)
-        return (r_p, r_s, self._at(self.primary_wrap, s), self._at(self.secondary_wrap, s),
-                self._at(self.secondary_travel, s), r_s / r_p)
+        r_p = self.at(self.primary_radius, s)
+        r_s = self.at(self.secondary_radius, s)
+        return (r_p, r_s, self.at(self.primary_wrap, s), self.at(self.secondary_wrap, s),
+                self.at(self.secondary_travel, s), r_s / r_p)
 
     def ratio_at(self, s):
-        return self._at(self.secondary_radius, s) / self._at(self.primary_radius, s)
+        return self.at(self.secondary_radius, s) / self.at(self.primary_radius, s)
 
     def primary_available(self, omega, s):
         """Flyweight force minus pressure-spring force, N (thesis eq 14)."""
-        return (self._at(self.flyweight_coefficient, s) * np.square(omega)
-                - self._at(self.spring_force, s))
+        return (self.at(self.flyweight_coefficient, s) * np.square(omega)
+                - self.at(self.spring_force, s))
 
     def closing_speed(self) -> float:
         """Primary speed (rad/s) at which an open clutch closes across its dead zone.
@@ -132,12 +133,12 @@ class CvtModel:
 
     def flyweight_speed_for_clamp(self, clamp, s):
         """Primary speed (rad/s) at which the available clamp equals ``clamp``."""
-        return np.sqrt((clamp + self._at(self.spring_force, s))
-                       / self._at(self.flyweight_coefficient, s))
+        return np.sqrt((clamp + self.at(self.spring_force, s))
+                       / self.at(self.flyweight_coefficient, s))
 
     def secondary_clamp(self, secondary_torque, s, direction=1.0):
         """Helix + torsion + axial spring clamp at the secondary, N."""
-        x_s = self._at(self.secondary_travel, s)
+        x_s = self.at(self.secondary_travel, s)
         return secondary_clamp_force(
             np.maximum(secondary_torque, 0.0), x_s, helix=self.helix,
             helix_radius=self.helix_radius, torque_share=self.torque_share,
@@ -154,7 +155,7 @@ class CvtModel:
         torque = np.maximum(primary_torque, 0.0)
         f_s = self.secondary_clamp(torque * ratio, s, direction)
         if self.thrust_model == "uniform":
-            return _uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
+            return uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
                                           self.secondary_half_angle)
         tc = self.belt_mass_per_length * np.square(omega * r_p)
         state = belt_closure.solve_tensions(f_s, torque / r_p, th_s, self.secondary_half_angle,
@@ -181,7 +182,7 @@ class CvtModel:
 
     def primary_capacity(self, omega, s):
         """Torque (N m) the primary clamp can hold at gross slip: 2 mu r_p F / cos(beta)."""
-        r_p = self._at(self.primary_radius, s)
+        r_p = self.at(self.primary_radius, s)
         clamp = np.maximum(self.primary_available(omega, s), 0.0)
         return belt_closure.torque_capacity(r_p, clamp, self.belt_friction,
                                             self.primary_half_angle)
@@ -214,7 +215,7 @@ class CvtModel:
         t2 = np.where(use_primary, by_primary.slack_tension, by_secondary.slack_tension)
         alpha = np.where(use_primary, by_primary.active_arc, by_secondary.active_arc)
         if self.thrust_model == "uniform":
-            required = _uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
+            required = uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
                                               self.secondary_half_angle)
         else:
             required = belt_closure.primary_clamp_required(t1, t2, alpha, th_p,
@@ -231,7 +232,7 @@ class CvtModel:
             secondary_slips=np.where(use_primary, False, by_secondary.secondary_slips))
 
 
-def _uniform_primary_clamp(secondary_clamp, primary_wrap, secondary_wrap, primary_half_angle,
+def uniform_primary_clamp(secondary_clamp, primary_wrap, secondary_wrap, primary_half_angle,
                            secondary_half_angle):
     """Uniform-tension thrust balance: F_p tan(beta_p) / theta_p = F_s tan(beta_s) / theta_s
     (docs/physics.md, the no-load closure, applied under load too: the thrust each sheave needs

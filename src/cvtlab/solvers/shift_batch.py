@@ -19,7 +19,7 @@ import numpy as np
 from cvtlab.constants import RPM
 from cvtlab.metrics import BAND_MARGIN
 from cvtlab.physics import belt as belt_closure
-from cvtlab.physics.cvt import CvtModel, _uniform_primary_clamp
+from cvtlab.physics.cvt import CvtModel, uniform_primary_clamp
 from cvtlab.solvers.roots import solve_bracketed
 
 
@@ -94,11 +94,11 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
                 if p is not None)
     s = np.linspace(model.low_travel, model.high_travel, nodes)[None, :]
     r_p, r_s, th_p, th_s, x_s, ratio = model.geometry_at(s)
-    base_spring = model._at(model.spring_force, s)
+    base_spring = model.at(model.spring_force, s)
     base_rate = (model.spring_force[-1] - model.spring_force[0]) / (
         model.travel[-1] - model.travel[0])
     scale = _column(flyweight_mass_scale, 1.0, count)
-    coefficient = scale * model._at(model.flyweight_coefficient, s)
+    coefficient = scale * model.at(model.flyweight_coefficient, s)
     if spring_rate is None and spring_preload is None:
         spring = np.broadcast_to(base_spring, (count, nodes))  # the setup's own spring
     else:  # a linear spring replaces it
@@ -128,7 +128,7 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
         cam = np.maximum(model.torque_share * torque * ratio + torsion, 0.0)
         f_s = cam / (model.helix_radius * lead) + f_axial + k_axial * x_s
         if model.thrust_model == "uniform":
-            return _uniform_primary_clamp(f_s, th_p, th_s, model.primary_half_angle,
+            return uniform_primary_clamp(f_s, th_p, th_s, model.primary_half_angle,
                                           model.secondary_half_angle)
         tc = model.belt_mass_per_length * np.square(omega * r_p)
         state = belt_closure.solve_tensions(f_s, torque / r_p, th_s,

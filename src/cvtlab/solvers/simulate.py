@@ -33,7 +33,7 @@ from cvtlab.constants import MPH
 from cvtlab.errors import CvtError, SetupError, SolverError
 from cvtlab.results import Result
 from cvtlab.solvers.simulate_model import SimulationModel
-from cvtlab.solvers.simulate_state import N_STATES
+from cvtlab.solvers.simulate_output import dense_states
 
 MAX_SEGMENTS = 20000
 #: Largest number of points on the output grid; longer runs get a coarser grid.
@@ -123,7 +123,7 @@ class SimulationResult(Result):
         segments = getattr(self, "_segments", None)
         if segments is None:
             return None
-        return _dense_states(segments, np.atleast_1d(np.asarray(times, float)))
+        return dense_states(segments, np.atleast_1d(np.asarray(times, float)))
 
 
 class _Segment:
@@ -131,16 +131,6 @@ class _Segment:
 
     def __init__(self, t0, t1, sol, mode):
         self.t0, self.t1, self.sol, self.mode = t0, t1, sol, mode
-
-
-def _dense_states(segments, times):
-    starts = [seg.t0 for seg in segments]
-    index = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
-    states = np.empty((N_STATES, times.size))
-    for k in np.unique(index):
-        sel = index == k
-        states[:, sel] = segments[k].sol(times[sel])
-    return states, index
 
 
 def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):

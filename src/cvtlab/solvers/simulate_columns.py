@@ -105,8 +105,8 @@ def segment_aux(sim, times, states, mode) -> dict | None:
     cvt = sim.model
     s = states[TRAVEL]
     ws = states[W_S]
-    r_p, r_s = cvt._at(cvt.primary_radius, s), cvt._at(cvt.secondary_radius, s)
-    jfw = cvt._at(cvt.flyweight_inertia, s)
+    r_p, r_s = cvt.at(cvt.primary_radius, s), cvt.at(cvt.secondary_radius, s)
+    jfw = cvt.at(cvt.flyweight_inertia, s)
     drp, drs, djfw = _slopes(cvt, (cvt.primary_radius, cvt.secondary_radius,
                                    cvt.flyweight_inertia), s)
     R = r_s / r_p

@@ -26,6 +26,7 @@ from cvtlab.solvers.simulate_state import (
     HIGH,
     LOCK,
     LOW,
+    N_STATES,
     SLIP,
     TRAVEL,
     W_E,
@@ -43,10 +44,17 @@ TIME_MARKS = (1.0, 2.0, 5.0, 10.0)
 CRUISE_TOLERANCE = 0.02
 
 
-def _dense_states(segments, times):
-    from cvtlab.solvers.simulate import _dense_states as dense
+def dense_states(segments, times):
+    """States (N_STATES x len(times)) from the segments' dense solutions, and the
+    segment index of each time."""
+    starts = [seg.t0 for seg in segments]
+    index = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
+    states = np.empty((N_STATES, times.size))
+    for k in np.unique(index):
+        sel = index == k
+        states[:, sel] = segments[k].sol(times[sel])
+    return states, index
 
-    return dense(segments, times)
 
 
 def _mode_label(mode):
@@ -86,11 +94,11 @@ def assemble(model, segments, transitions, output_step, last_event):
     grid = np.arange(0.0, t_final + 1e-12, output_step)
     if t_final - grid[-1] > 1e-9 * max(1.0, t_final):
         grid = np.append(grid, t_final)
-    states, index = _dense_states(segments, grid)
+    states, index = dense_states(segments, grid)
     cols = aux_columns(model, segments, grid, states, index)
     cvt = model.model
-    jfw = cvt._at(cvt.flyweight_inertia, cols["s"])
-    r_s = cvt._at(cvt.secondary_radius, cols["s"])
+    jfw = cvt.at(cvt.flyweight_inertia, cols["s"])
+    r_s = cvt.at(cvt.secondary_radius, cols["s"])
     ke = 0.5 * ((model.J0 + jfw) * cols["we"]**2
                 + (model.Jv + model.belt_mass * r_s**2) * cols["ws"]**2)
     we, ws, R, v = cols["we"], cols["ws"], cols["R"], cols["v"]
@@ -177,10 +185,10 @@ def _summary(model, segments, transitions, result, last_event):
         reached = _first_crossing(segments, time, v, mark, W_S, scale)
         if mark in SPEED_MARKS or reached is not None:
             summary[f"time_to_{mark:g}_mps_s"] = reached
-    final_states = _dense_states(segments, np.array([t_final]))[0][:, 0]
+    final_states = dense_states(segments, np.array([t_final]))[0][:, 0]
     for mark in TIME_MARKS:
         summary[f"distance_at_{mark:g}_s_m"] = (
-            float(_dense_states(segments, np.array([mark]))[0][DISTANCE, 0])
+            float(dense_states(segments, np.array([mark]))[0][DISTANCE, 0])
             if mark <= t_final + 1e-12 else None)
     finished = model.experiment.until_distance is not None and last_event == "distance"
     summary["elapsed_time_s"] = t_final if finished else None

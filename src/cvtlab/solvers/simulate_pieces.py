@@ -270,8 +270,8 @@ class ModelPieces:
         t = m.travel
         k = int(np.clip(np.searchsorted(t, s, side="right") - 1, 0, t.size - 2))
         slopes = [float((a[k + 1] - a[k]) / (t[k + 1] - t[k])) for a in self._tables]
-        return (r_p, r_s, th_p, th_s, x_s, float(m._at(m.flyweight_coefficient, s)),
-                float(m._at(m.spring_force, s)), float(m._at(m.flyweight_inertia, s)), *slopes)
+        return (r_p, r_s, th_p, th_s, x_s, float(m.at(m.flyweight_coefficient, s)),
+                float(m.at(m.spring_force, s)), float(m.at(m.flyweight_inertia, s)), *slopes)
 
     def available(self, omega, s, geo):
         return float(self.model.primary_available(omega, s))
