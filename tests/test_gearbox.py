@@ -28,7 +28,7 @@ import pytest
 import cvtlab
 from cvtlab.api import shift_curve
 from cvtlab.errors import OutputError, SetupError, SolverError
-from cvtlab.model import build_model
+from cvtlab.model import Drive, build_model
 from cvtlab.results import Result
 from cvtlab.solvers.gearbox import (
     Gearbox,
@@ -37,7 +37,7 @@ from cvtlab.solvers.gearbox import (
     default_gearbox,
     simulate_gearbox,
 )
-from cvtlab.solvers.shift_curve import Drive, ShiftCurve
+from cvtlab.solvers.shift_curve import ShiftCurve
 
 
 def cvt_model(setup):

@@ -17,10 +17,10 @@ from pathlib import Path
 
 import pytest
 
+from cvtlab.atomic import atomic_folder, atomic_path, write_text
 from cvtlab.cli.main import main
 from cvtlab.errors import OutputError
 from cvtlab.examples import example_logs
-from cvtlab.io.atomic import atomic_folder, atomic_path, write_text
 
 LOG = str(example_logs() / "8-6-24-tune1-2.log")
 
@@ -163,7 +163,7 @@ def test_sigterm_mid_write_cleans_up(tmp_path):
     script = textwrap.dedent(f"""
         import os, signal
         from cvtlab.cli.main import _exit_on_sigterm
-        from cvtlab.io.atomic import atomic_path
+        from cvtlab.atomic import atomic_path
         _exit_on_sigterm()
         with atomic_path({str(tmp_path / 'out.csv')!r}) as tmp:
             tmp.write_text("half a file")

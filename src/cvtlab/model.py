@@ -142,6 +142,44 @@ class Conditions:
 
 
 @dataclass(frozen=True)
+class Drive:
+    """What lies around the CVT, as the shift-curve solver needs it (SI, callables).
+
+    ``engine_torque(omega, throttle)`` full-throttle torque x throttle (N m);
+    ``road_load(v)`` resisting force (N) at vehicle speed v (m/s).
+    """
+
+    engine_torque: object
+    idle_speed: float
+    governed_speed: float
+    power_band: tuple[float, float]
+    power_peak_speed: float
+    reduction: float
+    wheel_radius: float
+    efficiency: float
+    road_load: object
+    #: highest engine speed with any full-throttle torque (end of the governor's droop)
+    max_speed: float | None = None
+    #: inertia on the secondary shaft: secondary + wheels + vehicle mass reflected, kg m^2
+    driven_inertia: float | None = None
+
+    def __post_init__(self):
+        if self.max_speed is None:
+            object.__setattr__(self, "max_speed", 1.03 * self.governed_speed)
+
+    def secondary_speed(self, vehicle_speed):
+        return np.asarray(vehicle_speed) * self.reduction / self.wheel_radius
+
+    def vehicle_speed(self, secondary_speed):
+        return np.asarray(secondary_speed) * self.wheel_radius / self.reduction
+
+    def load_torque(self, vehicle_speed):
+        """Road-load torque on the secondary shaft, N m."""
+        return self.road_load(vehicle_speed) * self.wheel_radius / (self.reduction
+                                                                   * self.efficiency)
+
+
+@dataclass(frozen=True)
 class EngineModel:
     """The engine as the solvers use it: the full-throttle torque table (torque scale and
     governor applied) on ``speeds`` (rad/s) with ``torques`` (N m), and its speeds."""
@@ -246,9 +284,7 @@ class Model:
 
     def drive(self, conditions: Conditions | None = None):
         """What lies around the CVT under ``conditions``, as the shift-curve, batch and
-        gearbox solvers take it (:class:`~cvtlab.solvers.shift_curve.Drive`)."""
-        from cvtlab.solvers.shift_curve import Drive
-
+        gearbox solvers take it (:class:`Drive`)."""
         conditions = conditions or Conditions()
         engine, vehicle = self.engine, self.vehicle
         return Drive(

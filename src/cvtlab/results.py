@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cvtlab.io.atomic import write_text
+from cvtlab.atomic import write_text
 
 
 def jsonable(value):

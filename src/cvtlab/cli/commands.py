@@ -1,4 +1,5 @@
-"""One function per ``cvtlab`` command. They call the public API only; no physics."""
+"""``cvtlab examples``, ``example``, ``check``, ``fixed-ratio``, ``log-metrics`` and ``demo``.
+They call the public API only; no physics."""
 
 from __future__ import annotations
 
@@ -6,35 +7,13 @@ import json
 import math
 from pathlib import Path
 
-from cvtlab.cli.options import add_load_options, add_log_options, add_set
-from cvtlab.cli.terminal import console, escape, new_table
-from cvtlab.conditions import condition, optional_condition
+from cvtlab.atomic import check_output
+from cvtlab.cli.common import load, numbers, read_log
+from cvtlab.cli.options import add_log_options, add_set
+from cvtlab.cli.terminal import console, new_table
+from cvtlab.conditions import optional_condition
 from cvtlab.constants import HP, INCH, RPM
 from cvtlab.errors import SetupError
-
-
-def load(spec: str, overrides=()):
-    """A setup file path, or the name of a bundled example."""
-    from cvtlab.examples import example, list_examples
-    from cvtlab.io.setup_file import load_setup
-
-    path = Path(spec)
-    if not path.exists() and spec in list_examples():
-        return example(spec, overrides)
-    return load_setup(path, overrides)
-
-
-def parse_option(text: str | None, dimension: str, option: str) -> float | None:
-    """A command-line quantity (``"100 lbf*ft"``) -> SI float, with a named error."""
-    from cvtlab.errors import UnitError
-    from cvtlab.units import to_si
-
-    if text is None:
-        return None
-    try:
-        return to_si(text, dimension)
-    except UnitError as exc:
-        raise UnitError(exc.detail, file="command line", key=option, value=text) from None
 
 
 def run_examples(args) -> int:
@@ -52,8 +31,8 @@ def run_examples(args) -> int:
 def run_example(args) -> int:
     import re
 
+    from cvtlab.atomic import check_output, copy_file, write_text
     from cvtlab.examples import example_path
-    from cvtlab.io.atomic import check_output, copy_file, write_text
 
     source = example_path(args.name)
     text = source.read_text(encoding="utf-8")
@@ -176,8 +155,8 @@ def run_fixed_ratio(args) -> int:
     if equilibrium is not None and damping is not None:
         raise SetupError("give --driven-damping or --equilibrium-speed, not both",
                          file="command line", key="--equilibrium-speed")
-    _check_outputs(args.plot, (".png", ".html"), "--plot")
-    _check_outputs(args.csv, (".csv",), "--csv")
+    check_output(args.plot, (".png", ".html"), "--plot")
+    check_output(args.csv, (".csv",), "--csv")
     result = fixed_ratio(setup, args.ratio, torque=torque, duration=duration,
                          driven_damping=damping or 0.0, equilibrium_speed=equilibrium,
                          include_vehicle=not args.no_vehicle)
@@ -198,26 +177,9 @@ def run_fixed_ratio(args) -> int:
     return 0
 
 
-def _check_outputs(path: str | None, suffixes: tuple[str, ...], option: str) -> None:
-    from cvtlab.io.atomic import check_output
-
-    check_output(path, suffixes, option)
-
-
-def _print_summary(title: str, summary: dict) -> None:
-    table = new_table(title=title, show_header=False)
-    table.add_column("metric")
-    table.add_column("value", justify="right")
-    for key, value in summary.items():
-        if isinstance(value, float):
-            value = f"{value:.6g}"
-        table.add_row(key, str(value))
-    console.print(table)
-
-
 def run_demo(args) -> int:
+    from cvtlab.atomic import atomic_folder
     from cvtlab.examples import example
-    from cvtlab.io.atomic import atomic_folder
 
     setup = example(args.example)
     target = Path(args.output)
@@ -232,7 +194,7 @@ def run_demo(args) -> int:
 
 def _write_demo(setup, folder: Path) -> None:
     from cvtlab.api import fixed_ratio
-    from cvtlab.io.atomic import write_text
+    from cvtlab.atomic import write_text
 
     summary = check_summary(setup)
 
@@ -301,221 +263,11 @@ def _write_demo(setup, folder: Path) -> None:
                   f"{ls['energy_balance_residual']:.1e}, {ls['wall_time_s'] * 1e3:.0f} ms)")
 
 
-def load_options(args) -> dict:
-    """Throttle, grade, payload, snow, mode and direction of a quasi-static run."""
-    return dict(throttle=condition("throttle", args.throttle, option="--throttle"),
-                grade=optional_condition("grade", args.grade, option="--grade"),
-                extra_mass=optional_condition("extra_mass", args.extra_mass,
-                                              option="--extra-mass") or 0.0,
-                snow_condition=args.snow, mode=args.mode, direction=args.direction)
-
-
-def _points(result) -> list[dict]:
-    names = result.column_names
-    out = []
-    for row in zip(*(result[n] for n in names), strict=True):
-        out.append({n: (v.item() if hasattr(v, "item") else v) for n, v in zip(names, row,
-                                                                               strict=True)})
-    return out
-
-
-def run_shift_curve(args) -> int:
-    from cvtlab.api import force_map, shift_curve
-
-    setup = load(args.setup, args.overrides)
-    options = load_options(args)
-    for path, option in ((args.plot, "--plot"), (args.force_map, "--force-map"),
-                         (args.belt_plot, "--belt-plot")):
-        _check_outputs(path, (".png", ".html"), option)
-    _check_outputs(args.csv, (".csv",), "--csv")
-    curve = shift_curve(setup, **options)
-    if args.csv:
-        curve.to_csv(args.csv)
-    if args.plot:
-        curve.plot(args.plot)
-    if args.force_map:
-        from cvtlab.plotting.shift_curve import plot_force_map
-
-        plot_force_map(force_map(setup, throttle=options["throttle"]), args.force_map)
-    if args.belt_plot:
-        from cvtlab.plotting.shift_curve import plot_belt
-
-        plot_belt(curve, args.belt_plot)
-    if args.json:
-        from cvtlab.results import jsonable
-
-        print(json.dumps({"summary": jsonable(curve.summary), "meta": jsonable(curve.meta),
-                          "points": jsonable(_points(curve))}, indent=1))
-        return 0
-    from cvtlab.cli.display import SHIFT_CURVE_GROUPS, print_summary
-
-    print_summary(console, f"shift curve of {setup.name or args.setup} ({options['mode']}, "
-                  f"{options['direction']}shift)", curve.summary, SHIFT_CURVE_GROUPS)
-    for path in (args.csv, args.plot, args.force_map, args.belt_plot):
-        if path:
-            console.print(f"wrote {path}")
-    return 0
-
-
-COMPARE_METRICS = ("engagement_speed_rpm", "launch_speed_rpm", "shift_out_speed_rpm",
-                   "shift_out_vehicle_speed_mps", "held_shift_speed_rpm",
-                   "held_shift_spread_rpm", "shift_end_vehicle_speed_mps",
-                   "top_vehicle_speed_mps", "top_speed_engine_rpm", "overrev_at_top_speed_rpm",
-                   "power_band_share")
-
-
-def compare_runs(args, specs, run, metrics, *, skip_empty=False):
-    """Load every setup (``--set`` on all, ``--set-b`` on the second and later), ``run``
-    each, and tabulate ``metrics`` of their summaries against the first."""
-    results, labels = [], []
-    from cvtlab.io.overrides import override_setup
-
-    for index, spec in enumerate(specs):
-        setup = load(spec, args.overrides)
-        if index > 0 and args.overrides_b:
-            setup = override_setup(setup, args.overrides_b, option="--set-b")
-        results.append(run(setup))
-        label = setup.name or spec
-        if index > 0 and args.overrides_b:
-            label += " + " + ", ".join(args.overrides_b)
-        labels.append(label)
-    rows = []
-    for metric in metrics:
-        values = [result.summary.get(metric) for result in results]
-        if skip_empty and all(v is None for v in values):
-            continue
-        base = values[0]
-        deltas = [None if v is None or base is None else v - base for v in values[1:]]
-        rows.append({"metric": metric, "values": values, "differences": deltas})
-    return results, labels, rows
-
-
-def _compare_curves(args, specs):
-    from cvtlab.api import shift_curve
-
-    options = load_options(args)
-    curves, labels, rows = compare_runs(args, specs, lambda setup: shift_curve(setup, **options),
-                                        COMPARE_METRICS)
-    if args.plot:
-        curves[0].plot(args.plot, overlays=curves[1:], labels=labels[1:],
-                       title="compare: " + " vs ".join(labels))
-    return rows, labels
-
-
-def run_compare(args) -> int:
-    if len(args.setups) == 1 and not args.overrides_b:
-        raise SetupError("compare needs two setups, or one setup and --set-b overrides",
-                         file="command line", key="setups", value=args.setups)
-    specs = list(args.setups) if len(args.setups) > 1 else args.setups * 2
-    _check_outputs(args.plot, (".png", ".html"), "--plot")
-    if args.scenario:
-        from cvtlab.cli.sim_commands import compare_scenario
-
-        rows, labels = compare_scenario(args, specs)
-    else:
-        rows, labels = _compare_curves(args, specs)
-    if args.json:
-        from cvtlab.results import jsonable
-
-        print(json.dumps({"setups": labels, "metrics": jsonable(rows)}, indent=1))
-        return 0
-    names = [chr(ord("A") + i) for i in range(len(labels))]
-    for name, label in zip(names, labels, strict=True):
-        console.print(f"[bold]{name}[/]: {escape(label)}")
-    table = new_table(title="compare (differences against A)")
-    table.add_column("metric")
-    for name in names:
-        table.add_column(name, justify="right")
-    for name in names[1:]:
-        table.add_column(f"{name} - A", justify="right")
-
-    def show(value):
-        return "—" if value is None else f"{value:.4g}"
-
-    for row in rows:
-        table.add_row(row["metric"], *(show(v) for v in row["values"]),
-                      *(show(d) for d in row["differences"]))
-    console.print(table)
-    if args.plot:
-        console.print(f"wrote {args.plot}")
-    return 0
-
-
-def run_gearbox(args) -> int:
-    from cvtlab.api import gearbox_comparison
-
-    setup = load(args.setup, args.overrides)
-    ratios = None
-    if args.ratios:
-        try:
-            ratios = [float(r) for r in args.ratios.split(",")]
-        except ValueError:
-            raise SetupError("expected comma-separated numbers, e.g. 3.9,2.4,1.5,0.9",
-                             file="command line", key="--ratios", value=args.ratios) from None
-    shift_speed = optional_condition("shift_speed", args.shift_speed, option="--shift-speed")
-    shift_time = condition("shift_time", args.shift_time, option="--shift-time")
-    duration = condition("duration", args.duration, option="--duration")
-    _check_outputs(args.plot, (".png", ".html"), "--plot")
-    _check_outputs(args.csv, (".csv",), "--csv")
-    run, curve, comparison = gearbox_comparison(setup, ratios, shift_speed=shift_speed,
-                                                shift_time=shift_time, duration=duration)
-    if args.csv:
-        run.to_csv(args.csv)
-    if args.plot:
-        run.plot(args.plot, curve=curve)
-    if args.json:
-        from cvtlab.results import jsonable
-
-        print(json.dumps({"gearbox": jsonable(run.summary), "cvt": jsonable(curve.summary),
-                          "comparison": jsonable(comparison)}, indent=1))
-        return 0
-    _print_summary(f"gearbox vs CVT on {setup.name or args.setup}", comparison)
-    for path in (args.csv, args.plot):
-        if path:
-            console.print(f"wrote {path}")
-    return 0
-
-
-def _numbers(text: str, option: str, count: int | None = None) -> list[float]:
-    try:
-        values = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise SetupError("expected comma-separated numbers", file="command line", key=option,
-                         value=text) from None
-    if count is not None and len(values) != count:
-        raise SetupError(f"expected {count} numbers", file="command line", key=option,
-                         value=text)
-    return values
-
-
-def _pairs(text: str, option: str) -> dict[str, str]:
-    """``"a=x,b=y"`` -> {"a": "x", "b": "y"}."""
-    found = {}
-    for item in text.split(","):
-        key, _, value = item.partition("=")
-        if not value.strip() or not key.strip():
-            raise SetupError("expected NAME=VALUE pairs separated by commas", file="command line",
-                             key=option, value=text)
-        found[key.strip()] = value.strip()
-    return found
-
-
-def read_log(path: str, args):
-    """A log file as a LogRun (:func:`cvtlab.io.logs.read_log`) from the log options."""
-    from cvtlab.io.logs import read_log as read
-
-    window = tuple(_numbers(args.window, "--window", 2)) if args.window else None
-    mapping = _pairs(args.map, "--map") if args.map else None
-    units = _pairs(args.units, "--units") if getattr(args, "units", None) else None
-    return read(path, engine=args.engine, wheel=args.wheel, window=window, mapping=mapping,
-                units=units)
-
-
 def run_log_metrics(args) -> int:
     from cvtlab.metrics import format_metrics, run_metrics
 
-    reduction = _numbers(args.reduction, "--reduction", 1)[0]
-    ratio_range = tuple(_numbers(args.ratio_range, "--ratio-range", 2)) \
+    reduction = numbers(args.reduction, "--reduction", 1)[0]
+    ratio_range = tuple(numbers(args.ratio_range, "--ratio-range", 2)) \
         if args.ratio_range else None
     results = {}
     for path in args.logs:
@@ -538,8 +290,6 @@ def run_log_metrics(args) -> int:
 
 def register(sub) -> None:
     """Add this module's commands to the ``cvtlab`` parser."""
-    from cvtlab.cli.sim_commands import add_scenario_options
-
     p = sub.add_parser("examples", help="list the bundled example setups")
     p.set_defaults(func=run_examples)
 
@@ -571,46 +321,6 @@ def register(sub) -> None:
     p.add_argument("--plot", help="write the RPM-vs-time plot (.png or .html)")
     p.add_argument("--json", action="store_true", help="print summary and series as JSON")
     p.set_defaults(func=run_fixed_ratio)
-
-    p = sub.add_parser("shift-curve", help="quasi-static shift curve: engine rpm vs vehicle "
-                                          "speed from the clutch hardware")
-    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
-    add_set(p)
-    add_load_options(p)
-    p.add_argument("--csv", help="write the curve's points to this CSV file")
-    p.add_argument("--plot", help="write the thesis-style plot (.png or .html)")
-    p.add_argument("--force-map", help="write the clutch force map plot (.png or .html)")
-    p.add_argument("--belt-plot", help="write belt tension / slip margin vs speed (.png/.html)")
-    p.add_argument("--json", action="store_true", help="print summary and points as JSON")
-    p.set_defaults(func=run_shift_curve)
-
-    p = sub.add_parser("compare", help="compare setups: overlaid shift curves and a table of "
-                                       "metric differences")
-    p.add_argument("setups", nargs="+", help="setup files or bundled example names; with one "
-                                             "setup, --set-b makes the second")
-    add_set(p)
-    p.add_argument("--set-b", dest="overrides_b", action="append", default=[],
-                   metavar="KEY=VALUE", help="override applied to the second (and later) setups")
-    add_load_options(p)
-    add_scenario_options(p, load_options=False)
-    p.add_argument("--plot", help="write the overlaid shift curves, or with --scenario the "
-                                  "overlaid runs (.png or .html)")
-    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
-    p.set_defaults(func=run_compare)
-
-    p = sub.add_parser("gearbox", help="the same engine and vehicle with an N-speed gearbox, "
-                                       "against the CVT (thesis section 2.1.2)")
-    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
-    add_set(p)
-    p.add_argument("--ratios", help="gear ratios, comma-separated, e.g. 3.9,2.4,1.5,0.9 "
-                                    "(default: 4 gears spanning the CVT's range)")
-    p.add_argument("--shift-speed", help='upshift engine speed, e.g. "3600 rpm"')
-    p.add_argument("--shift-time", default="0.3 s", help='time with no drive per shift')
-    p.add_argument("--duration", default="30 s", help="length of the acceleration run")
-    p.add_argument("--csv", help="write the gearbox run to this CSV file")
-    p.add_argument("--plot", help="write the gearbox-vs-CVT plot (.png or .html)")
-    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
-    p.set_defaults(func=run_gearbox)
 
     p = sub.add_parser("log-metrics", help="launch metrics of a logged run (the same ones as "
                                            "a simulation's)")

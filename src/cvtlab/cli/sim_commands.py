@@ -4,16 +4,12 @@ from __future__ import annotations
 
 import json
 
-from cvtlab.cli.commands import (
-    compare_runs,
-    load,
-    read_log,
-)
+from cvtlab.atomic import check_output
+from cvtlab.cli.common import compare_runs, load, read_log
 from cvtlab.cli.options import add_log_options, add_set
 from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.conditions import condition
 from cvtlab.errors import SetupError
-from cvtlab.io.atomic import check_output
 
 SCENARIO_NAMES = ("launch", "drag", "hill", "load-step", "throttle", "cruise")
 from cvtlab.model import SHIFT_MODELS  # noqa: E402

@@ -6,11 +6,11 @@ import json
 import shutil
 from pathlib import Path
 
-from cvtlab.cli.commands import load, read_log
+from cvtlab.atomic import check_output
+from cvtlab.cli.common import load, read_log
 from cvtlab.cli.options import add_log_options, add_set, positive_int
 from cvtlab.cli.terminal import console, new_table
 from cvtlab.errors import SetupError
-from cvtlab.io.atomic import check_output
 
 
 def _tune_row(path: Path):
@@ -26,7 +26,7 @@ def _tune_row(path: Path):
 
 def _bounds(items) -> dict:
     """``KEY=LOW,HIGH`` (quantities in the parameter's dimension) -> {key: (lo, hi)} SI."""
-    from cvtlab.cli.commands import parse_option
+    from cvtlab.cli.common import parse_option
     from cvtlab.tuning.parameters import parameter
 
     found = {}
@@ -75,7 +75,7 @@ def run_calibrate(args) -> int:
     result = calibrate(setup, runs, keys, bounds=bounds, progress=not args.json,
                        max_evaluations=args.max_evaluations)
     record = calibrated_setup(result)
-    from cvtlab.io.atomic import write_text
+    from cvtlab.atomic import write_text
 
     write_text(args.output, setup_to_toml(record))
     if args.plot:
@@ -119,7 +119,7 @@ def run_example_logs(args) -> int:
         for path in files:
             console.print(str(path))
         return 0
-    from cvtlab.io.atomic import atomic_folder
+    from cvtlab.atomic import atomic_folder
 
     target = Path(args.output)
     with atomic_folder(target, "-o") as staging:

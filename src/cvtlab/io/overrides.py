@@ -49,7 +49,7 @@ def parse_override(item, option: str = "--set") -> tuple[str, Any]:
 
 
 def _field(key: str, option: str):
-    from cvtlab.io.setup_file import unknown_key
+    from cvtlab.io.fields import unknown_key
     from cvtlab.parts import SECTIONS
     from cvtlab.parts.spec import part_fields
 
@@ -84,7 +84,7 @@ def override_setup(setup, overrides, option: str = "--set"):
     >>> round(steeper.secondary.helix_angle * 180 / 3.141592653589793, 6)
     34.0
     """
-    from cvtlab.io.setup_file import check_geometry, read_field
+    from cvtlab.io.fields import check_geometry, read_field
 
     changes: dict[str, dict] = {}
     annotations = dict(setup.annotations)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from cvtlab.io.atomic import write_text
+from cvtlab.atomic import write_text
 from cvtlab.parts import SECTIONS
 from cvtlab.parts.spec import part_fields
 from cvtlab.units import example_unit, format_quantity

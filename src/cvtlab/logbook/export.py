@@ -10,8 +10,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from cvtlab.atomic import atomic_path, write_text
 from cvtlab.errors import OutputError
-from cvtlab.io.atomic import atomic_path, write_text
 from cvtlab.logbook.errors import LogbookError
 from cvtlab.logbook.hashing import sha256_hex
 

@@ -10,8 +10,8 @@ import html
 import io
 from pathlib import Path
 
+from cvtlab.atomic import atomic_path, write_text
 from cvtlab.errors import OutputError
-from cvtlab.io.atomic import atomic_path, write_text
 
 EXTENSIONS = (".png", ".html")
 

@@ -2,7 +2,7 @@
 
 Thesis Figures 11-12: a stepped gearbox's engine climbs each gear line past the power
 peak and drops at each upshift, while the CVT holds it on the peak. :func:`simulate_gearbox`
-accelerates the same vehicle (a :class:`~cvtlab.solvers.shift_curve.Drive`) from rest with
+accelerates the same vehicle (a :class:`~cvtlab.model.Drive`) from rest with
 a gearbox instead of the CVT; :func:`compare_cvt_gearbox` sets it against a ShiftCurve.
 
 Model (one degree of freedom, the vehicle speed v; G = ratios[i] x drive.reduction the

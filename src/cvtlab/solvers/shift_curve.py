@@ -25,56 +25,17 @@ Upshift (``direction="up"``) and backshift (``"down"``) differ by the helix butt
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from cvtlab.constants import MPH, RPM
 from cvtlab.errors import SetupError, SolverError
+from cvtlab.model import Conditions, Drive
 from cvtlab.numerics import brent
 from cvtlab.physics.cvt import CvtModel
 from cvtlab.results import Result
 from cvtlab.solvers.roots import solve_bracketed
 
 PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
-
-
-@dataclass(frozen=True)
-class Drive:
-    """What lies around the CVT, as the shift-curve solver needs it (SI, callables).
-
-    ``engine_torque(omega, throttle)`` full-throttle torque x throttle (N m);
-    ``road_load(v)`` resisting force (N) at vehicle speed v (m/s).
-    """
-
-    engine_torque: object
-    idle_speed: float
-    governed_speed: float
-    power_band: tuple[float, float]
-    power_peak_speed: float
-    reduction: float
-    wheel_radius: float
-    efficiency: float
-    road_load: object
-    #: highest engine speed with any full-throttle torque (end of the governor's droop)
-    max_speed: float | None = None
-    #: inertia on the secondary shaft: secondary + wheels + vehicle mass reflected, kg m^2
-    driven_inertia: float | None = None
-
-    def __post_init__(self):
-        if self.max_speed is None:
-            object.__setattr__(self, "max_speed", 1.03 * self.governed_speed)
-
-    def secondary_speed(self, vehicle_speed):
-        return np.asarray(vehicle_speed) * self.reduction / self.wheel_radius
-
-    def vehicle_speed(self, secondary_speed):
-        return np.asarray(secondary_speed) * self.wheel_radius / self.reduction
-
-    def load_torque(self, vehicle_speed):
-        """Road-load torque on the secondary shaft, N m."""
-        return self.road_load(vehicle_speed) * self.wheel_radius / (self.reduction
-                                                                   * self.efficiency)
 
 
 class ShiftCurve(Result):
@@ -514,8 +475,6 @@ def shift_curve(built, conditions=None, *, throttle: float = 1.0, mode: str = "a
                 direction: str = "up", points: int = 200) -> ShiftCurve:
     """The quasi-static shift curve of a :class:`~cvtlab.model.Model` under ``conditions``
     (:class:`~cvtlab.model.Conditions`; default: the setup's own grade and snow)."""
-    from cvtlab.model import Conditions
-
     conditions = conditions or Conditions()
     curve = solve_shift_curve(built.cvt, built.drive(conditions), throttle=throttle,
                               mode=mode, direction=direction, points=points)

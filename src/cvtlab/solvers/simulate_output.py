@@ -15,6 +15,7 @@ import numpy as np
 from cvtlab.constants import MPH, RPM
 from cvtlab.errors import warn
 from cvtlab.numerics import brent
+from cvtlab.solvers.simulate_result import SimulationResult, dense_states
 from cvtlab.solvers.simulate_state import (
     DISTANCE,
     E_DRIVELINE,
@@ -26,7 +27,6 @@ from cvtlab.solvers.simulate_state import (
     HIGH,
     LOCK,
     LOW,
-    N_STATES,
     SLIP,
     TRAVEL,
     W_E,
@@ -42,19 +42,6 @@ TIME_MARKS = (1.0, 2.0, 5.0, 10.0)
 #: A held speed counts as held when the mean error over the step's last quarter is within
 #: this share of it.
 CRUISE_TOLERANCE = 0.02
-
-
-def dense_states(segments, times):
-    """States (N_STATES x len(times)) from the segments' dense solutions, and the
-    segment index of each time."""
-    starts = [seg.t0 for seg in segments]
-    index = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
-    states = np.empty((N_STATES, times.size))
-    for k in np.unique(index):
-        sel = index == k
-        states[:, sel] = segments[k].sol(times[sel])
-    return states, index
-
 
 
 def _mode_label(mode):
@@ -88,7 +75,6 @@ def aux_columns(model, segments, grid, states, index) -> dict:
 def assemble(model, segments, transitions, output_step, last_event):
     """The :class:`SimulationResult` of an integrated run: the output grid's columns from
     the dense solution and the summary."""
-    from cvtlab.solvers.simulate import SimulationResult
 
     t_final = segments[-1].t1
     grid = np.arange(0.0, t_final + 1e-12, output_step)
