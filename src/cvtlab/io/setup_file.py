@@ -22,7 +22,8 @@ from cvtlab.units import example_unit
 TOP_LEVEL_TEXT = ("name", "description", "source")
 #: Keys of the optional ``[calibration]`` record (written by ``cvtlab calibrate``): text or
 #: lists of text; numbers there are text with their units, like everywhere.
-CALIBRATION_KEYS = ("method", "date", "fitted", "logs", "residuals", "metrics", "note")
+CALIBRATION_KEYS = ("method", "date", "fitted", "logs", "residuals", "metrics", "note",
+                    "parameters", "standard_errors", "correlation")
 PROVENANCE_KEYS = ("source", "estimated", "note")
 
 
@@ -77,10 +78,15 @@ def _read_calibration(raw, file: str) -> dict:
     for key, value in raw.items():
         if key not in CALIBRATION_KEYS:
             raise unknown_key(file, f"calibration.{key}", key, CALIBRATION_KEYS)
+        if key == "correlation":
+            continue
         items = value if isinstance(value, list) else [value]
         if not all(isinstance(item, str) for item in items):
             raise SetupError("expected text or a list of text (numbers as text with units)",
                              file=file, key=f"calibration.{key}", value=value)
+    from cvtlab.io.calibration_record import read_covariance
+
+    read_covariance(raw, file)
     return dict(raw)
 
 

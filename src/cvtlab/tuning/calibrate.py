@@ -406,4 +406,21 @@ def calibrated_setup(result, *, date=None):
         "metrics": [f"residual rms {result.summary['residual_rms']:.4g} (dimensionless; "
                     f"residuals scaled by {scales})"],
     }
+    calibration.update(_covariance_entries(result))
     return dataclasses.replace(setup, annotations=annotations, calibration=calibration)
+
+
+def _covariance_entries(result) -> dict:
+    """The covariance of the parameters the data pinned (finite error, off their bounds):
+    what :mod:`cvtlab.tuning.bands` carries to predictions."""
+    from cvtlab.tuning.bands import covariance_record
+
+    keys = result.meta["keys"]
+    pinned = [i for i, (error, on_bound) in enumerate(zip(result["std_error"],
+                                                          result["on_bound"], strict=True))
+              if np.isfinite(error) and not on_bound]
+    if not pinned:
+        return {}
+    correlation = np.asarray(result.meta["correlation"], dtype=float)[np.ix_(pinned, pinned)]
+    return covariance_record([keys[i] for i in pinned],
+                             [float(result["std_error"][i]) for i in pinned], correlation)
