@@ -30,6 +30,16 @@ Definitions (module constants, echoed in the result):
   reports how long in ``held_shift_on_governor_s``). The **spread** is the 90th minus
   the 10th percentile of the same samples.
 
+* The **shape of the shift** is the median engine speed in CVT-ratio bins
+  (:data:`RATIO_BIN_EDGES`: 3.0, 2.5, 2.0, 1.6, 1.3, 1.1, 1.0, 0.9), over the samples with
+  the wheels above ``move_threshold_rpm`` (the bins reach down to the launch, where the
+  ratio floor of the held shift would cut them off); a bin holds the ratios ``high >= r >
+  low`` and needs :data:`RATIO_BIN_MIN_SAMPLES` samples, else it is NaN. Keys
+  ``ratio_bin_3_2.5_engine_speed_rpm`` ... ``ratio_bin_1_0.9_engine_speed_rpm``; engine rpm
+  against ratio is how a tuner reads a shift.
+* ``held_shift_1_3_speed_rpm`` is the held shift speed over the plain band of ratio 1 to 3,
+  the same on every tune, so that no comparison depends on a band the model moves.
+
 The same definitions serve a quasi-static shift curve, through its time series
 (:meth:`cvtlab.solvers.shift_curve.ShiftCurve.launch_trace`).
 """
@@ -49,6 +59,51 @@ MOVE_THRESHOLD_RPM = 20.0
 RATIO_FLOOR_RPM = 50.0
 SMOOTH_S = 0.1
 BAND_MARGIN = 0.1
+#: CVT-ratio bin edges of the shift-shape metric, from low gear to overdrive
+RATIO_BIN_EDGES = (3.0, 2.5, 2.0, 1.6, 1.3, 1.1, 1.0, 0.9)
+RATIO_BIN_MIN_SAMPLES = 3
+#: the plain held-shift band (ratio 1 to 3)
+PLAIN_BAND = (1.0, 3.0)
+
+
+def ratio_bin_keys(edges=RATIO_BIN_EDGES) -> list[str]:
+    """Metric keys of the ratio bins, from low gear to overdrive.
+
+    >>> ratio_bin_keys((3.0, 2.5, 2.0))
+    ['ratio_bin_3_2.5_engine_speed_rpm', 'ratio_bin_2.5_2_engine_speed_rpm']
+    """
+    return [f"ratio_bin_{high:g}_{low:g}_engine_speed_rpm"
+            for high, low in zip(edges[:-1], edges[1:], strict=True)]
+
+
+def ratio_bins(engine, ratio, edges=RATIO_BIN_EDGES) -> dict[str, float]:
+    """Median engine speed (rpm) in each CVT-ratio bin ``high >= ratio > low``.
+
+    Parameters
+    ----------
+    engine, ratio : array_like
+        Engine speed (rpm) and CVT ratio per sample; NaN ratios count in no bin.
+    edges : sequence of float
+        Decreasing bin edges.
+
+    Examples
+    --------
+    >>> ratio = np.linspace(3.2, 0.85, 236)
+    >>> bins = ratio_bins(3000 + 100 * ratio, ratio, (3.0, 2.0, 1.0))
+    >>> [round(v) for v in bins.values()]
+    [3250, 3150]
+    """
+    engine, ratio = np.asarray(engine, float), np.asarray(ratio, float)
+    if any(b >= a for a, b in zip(edges[:-1], edges[1:], strict=True)):
+        raise SetupError("expected decreasing ratio bin edges", key="ratio_bin_edges",
+                         value=tuple(edges))
+    ok = np.isfinite(engine) & np.isfinite(ratio)
+    out = {}
+    for key, high, low in zip(ratio_bin_keys(edges), edges[:-1], edges[1:], strict=True):
+        inside = ok & (ratio <= high) & (ratio > low)
+        out[key] = (float(np.median(engine[inside])) if inside.sum() >= RATIO_BIN_MIN_SAMPLES
+                    else math.nan)
+    return out
 
 
 def _column(run, name: str, required: bool = True):
@@ -126,7 +181,8 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
                 distance_times_s=(1, 2, 3, 5), wheel_radius=None, shift_band=None,
                 ratio_range=None, governed_speed_rpm=None,
                 move_threshold_rpm=MOVE_THRESHOLD_RPM,
-                ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S) -> dict:
+                ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S,
+                ratio_bin_edges=RATIO_BIN_EDGES) -> dict:
     """Launch metrics of a logged or simulated run (definitions: module docstring).
 
     Parameters
@@ -154,13 +210,16 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         Wheel speed that counts as moving; wheel speed above which the ratio counts.
     smooth_s : float
         Moving-median window (0: none).
+    ratio_bin_edges : sequence of float
+        Edges of the shift-shape bins (:func:`ratio_bins`).
 
     Returns
     -------
     dict
         ``launch_speed_rpm`` (engine speed when the wheels start to turn),
         ``move_time_s``, ``held_shift_speed_rpm``, ``held_shift_band``,
-        ``held_shift_band_source``, ``held_shift_duration_s``, the threshold
+        ``held_shift_band_source``, ``held_shift_duration_s``,
+        ``held_shift_1_3_speed_rpm``, the ratio bins (:func:`ratio_bin_keys`), the threshold
         times, ``distance_at_{T}_s_m``, ``lowest_ratio``, ``lowest_ratio_time_s``,
         ``max_engine_speed_rpm``, and the settings used. Unreached thresholds
         are NaN.
@@ -198,18 +257,20 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
     out["launch_speed_rpm"] = _at(t, engine, t_move)
     out["move_time_s"] = t_move
 
-    turning = np.isfinite(wheel) & (wheel >= ratio_floor_rpm)
-    ratio = np.full(t.shape, np.nan)
+    moving = np.isfinite(wheel) & (wheel > move_threshold_rpm)
+    cvt_ratio = np.full(t.shape, np.nan)
     if reduction is not None:
-        ratio[turning] = engine[turning] / (wheel[turning] * reduction)
+        cvt_ratio[moving] = engine[moving] / (wheel[moving] * reduction)
         source = "engine / (wheel x reduction)"
     elif secondary is not None:
         secondary = moving_median(secondary[keep], half)
-        ratio[turning] = engine[turning] / secondary[turning]
+        cvt_ratio[moving] = engine[moving] / secondary[moving]
         source = "engine / secondary"
     else:
         source = "none (pass reduction)"
-    ratio[~np.isfinite(ratio) | (ratio <= 0)] = np.nan
+    cvt_ratio[~np.isfinite(cvt_ratio) | (cvt_ratio <= 0)] = np.nan
+    # the held shift and the ratio extremes count from the ratio floor (a firmer grip)
+    ratio = np.where(np.isfinite(wheel) & (wheel >= ratio_floor_rpm), cvt_ratio, np.nan)
     has_ratio = bool(np.isfinite(ratio).any())
 
     if shift_band is not None:
@@ -227,6 +288,10 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
     if governed_speed_rpm is not None:
         governed = engine >= _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9)
     inside = in_band & ~governed
+    plain = (np.isfinite(ratio) & (ratio > PLAIN_BAND[0]) & (ratio < PLAIN_BAND[1])
+             & np.isfinite(engine) & ~governed)
+    out["held_shift_1_3_speed_rpm"] = (float(np.median(engine[plain])) if plain.any()
+                                       else math.nan)
     held = engine[inside]
     out["held_shift_speed_rpm"] = float(np.median(held)) if held.size else math.nan
     out["held_shift_spread_rpm"] = (float(np.percentile(held, 90) - np.percentile(held, 10))
@@ -255,6 +320,7 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         out["lowest_ratio"], out["lowest_ratio_time_s"] = float(ratio[k]), float(t[k])
     else:
         out["lowest_ratio"] = out["lowest_ratio_time_s"] = math.nan
+    out.update(ratio_bins(engine, cvt_ratio, tuple(ratio_bin_edges)))
     out["max_engine_speed_rpm"] = (float(np.nanmax(engine)) if np.isfinite(engine).any()
                                    else math.nan)
     out.update(ratio_source=source, reduction=reduction, move_threshold_rpm=move_threshold_rpm,
@@ -265,7 +331,8 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
 _LABELS = {"launch_speed_rpm": "launch speed (wheels start to turn)",
            "move_time_s": "wheels start to turn at",
            "held_shift_speed_rpm": "held shift speed (median in band)",
-           "held_shift_band": "shift band (CVT ratio)", "lowest_ratio": "lowest CVT ratio",
+           "held_shift_band": "shift band (CVT ratio)",
+           "held_shift_1_3_speed_rpm": "held shift speed (ratio 1 to 3)", "lowest_ratio": "lowest CVT ratio",
            "max_engine_speed_rpm": "max engine speed", "move_threshold_rpm": "moving from (wheel)",
            "ratio_floor_rpm": "ratio counted from (wheel)", "smooth_s": "median smoothing window"}
 
@@ -290,6 +357,9 @@ def format_metrics(metrics: Mapping) -> list[tuple[str, str]]:
     rows = []
     for key, value in metrics.items():
         label = _LABELS.get(key)
+        if label is None and key.startswith("ratio_bin_"):
+            high, low = key[len("ratio_bin_"):].split("_")[:2]
+            label = f"engine speed at ratio {high} to {low}"
         if label is None:
             label = key
             for unit in ("_rpm", "_s", "_m"):

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cvtlab.constants import RPM
 from cvtlab.errors import SetupError
 from cvtlab.numerics import Pchip
 from cvtlab.parts.spec import flag, number, quantity, special, text
@@ -95,12 +96,36 @@ class Engine:
     governed_speed: float | None = quantity(
         "angular_speed", "Governor / rev-limiter speed; default: the top of the torque curve.",
         minimum=0.0, exclusive_minimum=True, unit="rpm", optional=True)
+    governor_band: float | None = quantity(
+        "angular_speed", "Proportional (mechanical flyweight) governor: the governor closes "
+        "the throttle from full at governed_speed - governor_band to shut at governed_speed, "
+        "which is then the no-load speed (a droop of governor_band / governed_speed). "
+        "Default: none, only a 3 % droop above governed_speed (an electronic limiter).",
+        minimum=0.0, exclusive_minimum=True, unit="rpm", optional=True)
+    governor_exponent: float = number(
+        "Shape of the governor's torque cut over its band: torque fraction 1 - x^p with x the "
+        "depth into the band (0 at its start, 1 at the no-load speed). p = 1: torque in "
+        "proportion to the throttle the governor leaves; p = 2: a linear governor on a "
+        "throttle whose torque is flat near wide open, T/T_wot = phi (2 - phi).",
+        default=2.0, minimum=0.5, maximum=4.0)
     torque_scale: float = number("Multiplies the whole torque curve (altitude, restrictor, "
                                  "calibration).", default=1.0, minimum=0.0,
                                  exclusive_minimum=True, maximum=3.0)
     source: str = text("Where the numbers come from.")
     estimated: bool = flag("True when the numbers are typical values, not measured.")
     note: str = text("Free text: assumptions and reasons.")
+
+    def __post_init__(self):
+        if self.governor_band is None:
+            return
+        if self.governed_speed is None:
+            raise SetupError("a governor band needs the governed (no-load) speed: add "
+                             "governed_speed", key="engine.governor_band",
+                             value=f"{self.governor_band / RPM:g} rpm")
+        if self.governor_band >= self.governed_speed:
+            raise SetupError(f"expected a band below the {self.governed_speed / RPM:g} rpm "
+                             "governed speed", key="engine.governor_band",
+                             value=f"{self.governor_band / RPM:g} rpm")
 
     @property
     def curve(self) -> TorqueCurve:
@@ -120,24 +145,44 @@ class Engine:
         fade_end = 1.1 * self.curve.speeds[-1]
         if self.governed_speed is None:
             return fade_end
+        if self.governor_band is not None:
+            return min(self.governed_speed, fade_end)
         return min((1.0 + GOVERNOR_DROOP) * self.governed_speed, fade_end)
 
     def torque(self, speed, throttle: float = 1.0):
         """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle and torque_scale.
 
-        Above the governed speed the governor cuts the torque linearly to zero
-        over GOVERNOR_DROOP x governed speed (a 3 % droop).
+        With a ``governor_band`` the mechanical governor takes the fraction ``x^p`` of the
+        torque away, ``x`` the depth into the band below the no-load (governed) speed and
+        ``p`` the ``governor_exponent``: a proportional governor, whose speed droops with
+        load (docs/physics.md, "Governor"). Without one, the torque is cut linearly
+        to zero over GOVERNOR_DROOP x the governed speed above it (a 3 % droop).
         """
         speed = np.asarray(speed, dtype=float)
         torque = throttle * self.torque_scale * np.asarray(self.curve.torque(speed))
-        if self.governed_speed is not None:
+        if self.governed_speed is not None and self.governor_band is not None:
+            depth = np.clip(1.0 - (self.governed_speed - speed) / self.governor_band, 0.0, 1.0)
+            torque = torque * (1.0 - depth ** self.governor_exponent)
+        elif self.governed_speed is not None:
             band = GOVERNOR_DROOP * self.governed_speed
             torque = torque * np.clip((self.governed_speed + band - speed) / band, 0.0, 1.0)
         return float(torque) if np.ndim(torque) == 0 else torque
 
-    def power_peak(self) -> tuple[float, float]:
-        speed, power = self.curve.power_peak()
-        return speed, power * self.torque_scale
+    def _delivered_power(self, points: int = 4001):
+        top = min(self.max_speed, self.curve.speeds[-1])
+        grid = np.linspace(self.curve.speeds[0], top, points)
+        return grid, grid * np.asarray(self.torque(grid), float)
 
-    def power_band(self) -> tuple[float, float]:
-        return self.curve.power_band()
+    def power_peak(self) -> tuple[float, float]:
+        """(speed rad/s, power W) of the peak of the power delivered at full throttle (the
+        torque scale and the governor included)."""
+        grid, power = self._delivered_power()
+        index = int(np.argmax(power))
+        return float(grid[index]), float(power[index])
+
+    def power_band(self, fraction: float = POWER_BAND_FRACTION) -> tuple[float, float]:
+        """(low, high) engine speeds, rad/s, where the delivered power is at least
+        ``fraction`` of its peak."""
+        grid, power = self._delivered_power()
+        inside = grid[power >= fraction * power.max()]
+        return float(inside[0]), float(inside[-1])
