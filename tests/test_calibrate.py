@@ -23,6 +23,7 @@ import pytest
 
 import cvtlab
 from cvtlab.cli.main import main
+from cvtlab.constants import RPM
 from cvtlab.errors import SetupError
 from cvtlab.examples import example_logs
 from cvtlab.io.logs import calibration_logs
@@ -62,14 +63,15 @@ def _synthetic_log(setup, seed, duration=5.0, noise=True):
 @pytest.mark.parametrize("noise, tolerance", [(False, 1e-4), (True, 0.05)])
 def test_calibration_recovers_known_parameters_from_a_simulated_log(noise, tolerance):
     # Noise-free, the fit must return the truth (to the optimizer's xtol); with 20 rpm / 3 rpm
-    # of noise on 100 Hz samples within 5 %: the noise biases the threshold metrics (the
-    # wheels "start to turn" early in noise), which the Jacobian's error bars do not include.
+    # of noise on 100 Hz samples within 5 %. The misfit is the traces and the held median,
+    # which noise does not bias (threshold times are biased: the wheels "start to turn"
+    # early in noise, which the Jacobian's error bars do not include).
     truth = {"belt.friction": 0.7, "vehicle.rolling_resistance": 0.04}
     true_setup = cvtlab.example("baja-gx9-ch440", [f"{k}={v}" for k, v in truth.items()])
     logs = [(_synthetic_log(true_setup, seed, noise=noise), []) for seed in (1, 2)]
     start = cvtlab.example("baja-gx9-ch440", ["belt.friction=0.5",
                                               "vehicle.rolling_resistance=0.02"])
-    result = calibrate(start, logs, list(truth))
+    result = calibrate(start, logs, list(truth), residuals=("traces", "held"))
     for k, key in enumerate(truth):
         fitted, error = result["fitted"][k], result["std_error"][k]
         print(f"\nnoise {noise}, {key}: true {truth[key]}, fitted {fitted:.6g} +- {error:.2g}")
@@ -79,6 +81,37 @@ def test_calibration_recovers_known_parameters_from_a_simulated_log(noise, toler
     corr = np.array(result.meta["correlation"])
     assert corr.shape == (2, 2) and corr[0, 0] == pytest.approx(1.0)
     assert result.setup.belt.friction == pytest.approx(result["fitted"][0])
+
+
+TWO_TUNES = {"38 deg / hole 6": ["secondary.helix_angle=38 deg",
+                                   "secondary.torsion_preload_hole=6"],
+             "28 deg / hole 4": ["secondary.helix_angle=28 deg",
+                                 "secondary.torsion_preload_hole=4"]}
+
+
+def test_two_tune_fit_recovers_shift_rate_and_governor():
+    # Issue 10: known shift-rate (sheave damping) and governor parameters, two tunes, two
+    # noisy 100 Hz "logs" each at two idles, fitted back with the default misfit (shape
+    # bins per tune, held, t300, launch). Tolerance: 3 standard errors and 15 %.
+    truth = {"primary.sheave_damping": 14000.0, "engine.governor_band": 600 * RPM}
+    truth_text = ["primary.sheave_damping=14000 N*s/m", "engine.governor_band=600 rpm"]
+    runs = []
+    for n, (label, tune) in enumerate(TWO_TUNES.items()):
+        for k, idle in enumerate((1980, 2100)):
+            overrides = [*tune, f"engine.idle_speed={idle} rpm"]
+            true_setup = cvtlab.example("baja-gx9-ch440", overrides + truth_text)
+            log = _synthetic_log(true_setup, 10 * n + k, duration=6.0)
+            runs.append(LoggedRun(log, f"{label} idle {idle}", overrides, label))
+    start = cvtlab.example("baja-gx9-ch440", ["primary.sheave_damping=5000 N*s/m",
+                                              "engine.governor_band=900 rpm"])
+    result = calibrate(start, runs, list(truth))
+    for k, key in enumerate(truth):
+        fitted, error = result["fitted"][k], result["std_error"][k]
+        print(f"\n{key}: true {truth[key]:.6g}, fitted {fitted:.6g} +- {error:.3g} "
+              f"({result.summary[key + '_status']})")
+        assert abs(fitted - truth[key]) < max(3 * error, 1e-9)
+        assert fitted == pytest.approx(truth[key], rel=0.15)
+    assert [row["tune"] for row in result.summary["per_tune"]] == list(TWO_TUNES)
 
 
 def test_calibration_errors():

@@ -270,7 +270,7 @@ def test_lag_model_shift_limited_by_the_belt_capacity(baja):
     holds: the belt then stays at zero slip at its capacity (mode ``limit``) and relocks."""
     # the belt friction before calibration (0.5) leaves the belt short of capacity
     weak_belt = cvtlab.example("baja-gx9-ch440", ["belt.friction=0.5"])
-    run = simulate(weak_belt, duration=8.0, shift_model="lag", output_step=0.001)
+    run = simulate(weak_belt, duration=8.0, shift_model="lag", output_step=2e-4)
     transitions = run.meta["transitions"]
     windows = [(a["time_s"], b["time_s"])
                for a, b in zip(transitions, transitions[1:], strict=False) if "limit" in a["mode"]]

@@ -8,9 +8,12 @@ every README command, ~220 bad inputs and 2,400 random valid setups).
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from cvtlab.cli.main import main
+from cvtlab.errors import SolverError
 from cvtlab.parts import SECTIONS
 from cvtlab.parts.spec import part_fields
 from cvtlab.units import example_unit
@@ -159,9 +162,15 @@ def test_engagement_in_the_governor_droop_is_found_by_curve_and_run():
     def simulate(setup, duration):
         return cvtlab.simulate(setup, "launch", duration=duration)
 
-    # 55 g per arm: the flyweights beat the spring at 3859 rpm, above the governed 3800 rpm
-    # but inside its 3 % droop (torque until 3914 rpm): both solvers must engage there
-    setup = cvtlab.example(EXAMPLE, ["primary.flyweight_mass=55 g"])
+    # 55 g per arm: the flyweights beat the spring at 3859 rpm, above the governed 3800 rpm.
+    # With an electronic limiter's 3 % droop (torque until 3914 rpm) both solvers must engage
+    # there; with the car's mechanical governor (no torque at 3800 rpm) both must say that
+    # the clutch never engages.
+    governed = cvtlab.example(EXAMPLE, ["primary.flyweight_mass=55 g"])
+    with pytest.raises(SolverError, match="never engages"):
+        shift_curve(governed)
+    setup = dataclasses.replace(governed, engine=dataclasses.replace(governed.engine,
+                                                                     governor_band=None))
     curve = shift_curve(setup).summary
     run = simulate(setup, duration=6.0).summary
     assert curve["engagement_speed_rpm"] == pytest.approx(3859, abs=2)
@@ -174,14 +183,16 @@ def test_held_shift_means_the_same_in_the_curve_the_batch_and_the_run(name):
     """One definition (cvtlab.metrics: median over time in the shifting band, governed time
     left out): the quasi-static curve, the batch and the 30 s launch agree to 1 % (the
     launch's engine inertia and shift lag are the difference; the thesis example ends its
-    shift on the governor, which both leave out)."""
+    shift on the governor, which both leave out). The launch runs with the default sheave
+    damping (1500 N*s/m): the Baja car's calibrated 8.4 kN*s/m belt resistance lags its
+    shift by a further 1.5 %, which is physics, not a second definition."""
     import cvtlab
     from cvtlab.api import shift_curve, shift_metrics
 
     def simulate(setup, duration):
         return cvtlab.simulate(setup, "launch", duration=duration)
 
-    setup = cvtlab.example(name)
+    setup = cvtlab.example(name, ["primary.sheave_damping=1500 N*s/m"])
     curve = shift_curve(setup).summary["held_shift_speed_rpm"]
     batch = shift_metrics(setup, nodes=161)["held_shift_speed_rpm"][0]
     run = simulate(setup, duration=30.0).summary["held_shift_speed_rpm"]

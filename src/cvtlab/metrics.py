@@ -332,7 +332,8 @@ _LABELS = {"launch_speed_rpm": "launch speed (wheels start to turn)",
            "move_time_s": "wheels start to turn at",
            "held_shift_speed_rpm": "held shift speed (median in band)",
            "held_shift_band": "shift band (CVT ratio)",
-           "held_shift_1_3_speed_rpm": "held shift speed (ratio 1 to 3)", "lowest_ratio": "lowest CVT ratio",
+           "held_shift_1_3_speed_rpm": "held shift speed (ratio 1 to 3)",
+           "lowest_ratio": "lowest CVT ratio",
            "max_engine_speed_rpm": "max engine speed", "move_threshold_rpm": "moving from (wheel)",
            "ratio_floor_rpm": "ratio counted from (wheel)", "smooth_s": "median smoothing window"}
 

@@ -6,10 +6,12 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
+
 from cvtlab.atomic import check_output
 from cvtlab.cli.common import load, read_log
 from cvtlab.cli.options import add_log_options, add_set, positive_int
-from cvtlab.cli.terminal import console, new_table
+from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.errors import SetupError
 
 
@@ -53,13 +55,52 @@ def _bounds(items) -> dict:
     return found
 
 
+def _priors(items) -> dict:
+    """``KEY=MEAN+-SIGMA`` (quantities in the parameter's dimension) -> {key: (m, s)} SI."""
+    from cvtlab.cli.common import parse_option
+    from cvtlab.tuning.parameters import parameter
+
+    found = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        mean_text, pm, sigma_text = text.partition("+-")
+        if not sep or not pm:
+            raise SetupError("expected KEY=MEAN+-SIGMA, e.g. "
+                             "'secondary.torsion_hole_pitch=24 deg+-6 deg'",
+                             file="command line", key="--prior", value=item)
+        p = parameter(key)
+        values = []
+        for part in (mean_text, sigma_text):
+            part = part.strip()
+            if p.dimension == "dimensionless":
+                try:
+                    values.append(float(part))
+                except ValueError:
+                    raise SetupError("expected a number", file="command line",
+                                     key=f"--prior {key}", value=part) from None
+            else:
+                values.append(parse_option(part, p.dimension, f"--prior {key}"))
+        found[key] = tuple(values)
+    return found
+
+
 def run_calibrate(args) -> int:
     from cvtlab.io.toml_writer import setup_to_toml
-    from cvtlab.tuning.calibrate import LoggedRun, calibrate, calibrated_setup, tune_overrides
+    from cvtlab.tuning.calibrate import (
+        LoggedRun,
+        calibrate,
+        calibrated_setup,
+        residual_lines,
+        tune_label,
+        tune_overrides,
+    )
 
     setup = load(args.setup, args.overrides)
     keys = [k.strip() for k in args.fit.split(",") if k.strip()]
     bounds = _bounds(args.bounds)
+    priors = _priors(args.prior)
+    residuals = [r.strip() for r in args.residuals.split(",") if r.strip()]
     check_output(args.output, (".toml",), "--output")
     check_output(args.plot, (".png", ".html"), "--plot")
     runs = []
@@ -69,11 +110,12 @@ def run_calibrate(args) -> int:
             raise SetupError("log file not found", file=spec)
         row = None if args.no_tunes or args.map else _tune_row(path)
         overrides = tune_overrides(row, setup) if row else []
-        runs.append(LoggedRun(read_log(spec, args), path.name, overrides))
+        runs.append(LoggedRun(read_log(spec, args), path.name, overrides,
+                              tune_label(row) if row else None))
         if overrides and not args.json:
             console.print(f"{path.name}: tune from tunes.csv ({'; '.join(overrides)})")
-    result = calibrate(setup, runs, keys, bounds=bounds, progress=not args.json,
-                       max_evaluations=args.max_evaluations)
+    result = calibrate(setup, runs, keys, bounds=bounds, priors=priors, residuals=residuals,
+                       progress=not args.json, max_evaluations=args.max_evaluations)
     record = calibrated_setup(result)
     from cvtlab.atomic import write_text
 
@@ -87,20 +129,22 @@ def run_calibrate(args) -> int:
                                     "calibration": record.calibration}), indent=1))
         return 0
     table = new_table(title=f"calibration of {setup.name or args.setup} on {len(runs)} logs")
-    for column in ("parameter", "start", "fitted", "std error", "bounds"):
-        table.add_column(column, justify="left" if column == "parameter" else "right")
-    from cvtlab.tuning.parameters import PARAMETERS
+    for column in ("parameter", "start", "fitted", "std error", "status", "bounds"):
+        table.add_column(column, justify="left" if column in ("parameter", "status")
+                         else "right", no_wrap=column in ("parameter", "fitted"))
+    from cvtlab.tuning.parameters import parameter
 
     for k, key in enumerate(result.meta["keys"]):
-        p = PARAMETERS[key]
+        p = parameter(key)
         low, high = result["low_bound"][k], result["high_bound"][k]
         error = result["std_error"][k]
         table.add_row(key, p.text(result["initial"][k]), p.text(result["fitted"][k]),
-                      "on bound" if result["on_bound"][k] else p.text(error, 2),
-                      f"{p.text(low, 3)} .. {p.text(high, 3)}")
+                      p.text(error, 2) if np.isfinite(error) else "-",
+                      result.summary[f"{key}_status"], f"{p.text(low, 3)} .. {p.text(high, 3)}")
     console.print(table)
-    for line in record.calibration["residuals"]:
-        console.print("  " + line)
+    _print_correlations(result)
+    for line in residual_lines(result):
+        console.print("  " + escape(line))
     console.print(f"residual rms {result.summary['residual_rms']:.4g} after "
                   f"{result.summary['evaluations']} evaluations "
                   f"({result.summary['optimizer_message']})")
@@ -108,6 +152,15 @@ def run_calibrate(args) -> int:
         if path:
             console.print(f"wrote {path}")
     return 0
+
+
+def _print_correlations(result, threshold: float = 0.5) -> None:
+    keys, corr = result.meta["keys"], np.asarray(result.meta["correlation"])
+    strong = [(abs(corr[i, j]), keys[i], keys[j], corr[i, j]) for i in range(len(keys))
+              for j in range(i + 1, len(keys)) if abs(corr[i, j]) >= threshold]
+    if strong:
+        console.print("strong correlations: " + "; ".join(
+            f"{a} ~ {b} {c:+.2f}" for _, a, b, c in sorted(strong, reverse=True)))
 
 
 def run_example_logs(args) -> int:
@@ -145,6 +198,12 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True, help="calibrated setup to write (.toml)")
     p.add_argument("--plot", help="measured vs simulated runs (.png or .html)")
     p.add_argument("--json", action="store_true", help="print the fit as JSON")
+    p.add_argument("--prior", action="append", default=[], metavar="KEY=MEAN+-SIGMA",
+                   help='a fitted parameter known roughly, e.g. '
+                        '"secondary.torsion_hole_pitch=24 deg+-6 deg" (repeatable)')
+    p.add_argument("--residuals", default="bins,held,t300,launch",
+                   help="misfit terms: bins (shift shape per tune), held, t300, launch, "
+                        "traces (default bins,held,t300,launch)")
     p.add_argument("--max-evaluations", type=positive_int, default=200,
                    help="limit on model evaluations (default 200)")
     p.add_argument("--no-tunes", action="store_true",

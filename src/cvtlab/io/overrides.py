@@ -6,6 +6,9 @@ field's own reader (the one the setup file uses, so units and ranges are checked
 the parts are rebuilt with :func:`dataclasses.replace` (so their own checks run again) and
 the geometry is checked. Nothing is written out and parsed back.
 
+One entry of a list of tables is named by its index: ``primary.ramp[2].angle=-19.7 deg``
+changes the angle of the third ramp segment (the keys the setup file's errors use).
+
 A field that replaces an alternative clears it: ``secondary.helix_angle`` on a setup with
 ``helix_segments`` drops the segments, ``primary.spring_rate`` replaces ``spring_points``,
 ``belt.pitch_length`` replaces ``outside_length`` (and each the other way round).
@@ -14,6 +17,7 @@ A field that replaces an alternative clears it: ``secondary.helix_angle`` on a s
 from __future__ import annotations
 
 import dataclasses
+import re
 import tomllib
 from typing import Any
 
@@ -29,6 +33,8 @@ ALTERNATIVES = {
     "belt.pitch_length": ("belt.outside_length",),
     "belt.outside_length": ("belt.pitch_length",),
     "engine.torque_curve": ("engine.torque_curve_file",),
+    "secondary.torsion_preload": ("secondary.torsion_preload_hole",),
+    "secondary.torsion_preload_hole": ("secondary.torsion_preload",),
 }
 
 
@@ -48,12 +54,49 @@ def parse_override(item, option: str = "--set") -> tuple[str, Any]:
     return key, value
 
 
+_ENTRY = re.compile(r"^(\w+)\.(\w+)\[(\d+)\]\.(\w+)$")
+
+
+def table_entry(key: str):
+    """``"primary.ramp[2].angle"`` -> ("primary", "ramp", 2, "angle"), else None."""
+    match = _ENTRY.match(key)
+    if match is None:
+        return None
+    section, name, index, entry = match.groups()
+    return section, name, int(index), entry
+
+
+def _entry_dimension(key: str, field, setup, option: str) -> tuple:
+    """(index, entry key, dimension) of ``SECTION.FIELD[i].KEY`` on ``setup``."""
+    from cvtlab.io.fields import unknown_key
+
+    _, name, index, entry = table_entry(key)
+    if field.metadata["kind"] != "table_list":
+        raise SetupError(f"{name} is not a list of tables; index only those", file=option,
+                         key=key)
+    items = getattr(getattr(setup, key.split(".")[0]), name) or ()
+    if index >= len(items):
+        raise SetupError(f"there are {len(items)} entries (indices 0 to {len(items) - 1})",
+                         file=option, key=key, value=index)
+    keys = field.metadata["keys"]
+    if entry not in keys:
+        raise unknown_key(option, key, entry, keys)
+    return index, entry, keys[entry]
+
+
+def _with_entry(items: tuple, index: int, entry: str, value) -> tuple:
+    changed = [dict(item) for item in items]
+    changed[index][entry] = value
+    return tuple(changed)
+
+
 def _field(key: str, option: str):
     from cvtlab.io.fields import unknown_key
     from cvtlab.parts import SECTIONS
     from cvtlab.parts.spec import part_fields
 
-    parts = key.split(".")
+    entry = table_entry(key)
+    parts = [entry[0], entry[1]] if entry else key.split(".")
     if len(parts) != 2:
         raise SetupError("expected SECTION.FIELD, e.g. primary.spring_rate", file=option,
                          key=key)
@@ -91,9 +134,14 @@ def override_setup(setup, overrides, option: str = "--set"):
     for item in overrides:
         key, value = parse_override(item, option)
         section, name, field = _field(key, option)
+        section_changes = changes.setdefault(section, {})
+        if table_entry(key):
+            read = _entry_value(setup, key, field, value, option, section_changes.get(name))
+            section_changes[name] = read
+            annotations[key] = {"source": f"{option} {key}={value}"}
+            continue
         base_dir = setup.path.parent if setup.path is not None else None
         read = read_field(field, value, option, key, base_dir, {})
-        section_changes = changes.setdefault(section, {})
         section_changes[name] = read
         for other in ALTERNATIVES.get(key, ()):
             other_section, other_name = other.split(".")
@@ -114,12 +162,37 @@ def override_setup(setup, overrides, option: str = "--set"):
     return new
 
 
+def _entry_value(setup, key, field, value, option, pending):
+    """The list of tables of ``key``'s field with the indexed entry set to ``value``."""
+    from cvtlab.errors import UnitError
+    from cvtlab.units import to_si
+
+    index, entry, dimension = _entry_dimension(key, field, setup, option)
+    if dimension in ("text", "flag") or dimension.endswith(" list"):
+        raise SetupError("only quantities of a table entry can be overridden one at a time; "
+                         f"set the whole {field.name} instead", file=option, key=key)
+    try:
+        si = to_si(value, dimension)
+    except UnitError as exc:
+        raise UnitError(exc.detail, file=option, key=key, value=value) from None
+    section = key.split(".")[0]
+    items = pending if pending is not None else getattr(getattr(setup, section), field.name)
+    return _with_entry(items, index, entry, si)
+
+
 def with_values(setup, values: dict):
     """A copy of ``setup`` with SI ``values`` ``{"belt.friction": 0.6, ...}`` set (no
     parsing: for optimizers and sweeps); parts are rebuilt with :func:`dataclasses.replace`,
     so their own checks run again."""
     changes: dict = {}
     for key, value in values.items():
+        entry = table_entry(key)
+        if entry:
+            section, name, index, sub = entry
+            fields = changes.setdefault(section, {})
+            items = fields.get(name, getattr(getattr(setup, section), name))
+            fields[name] = _with_entry(items, index, sub, float(value))
+            continue
         section, name = key.split(".", 1)
         changes.setdefault(section, {})[name] = float(value)
     parts = {section: dataclasses.replace(getattr(setup, section), **fields)

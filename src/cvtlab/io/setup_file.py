@@ -36,6 +36,11 @@ def _build_part(section: str, raw: Any, file: str, base_dir: Path | None,
     for key in raw:
         if key not in fields:
             raise unknown_key(file, f"{section}.{key}", key, fields)
+    for derived, source in getattr(cls, "DERIVED_FIELDS", {}).items():
+        if derived in raw and source in raw:
+            raise SetupError(f"give {derived} or {source}, not both ({source} sets "
+                             f"{derived})", file=file, key=f"{section}.{derived}",
+                             value=raw[derived])
     values = {}
     for name, field in fields.items():
         key_path = f"{section}.{name}"

@@ -53,10 +53,13 @@ def _table_value(value, dimension: str):
 
 def _section(setup, section: str, cls) -> dict:
     part = getattr(setup, section)
+    derived = getattr(cls, "DERIVED_FIELDS", {})
     table: dict = {}
     for field in part_fields(cls):
         value = getattr(part, field.name)
         if field.name == "torque_curve_file":
+            continue
+        if field.name in derived and getattr(part, derived[field.name]) is not None:
             continue
         if field.name == "torque_curve":
             table["torque_curve"] = [

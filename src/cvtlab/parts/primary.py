@@ -85,9 +85,10 @@ class Primary:
         "between points, extended with the end slopes).", {"length": "length", "force": "force"},
         required=("length", "force"))
     sheave_damping: float | None = quantity(
-        "linear_damping", "Viscous damping c of the moving sheave in the time-domain force "
-        "model, c ds/dt = F_available - F_required (default 1500 N*s/m: a 25-45 ms shift "
-        "time constant; a calibration parameter).", minimum=0.0, exclusive_minimum=True,
+        "linear_damping", "Resistance of the shift to its rate, c ds/dt = F_available - "
+        "F_required in the time-domain force model: mostly the rubber belt's resistance to "
+        "sliding radially in the sheaves as its pitch radius changes (default 1500 N*s/m; a "
+        "calibration parameter).", minimum=0.0, exclusive_minimum=True,
         unit="N*s/m", optional=True)
     spring_solid_length: float | None = quantity(
         "length", "Pressure spring length with its coils touching (coil bind); the spring "

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from cvtlab.constants import DEG
 from cvtlab.errors import SetupError
-from cvtlab.parts.spec import flag, number, quantity, special, text
+from cvtlab.parts.spec import flag, integer, number, quantity, special, text
 
 
 @dataclass(frozen=True)
@@ -18,9 +19,6 @@ class Secondary:
                                    "the helix.", minimum=0.0, exclusive_minimum=True, unit="mm")
     torsion_rate: float = quantity("torsion_stiffness", "Torsion rate of the secondary spring.",
                                    minimum=0.0, unit="lbf*in/deg")
-    torsion_preload: float = quantity("angle", "Initial twist of the secondary spring at "
-                                      "travel 0 (pretension hole).", minimum=0.0,
-                                      maximum=720 * DEG, unit="deg")
     spring_rate: float = quantity("stiffness", "Axial (compression) rate of the secondary "
                                   "spring.", minimum=0.0, unit="lbf/in")
     spring_free_length: float = quantity("length", "Secondary spring free length.",
@@ -38,6 +36,21 @@ class Secondary:
                                         minimum=1 * DEG, maximum=30 * DEG, unit="deg")
     inertia: float = quantity("inertia", "Rotating inertia of the secondary clutch.",
                               minimum=0.0, exclusive_minimum=True, unit="kg*m^2")
+    torsion_preload: float | None = quantity(
+        "angle", "Initial twist of the secondary spring at travel 0 (the pretension). Give "
+        "this or `torsion_preload_hole`.", minimum=0.0, maximum=720 * DEG, unit="deg",
+        optional=True)
+    torsion_preload_hole: int | None = integer(
+        "Pretension hole the torsion spring's end sits in; the twist is then (hole - "
+        "`torsion_hole_zero`) x `torsion_hole_pitch`. Give this or `torsion_preload`.",
+        default=None, minimum=0, maximum=50)
+    torsion_hole_pitch: float | None = quantity(
+        "angle", "Twist from one pretension hole to the next (with `torsion_preload_hole`).",
+        minimum=0.0, exclusive_minimum=True, maximum=180 * DEG, unit="deg", optional=True)
+    torsion_hole_zero: float | None = number(
+        "The (possibly fractional) hole number at which the spring would be untwisted, with "
+        "`torsion_preload_hole` (3.5 on a Gaged GX9 secondary: hole 4 is half a pitch).",
+        minimum=-50.0, maximum=50.0, optional=True)
     helix_angle: float | None = quantity(
         "angle", "Single-angle helix (cam) ramp angle from the plane normal to the shaft; "
         "lower angle = more clamp = higher shift rpm. Use this or `helix_segments`.",
@@ -65,7 +78,11 @@ class Secondary:
     estimated: bool = flag("True when the numbers are typical values, not measured.")
     note: str = text("Free text: assumptions and reasons.")
 
+    #: fields computed from others when those are given (the writer leaves them out)
+    DERIVED_FIELDS: ClassVar[dict] = {"torsion_preload": "torsion_preload_hole"}
+
     def __post_init__(self):
+        self._set_pretension()
         if (self.helix_angle is None) == (self.helix_segments is None):
             raise SetupError("give exactly one of secondary.helix_angle and "
                              "secondary.helix_segments", key="secondary.helix_angle",
@@ -83,6 +100,29 @@ class Secondary:
 
         check_coil_bind("secondary", self.spring_installed_length, self.max_travel,
                          self.spring_solid_length)
+
+    def _set_pretension(self):
+        """The twist from the hole, when a hole is given (the hole wins: a part rebuilt with
+        :func:`dataclasses.replace` carries the twist it computed before)."""
+        if self.torsion_preload_hole is None:
+            if self.torsion_preload is None:
+                raise SetupError("give secondary.torsion_preload (a twist) or "
+                                 "secondary.torsion_preload_hole with torsion_hole_pitch and "
+                                 "torsion_hole_zero", key="secondary.torsion_preload")
+            return
+        missing = [name for name in ("torsion_hole_pitch", "torsion_hole_zero")
+                   if getattr(self, name) is None]
+        if missing:
+            raise SetupError(f"a pretension hole needs {' and '.join(missing)} to give the "
+                             "twist", key=f"secondary.{missing[0]}",
+                             value=self.torsion_preload_hole)
+        twist = (self.torsion_preload_hole - self.torsion_hole_zero) * self.torsion_hole_pitch
+        if not 0.0 <= twist <= 720 * DEG:
+            raise SetupError(f"hole {self.torsion_preload_hole} gives a twist of "
+                             f"{twist / DEG:.1f} deg; expected 0 to 720 deg",
+                             key="secondary.torsion_preload_hole",
+                             value=self.torsion_preload_hole)
+        object.__setattr__(self, "torsion_preload", twist)
 
     def helix_profile(self):
         """The helix as a :class:`~cvtlab.parts.helix.HelixProfile` (one angle or segments)."""

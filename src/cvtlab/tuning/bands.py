@@ -9,7 +9,8 @@ standard errors and correlations (written by ``cvtlab calibrate``)::
 
 A metric ``m(p)`` predicted by the model is linearised about the fitted parameters ``p``:
 ``var(m) = J C Jᵀ`` with ``J = ∂m/∂p`` by central differences of whole model runs (one
-standard error either side, so the step is on the scale the data pinned the parameter to)
+standard error either side, within the parameter's bounds, so the step is on the scale the
+data pinned the parameter to)
 and ``C`` the fit's covariance. This is first-order (delta-method) propagation, the same
 linearisation the fit's standard errors come from (Bates and Watts, *Nonlinear Regression
 Analysis*, 1988, section 2.3); it says how far the calibration alone leaves a prediction
@@ -112,7 +113,7 @@ def prediction_bands(setup, evaluate: Callable, *, covariance: Covariance | None
         If the setup carries no covariance and none is given.
     """
     from cvtlab.io.overrides import with_values
-    from cvtlab.tuning.parameters import value_of
+    from cvtlab.tuning.parameters import parameter, value_of
 
     covariance = covariance or calibration_covariance(setup)
     if covariance is None:
@@ -128,13 +129,16 @@ def prediction_bands(setup, evaluate: Callable, *, covariance: Covariance | None
         if error == 0:
             continue
         value = value_of(setup, key)
-        sides = []
-        for sign in (1.0, -1.0):
-            sides.append(evaluate(with_values(setup, {key: value + sign * error})))
+        # one standard error either side, kept inside the parameter's physical bounds
+        bound = parameter(key)
+        up, down = min(value + error, bound.high), max(value - error, bound.low)
+        if not up > down:
+            continue
+        sides = [evaluate(with_values(setup, {key: x})) for x in (up, down)]
         for i, name in enumerate(names):
             high, low = sides[0].get(name), sides[1].get(name)
             if _finite(high) and _finite(low):
-                jacobian[i, j] = (high - low) / (2 * error)
+                jacobian[i, j] = (high - low) / (up - down)
             else:
                 usable[i] = False
     variance = np.einsum("ij,jk,ik->i", jacobian, covariance.matrix, jacobian)

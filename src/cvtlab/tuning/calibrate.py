@@ -1,29 +1,34 @@
-"""Calibration: fit uncertain physical parameters of a setup to logged launches.
+"""Calibration: fit uncertain physical parameters of a car to logged launches of its tunes.
 
-Every log is simulated as the ``launch`` scenario (time 0 = throttle opening, engine at idle,
-vehicle at rest, as :mod:`cvtlab.io.logs` places time 0 in a log), each with its own tune
-(the hardware of that run), all with the same fitted parameters. The misfit is a weighted
-least-squares vector per log:
-
-* the traces: engine speed and wheel speed on the log's grid from 0 to its end, divided by
-  ``sigma_engine_rpm`` (50 rpm) and ``sigma_wheel_rpm`` (10 rpm) and by ``sqrt(n)``, so each
-  trace weighs like one metric however long the log is;
-* the metrics of :func:`cvtlab.metrics.run_metrics`, the same function on both sides: launch
-  rpm, held shift rpm and time to 300 wheel rpm, divided by ``sigma_launch_rpm`` (50 rpm),
-  ``sigma_held_rpm`` (15 rpm) and ``sigma_t300_s`` (0.05 s).
+Every log is simulated as the ``launch`` experiment (time 0 = throttle opening, engine at
+idle, vehicle at rest, as :mod:`cvtlab.io.logs` places time 0 in a log), each with its own
+tune and idle, all with the *same* fitted parameters: several tunes of one car in one fit is
+the normal case, and it is what lets the fit tell physics from tune (a parameter that only
+one tune could move would be a per-tune fudge). The misfit is
+:func:`cvtlab.tuning.residuals.misfit`: the shape of the shift per tune (engine rpm in
+CVT-ratio bins), the held shift, the time to 300 wheel rpm and the launch rpm per run, and
+priors.
 
 :func:`scipy.optimize.least_squares` (trust-region reflective, bounds) works on parameters
-mapped to [0, 1] between their bounds (log-spaced where :class:`Parameter` says so). The
-uncertainty is the usual linearised one, ``cov = s^2 (J^T J)^-1`` with ``s^2`` the residual
-variance (cost x 2 / (m - n)), reported as standard errors and a correlation matrix; a
-parameter on a bound is flagged, its error then means little.
+mapped to [0, 1] between their bounds (log-spaced where :class:`Parameter` says so), first
+with a finite-difference step of 2 % of each range (to step over the small kinks that the
+hybrid model's mode changes leave in the residuals), then polished with a finer one. The
+uncertainty is the linearised one, ``cov = s^2 (J^T J)^-1`` with ``s^2`` the residual
+variance (cost x 2 / (m - n)) and ``J`` in SI; a parameter is reported
+
+* **on a bound** when the optimum presses against one (its error means little: widen the
+  bound or fix the parameter);
+* **not pinned** when its standard error exceeds a quarter of its bound range or half its
+  value (the data do not determine it: measure it, or give it a prior);
+* **pinned by its prior** when the logs alone would leave it more than twice as uncertain
+  (the prior, not the data, sets its value);
+* **pinned** otherwise.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,39 +36,43 @@ from cvtlab.errors import SetupError, SolverError
 from cvtlab.io.overrides import with_values
 from cvtlab.results import Result
 from cvtlab.tuning.parameters import parameter, value_of
+from cvtlab.tuning.residuals import (
+    DEFAULT_RESIDUALS,
+    SIGMAS,
+    LoggedRun,
+    check_residuals,
+    metrics_of,
+    misfit,
+    trace_rms,
+    tune_groups,
+    tune_means,
+)
 
-SIGMAS = {"engine_rpm": 50.0, "wheel_rpm": 10.0, "launch_rpm": 50.0, "held_rpm": 15.0,
-          "t300_s": 0.05}
-#: Finite-difference step of the Jacobian, as a fraction of each parameter's bound range:
-#: wide enough to step over the small kinks that mode changes leave in the residuals (a
-#: first pass), then finer to polish.
 DIFF_STEP = 2e-2
-#: The polishing pass that follows, from the coarse optimum.
 FINE_DIFF_STEP = 1e-3
-#: metric key of run_metrics -> sigma key
-METRICS = {"launch_speed_rpm": "launch_rpm", "held_shift_speed_rpm": "held_rpm",
-           "time_to_300_wheel_rpm_s": "t300_s"}
-#: tunes.csv column -> (setup key, how to get the value)
+#: a parameter whose standard error exceeds this share of its bound range is "not pinned"
+UNPINNED_SHARE = 0.25
+#: ... or half its value
+UNPINNED_RELATIVE = 0.5
+#: tunes.csv column -> setup key
 TUNE_KEYS = {"k_p": "primary.spring_rate", "k_s": "secondary.spring_rate",
              "kappa_s": "secondary.torsion_rate", "theta_helix": "secondary.helix_angle",
-             "pretension_twist": "secondary.torsion_preload", "idle": "engine.idle_speed"}
-
-
-@dataclass
-class LoggedRun:
-    """A log to calibrate on, with the setup overrides that make its tune."""
-
-    log: object
-    label: str
-    overrides: list = field(default_factory=list)
+             "idle": "engine.idle_speed"}
 
 
 def tune_overrides(tune: dict, setup) -> list[str]:
     """``--set`` style overrides for a ``tunes.csv`` row (:func:`cvtlab.io.logs.read_tunes`):
-    springs, torsion rate and preload (hole -> twist), helix angle, idle, and the flyweight
-    mass per arm (``m_fly`` is the total of all arms)."""
+    springs, torsion rate, helix angle, idle, the flyweight mass per arm (``m_fly`` is the
+    total of all arms) and the torsion pretension: the hole itself when the setup knows its
+    hole pitch (``secondary.torsion_hole_pitch``, which a calibration may then fit), else the
+    nominal twist of ``tunes.csv``'s hole comment."""
     overrides = [f"{key}={tune[column]}" for column, key in TUNE_KEYS.items()
                  if tune.get(column)]
+    if isinstance(tune.get("pretension"), int) and \
+            setup.secondary.torsion_hole_pitch is not None:
+        overrides.append(f"secondary.torsion_preload_hole={tune['pretension']}")
+    elif tune.get("pretension_twist"):
+        overrides.append(f"secondary.torsion_preload={tune['pretension_twist']}")
     if tune.get("m_fly"):
         from cvtlab.units import to_si
 
@@ -72,20 +81,30 @@ def tune_overrides(tune: dict, setup) -> list[str]:
     return overrides
 
 
-class CalibrationResult(Result):
-    """Fitted parameters with uncertainty, per-log residuals and metrics.
+def tune_label(tune: dict) -> str | None:
+    """A tuner's name for a ``tunes.csv`` row's tune: ``"38 deg / hole 6"``."""
+    helix, hole = tune.get("theta_helix"), tune.get("pretension")
+    if helix is None:
+        return None
+    return f"{helix} / hole {hole}" if hole is not None else str(helix)
 
-    ``columns``: ``parameter`` index rows — ``initial``, ``fitted``, ``std_error``,
-    ``low_bound``, ``high_bound`` (SI) and ``on_bound`` (0/1). ``summary``: the fitted
-    values and errors in display units, ``cost``, ``residual_rms``, per-log residuals and
-    measured/simulated metrics. ``meta``: ``keys``, ``correlation`` (list of lists),
-    ``logs``, settings. :attr:`setup` is the calibrated setup, :attr:`runs` the
-    ``(label, log, simulation)`` triples at the fit.
+
+class CalibrationResult(Result):
+    """Fitted parameters with uncertainty, per-run and per-tune residuals.
+
+    ``columns``: one row per parameter — ``initial``, ``fitted``, ``std_error``,
+    ``low_bound``, ``high_bound`` (SI), ``on_bound`` and ``pinned`` (0/1). ``summary``: the
+    fitted values and errors in display units, ``status`` per parameter, ``cost``,
+    ``residual_rms``, ``per_log`` (measured and simulated metrics of each run, with the
+    ratio bins) and ``per_tune`` (the means the shape residuals compare). ``meta``:
+    ``keys``, ``correlation`` (list of lists), ``logs``, ``tunes``, ``priors``, settings.
+    :attr:`setup` is the calibrated setup, :attr:`runs` the ``(label, log, simulation)``
+    triples at the fit.
     """
 
     def plot(self, path=None, **kwargs):
-        """Measured vs simulated engine rpm and wheel speed vs time and rpm vs speed, one
-        row per log (:func:`cvtlab.plotting.calibration.plot_calibration`)."""
+        """Measured vs simulated runs: rpm against time and rpm against CVT ratio
+        (:func:`cvtlab.plotting.calibration.plot_calibration`)."""
         from cvtlab.plotting.calibration import plot_calibration
 
         return plot_calibration(self, path, **kwargs)
@@ -100,7 +119,7 @@ class CalibrationResult(Result):
 
 
 def _simulate(setup, duration):
-    """A logged launch is simulated as the ``launch`` scenario over the log's time span."""
+    """A logged launch is simulated as the ``launch`` experiment over the log's time span."""
     from cvtlab.experiments import Experiment
     from cvtlab.model import build_model
     from cvtlab.solvers.simulate import simulate
@@ -108,30 +127,39 @@ def _simulate(setup, duration):
     return simulate(build_model(setup), Experiment.launch(duration))
 
 
-def _trace_residuals(sim, log, column, sigma):
-    t = np.asarray(log["time_s"], float)
-    measured = np.asarray(log[column], float)
-    keep = (t >= 0.0) & np.isfinite(measured) & (t <= sim["time_s"][-1])
-    simulated = np.interp(t[keep], sim["time_s"], sim[column])
-    n = max(int(keep.sum()), 1)
-    return (simulated - measured[keep]) / (sigma * math.sqrt(n))
-
-
-def _metric_residuals(sim_metrics, log_metrics, sigmas):
-    out = []
-    for key, sigma_key in METRICS.items():
-        a, b = sim_metrics.get(key), log_metrics.get(key)
-        if b is None or not np.isfinite(b):
-            continue
-        if a is None or not np.isfinite(a):
-            a = b + 10.0 * sigmas[sigma_key]  # not reached in the run: a large, finite miss
-        out.append((a - b) / sigmas[sigma_key])
+def _priors(priors, params) -> dict:
+    """``{key: (mean, sigma)}`` SI, checked against the fitted keys."""
+    out = {}
+    keys = [p.key for p in params]
+    for key, (mean, sigma) in (priors or {}).items():
+        if key not in keys:
+            raise SetupError("a prior is for a fitted parameter; fitted: " + ", ".join(keys),
+                             key="priors", value=key)
+        mean, sigma = float(mean), float(sigma)
+        if not (math.isfinite(mean) and math.isfinite(sigma) and sigma > 0):
+            raise SetupError("expected a finite mean and a standard deviation > 0",
+                             key=f"priors {key}", value=(mean, sigma))
+        out[key] = (mean, sigma)
     return out
 
 
-def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200,
+def _runs(runs) -> list[LoggedRun]:
+    runs = [r if isinstance(r, LoggedRun) else LoggedRun(r[0], f"log {i + 1}", list(r[1]))
+            for i, r in enumerate(runs)]
+    if not runs:
+        raise SetupError("calibration needs at least one log", key="logs")
+    for run in runs:
+        duration = float(np.nanmax(np.asarray(run.log["time_s"], float)))
+        if not duration > 0:
+            raise SetupError("the log has no samples after time 0 (the throttle opening)",
+                             key="logs", value=run.label)
+    return runs
+
+
+def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, priors=None,
+              residuals=DEFAULT_RESIDUALS, max_evaluations=200,
               progress=False) -> CalibrationResult:
-    """Fit the setup values ``fit`` to logged launches.
+    """Fit the setup values ``fit`` to logged launches of one or more tunes.
 
     Parameters
     ----------
@@ -140,16 +168,21 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     runs : sequence of LoggedRun, or of (LogRun, overrides)
         The logs, each with the overrides that make its tune (:func:`tune_overrides`).
     fit : sequence of str
-        Keys of :data:`cvtlab.tuning.parameters.PARAMETERS`, e.g. ``["belt.friction",
-        "primary.deadzone"]``.
+        Keys of :data:`cvtlab.tuning.parameters.PARAMETERS` (or ramp entries such as
+        ``primary.ramp[2].angle``).
     bounds : dict, optional
         ``{key: (low, high)}`` in SI, replacing the default bounds.
     sigmas : dict, optional
-        Replacements for :data:`SIGMAS` (the residual scales; module docstring).
+        Replacements for :data:`cvtlab.tuning.residuals.SIGMAS`.
+    priors : dict, optional
+        ``{key: (mean, sigma)}`` in SI for fitted parameters known roughly from elsewhere.
+    residuals : sequence of str
+        Which misfit terms (:mod:`cvtlab.tuning.residuals`): ``bins``, ``held``, ``t300``,
+        ``launch``, ``traces``.
     max_evaluations : int
         Limit on model evaluations (each simulates every log once).
     progress : bool
-        Show a rich progress line.
+        Show a rich progress bar.
 
     Returns
     -------
@@ -158,25 +191,23 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     Raises
     ------
     SetupError
-        Unknown parameter, bad bounds, a start value outside them, no usable log.
+        Unknown parameter, bad bounds or prior, a start value outside the bounds, no log.
     SolverError
         A simulation failed during the fit (with the parameter values).
 
     Examples
     --------
-    A simulated "log" of the Baja car with 0.04 rolling resistance, fitted from 0.02:
+    A simulated "log" of the Baja car with 0.09 rolling resistance, fitted from 0.06:
 
     >>> import cvtlab
-    >>> truth = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.04"])
+    >>> truth = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.09"])
     >>> log = cvtlab.simulate(truth, "launch", duration=4.0)
-    >>> start = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.02"])
+    >>> start = cvtlab.example("baja-gx9-ch440", ["vehicle.rolling_resistance=0.06"])
     >>> fit = calibrate(start, [(log, [])], ["vehicle.rolling_resistance"])
-    >>> round(float(fit["fitted"][0]), 4)
-    0.04
+    >>> round(float(fit["fitted"][0]), 3)
+    0.09
     """
     from scipy.optimize import least_squares
-
-    from cvtlab.metrics import run_metrics
 
     if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or \
             max_evaluations < 1:
@@ -188,10 +219,10 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     bounds = bounds or {}
     params = [parameter(k, bounds.get(k)) for k in keys]
     sigmas = {**SIGMAS, **(sigmas or {})}
-    runs = [r if isinstance(r, LoggedRun) else LoggedRun(r[0], f"log {i + 1}", list(r[1]))
-            for i, r in enumerate(runs)]
-    if not runs:
-        raise SetupError("calibration needs at least one log", key="logs")
+    names = check_residuals(residuals)
+    priors = _priors(priors, params)
+    runs = _runs(runs)
+    groups = tune_groups(runs)
     bases = [_with_overrides(setup, run.overrides) for run in runs]
     start = []
     for p in params:
@@ -200,19 +231,8 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
             raise SetupError(f"the start value lies outside the bounds {p.low:g}..{p.high:g} "
                              "(SI); give bounds that include it", key=p.key, value=value)
         start.append(value)
-    ratio = (setup.ratio_range.low_ratio, setup.ratio_range.high_ratio)
-    reduction = setup.driveline.reduction
-    measured = [run_metrics(run.log, reduction=reduction, ratio_range=ratio) for run in runs]
-    # each run lasts as long as its log: the held-shift median and the other metrics then
-    # cover the same time span on both sides
+    measured = [metrics_of(run.log, setup) for run in runs]
     durations = [float(np.nanmax(np.asarray(run.log["time_s"], float))) for run in runs]
-    for run, duration in zip(runs, durations, strict=True):
-        if not duration > 0:
-            raise SetupError("the log has no samples after time 0 (the throttle opening)",
-                             key="logs", value=run.label)
-
-    def to_x(values):
-        return np.array([_unit(p, v) for p, v in zip(params, values, strict=True)])
 
     def to_values(x):
         return [_from_unit(p, u) for p, u in zip(params, x, strict=True)]
@@ -232,27 +252,26 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
                                   f"{exc}") from exc
         return sims
 
-    def residuals(x):
+    def prior_terms(values):
+        return [(value - priors[k][0]) / priors[k][1]
+                for k, value in zip(keys, values, strict=True) if k in priors]
+
+    def vector(x):
         values = to_values(x)
-        sims = simulate_all(values)
-        out = []
-        for sim, run, logm in zip(sims, runs, measured, strict=True):
-            out.extend(_trace_residuals(sim, run.log, "engine_speed_rpm", sigmas["engine_rpm"]))
-            out.extend(_trace_residuals(sim, run.log, "wheel_speed_rpm", sigmas["wheel_rpm"]))
-            simm = run_metrics(sim, reduction=reduction, ratio_range=ratio)
-            out.extend(_metric_residuals(simm, logm, sigmas))
+        out, _ = misfit(simulate_all(values), runs, measured, groups, names, sigmas, setup)
+        out = np.concatenate([out, prior_terms(values)])
         state["evaluations"] += 1
         tracker.advance(float(np.sum(np.square(out))) / 2)
-        return np.asarray(out, float)
+        return out
 
-    x0 = np.clip(to_x(start), 0.0, 1.0)
-    initial_cost = float(np.sum(residuals(x0) ** 2) / 2)
+    x0 = np.clip([_unit(p, v) for p, v in zip(params, start, strict=True)], 0.0, 1.0)
     try:
-        solution = least_squares(residuals, x0, bounds=(0.0, 1.0), diff_step=DIFF_STEP,
+        initial_cost = float(np.sum(vector(x0) ** 2) / 2)
+        solution = least_squares(vector, x0, bounds=(0.0, 1.0), diff_step=DIFF_STEP,
                                  x_scale=1.0, max_nfev=max_evaluations, method="trf")
         left = max_evaluations - solution.nfev
-        if left > 2 * len(params):  # polish with a finer Jacobian from the coarse optimum
-            fine = least_squares(residuals, solution.x, bounds=(0.0, 1.0),
+        if left > 2 * len(params):
+            fine = least_squares(vector, solution.x, bounds=(0.0, 1.0),
                                  diff_step=FINE_DIFF_STEP, x_scale=1.0, max_nfev=left,
                                  method="trf")
             if fine.cost <= solution.cost:
@@ -260,52 +279,103 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, max_evaluations=200
     finally:
         tracker.close()
     fitted = to_values(solution.x)
-    m, n = solution.fun.size, len(params)
-    jac = np.asarray(solution.jac, float) * np.array(
-        [_slope(p, u) for p, u in zip(params, solution.x, strict=True)])[None, :]
-    variance = 2.0 * solution.cost / max(m - n, 1)
-    try:
-        cov = variance * np.linalg.inv(jac.T @ jac)
-        std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            corr = cov / np.outer(std, std)
-    except np.linalg.LinAlgError:
-        std = np.full(n, np.nan)
-        corr = np.full((n, n), np.nan)
+    std, corr = _uncertainty(solution, params)
+    data_std, _ = _uncertainty(solution, params, drop_last=len(priors))
     on_bound = (solution.x <= 1e-3) | (solution.x >= 1 - 1e-3)
-    calibrated = with_values(setup, dict(zip(keys, fitted, strict=True)))
+    pinned = ~on_bound & np.isfinite(std) & (
+        std <= UNPINNED_SHARE * np.array([p.high - p.low for p in params])) & (
+        std <= UNPINNED_RELATIVE * np.abs(fitted))
+    by_prior = np.array([k in priors for k in keys]) & pinned & ~(data_std <= 2 * std)
     sims = simulate_all(fitted)
-    per_log = []
-    for sim, run, logm in zip(sims, runs, measured, strict=True):
-        simm = run_metrics(sim, reduction=reduction, ratio_range=ratio)
-        rms_e = _rms(sim, run.log, "engine_speed_rpm")
-        rms_w = _rms(sim, run.log, "wheel_speed_rpm")
-        per_log.append({"log": run.label, "engine_rms_rpm": rms_e, "wheel_rms_rpm": rms_w,
-                        **{f"measured_{k}": logm.get(k) for k in METRICS},
-                        **{f"simulated_{k}": simm.get(k) for k in METRICS}})
-    summary = {}
-    for p, value, error, flag in zip(params, fitted, std, on_bound, strict=True):
-        unit = f"_{p.unit}" if p.unit else ""
-        summary[f"{p.key}{unit}"] = p.display(value)
-        summary[f"{p.key}_std_error{unit}"] = p.display(value + error) - p.display(value) \
-            if np.isfinite(error) else None
-        if flag:
-            summary[f"{p.key}_on_bound"] = True
-    summary.update(initial_cost=initial_cost, cost=float(solution.cost),
-                   residual_rms=float(np.sqrt(np.mean(solution.fun ** 2))),
-                   evaluations=state["evaluations"], optimizer_status=int(solution.status),
-                   optimizer_message=str(solution.message), per_log=per_log)
+    _, simulated = misfit(sims, runs, measured, groups, names, sigmas, setup)
+    summary = _summary(params, fitted, std, on_bound, pinned, by_prior)
+    summary.update(
+        initial_cost=initial_cost, cost=float(solution.cost),
+        residual_rms=float(np.sqrt(np.mean(solution.fun ** 2))),
+        evaluations=state["evaluations"], optimizer_status=int(solution.status),
+        optimizer_message=str(solution.message),
+        per_log=_per_log(runs, sims, measured, simulated),
+        per_tune=_per_tune(groups, measured, simulated))
     columns = {"initial": np.array(start), "fitted": np.array(fitted), "std_error": std,
                "low_bound": np.array([p.low for p in params]),
                "high_bound": np.array([p.high for p in params]),
-               "on_bound": on_bound.astype(float)}
+               "on_bound": on_bound.astype(float), "pinned": pinned.astype(float),
+               "pinned_by_prior": by_prior.astype(float)}
     result = CalibrationResult(columns=columns, summary=summary, meta={
         "keys": keys, "units": [p.unit for p in params], "correlation": corr.tolist(),
-        "logs": [r.label for r in runs], "overrides": [r.overrides for r in runs],
-        "sigmas": sigmas, "metrics": list(METRICS)})
-    result._setup = calibrated
+        "logs": [r.label for r in runs], "tunes": {k: [runs[i].label for i in v]
+                                                   for k, v in groups.items()},
+        "overrides": [r.overrides for r in runs], "priors": priors, "sigmas": sigmas,
+        "residuals": list(names)})
+    result._setup = with_values(setup, dict(zip(keys, fitted, strict=True)))
     result._runs = [(r.label, r.log, s) for r, s in zip(runs, sims, strict=True)]
     return result
+
+
+def _uncertainty(solution, params, drop_last: int = 0):
+    """Standard errors (SI) and correlations from the Jacobian at the optimum (without its
+    last ``drop_last`` rows, the priors, for what the data alone say)."""
+    n = len(params)
+    rows = solution.fun.size - drop_last
+    jac = np.asarray(solution.jac, float)[:rows] * np.array(
+        [_slope(p, u) for p, u in zip(params, solution.x, strict=True)])[None, :]
+    variance = 2.0 * solution.cost / max(solution.fun.size - n, 1)
+    try:
+        cov = variance * np.linalg.inv(jac.T @ jac)
+    except np.linalg.LinAlgError:
+        return np.full(n, np.inf), np.eye(n)
+    std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(std, std)
+    corr = np.where(np.isfinite(corr), corr, 0.0)
+    np.fill_diagonal(corr, 1.0)
+    return std, corr
+
+
+def _status(on_bound, pinned, by_prior=False) -> str:
+    if on_bound:
+        return "on bound"
+    if not pinned:
+        return "not pinned"
+    return "pinned by its prior" if by_prior else "pinned"
+
+
+def _summary(params, fitted, std, on_bound, pinned, by_prior) -> dict:
+    summary = {}
+    for p, value, error, bound, pin, prior in zip(params, fitted, std, on_bound, pinned,
+                                                  by_prior, strict=True):
+        unit = f"_{p.unit}" if p.unit else ""
+        summary[f"{p.key}{unit}"] = p.display(value)
+        summary[f"{p.key}_std_error{unit}"] = (p.display(value + error) - p.display(value)
+                                               if np.isfinite(error) else None)
+        summary[f"{p.key}_status"] = _status(bound, pin, prior)
+    return summary
+
+
+def _per_log(runs, sims, measured, simulated) -> list[dict]:
+    from cvtlab.metrics import ratio_bin_keys
+    from cvtlab.tuning.residuals import RUN_METRICS
+
+    keys = [key for key, _ in RUN_METRICS.values()] + ratio_bin_keys()
+    rows = []
+    for run, sim, log_m, sim_m in zip(runs, sims, measured, simulated, strict=True):
+        rows.append({"log": run.label, "engine_rms_rpm": trace_rms(sim, run.log,
+                                                                   "engine_speed_rpm"),
+                     "wheel_rms_rpm": trace_rms(sim, run.log, "wheel_speed_rpm"),
+                     **{f"measured_{k}": _finite(log_m.get(k)) for k in keys},
+                     **{f"simulated_{k}": _finite(sim_m.get(k)) for k in keys}})
+    return rows
+
+
+def _per_tune(groups, measured, simulated) -> list[dict]:
+    logs, model = tune_means(measured, groups), tune_means(simulated, groups)
+    return [{"tune": label, "runs": len(groups[label]),
+             **{f"measured_{k}": v for k, v in logs[label].items()},
+             **{f"simulated_{k}": v for k, v in model[label].items()}} for label in groups]
+
+
+def _finite(value):
+    return float(value) if value is not None and math.isfinite(value) else None
 
 
 def _with_overrides(setup, overrides):
@@ -313,14 +383,6 @@ def _with_overrides(setup, overrides):
     from cvtlab.io.overrides import override_setup
 
     return override_setup(setup, overrides, option="tunes.csv") if overrides else setup
-
-
-def _rms(sim, log, column):
-    t = np.asarray(log["time_s"], float)
-    measured = np.asarray(log[column], float)
-    keep = (t >= 0.0) & np.isfinite(measured) & (t <= sim["time_s"][-1])
-    return float(np.sqrt(np.mean((np.interp(t[keep], sim["time_s"], sim[column])
-                                  - measured[keep]) ** 2)))
 
 
 def _unit(p, value):
@@ -365,62 +427,121 @@ class _Progress:
 def calibrated_setup(result, *, date=None):
     """The calibrated setup with its provenance: each fitted field's ``source`` says it was
     fitted (value, standard error, the logs), ``estimated`` is dropped, and the
-    ``[calibration]`` record lists what was fitted, to which logs, and the residuals."""
+    ``[calibration]`` record lists what was fitted, to which logs, the residuals per run and
+    per tune, and the covariance of the pinned parameters (for prediction bands)."""
     import datetime
 
-    from cvtlab.tuning.parameters import PARAMETERS
+    from cvtlab.tuning.parameters import parameter as parameter_of
 
-    setup = result.setup
+    setup = with_values(result.setup, _rounded(result))
     date = date or datetime.date.today().isoformat()
     logs = result.meta["logs"]
     annotations = dict(setup.annotations)
     fitted = []
-    for key, value, error, on_bound in zip(result.meta["keys"], result["fitted"],
-                                           result["std_error"], result["on_bound"],
-                                           strict=True):
-        p = PARAMETERS[key]
-        error_text = f" +- {p.text(error, 2)}" if np.isfinite(error) and not on_bound else ""
-        bound_text = " (on its bound)" if on_bound else ""
-        text = f"{p.text(value)}{error_text}{bound_text}"
+    for k, key in enumerate(result.meta["keys"]):
+        p = parameter_of(key)
+        value, error = result["fitted"][k], result["std_error"][k]
+        status = _status(bool(result["on_bound"][k]), bool(result["pinned"][k]),
+                         bool(result["pinned_by_prior"][k]))
+        error_text = f" +- {p.text(error, 2)}" if np.isfinite(error) and status != \
+            "on bound" else ""
+        text = f"{p.text(value)}{error_text} ({status})"
         fitted.append(f"{key} = {text}")
         annotations[key] = {"source": f"calibrated by cvtlab calibrate on {date} to "
                                       f"{len(logs)} logged runs ({', '.join(logs)}): {text}"}
-    residuals = []
-    for row in result.summary["per_log"]:
-        parts = [f"engine {row['engine_rms_rpm']:.0f} rpm rms", f"wheel "
-                 f"{row['wheel_rms_rpm']:.1f} rpm rms"]
-        for key, label, unit, digits in (("launch_speed_rpm", "launch", "rpm", 0),
-                                         ("held_shift_speed_rpm", "held", "rpm", 0),
-                                         ("time_to_300_wheel_rpm_s", "300 wheel rpm at", "s",
-                                          2)):
-            sim, meas = row[f"simulated_{key}"], row[f"measured_{key}"]
-            if sim is not None and meas is not None:
-                parts.append(f"{label} {sim:.{digits}f} vs {meas:.{digits}f} {unit} measured")
-        residuals.append(f"{row['log']}: " + ", ".join(parts))
-    scales = ", ".join(f"{k} {v:g}" for k, v in result.meta["sigmas"].items())
     calibration = {
-        "method": "cvtlab calibrate: least squares (scipy trust-region reflective) on engine "
-                  "and wheel rpm traces and the launch, held-shift and 300-wheel-rpm metrics "
-                  "of cvtlab.metrics, launch scenario from idle",
-        "date": date, "fitted": fitted, "logs": list(logs), "residuals": residuals,
+        "method": "cvtlab calibrate: least squares (scipy trust-region reflective) on "
+                  f"{', '.join(result.meta['residuals'])} of cvtlab.metrics (one parameter set "
+                  "for every tune; each run simulated as a launch at its own tune and idle)",
+        "date": date, "fitted": fitted, "logs": list(logs),
+        "residuals": residual_lines(result),
         "metrics": [f"residual rms {result.summary['residual_rms']:.4g} (dimensionless; "
-                    f"residuals scaled by {scales})"],
+                    "residuals scaled by " + ", ".join(
+                        f"{k} {v:g}" for k, v in result.meta["sigmas"].items()) + ")"],
     }
+    priors = result.meta.get("priors") or {}
+    if priors:
+        calibration["note"] = "priors: " + "; ".join(
+            f"{k} {parameter_of(k).text(m)} +- {parameter_of(k).text(s, 2)}"
+            for k, (m, s) in priors.items())
     calibration.update(_covariance_entries(result))
     return dataclasses.replace(setup, annotations=annotations, calibration=calibration)
 
 
+def _rounded(result) -> dict:
+    """The fitted values rounded to a tenth of their standard error (in display units; four
+    significant digits when the error is unknown): what the data support, and a setup file
+    a person can read. The shift is far inside the error."""
+    from cvtlab.tuning.parameters import parameter as parameter_of
+    from cvtlab.units import to_si
+
+    out = {}
+    for k, key in enumerate(result.meta["keys"]):
+        p = parameter_of(key)
+        value, error = float(result["fitted"][k]), float(result["std_error"][k])
+        shown = p.display(value)
+        if np.isfinite(error) and error > 0:
+            step = abs(p.display(value + error) - shown) / 10
+            digits = max(0, -math.floor(math.log10(step))) if step > 0 else 6
+        else:
+            digits = max(0, 3 - math.floor(math.log10(abs(shown)))) if shown else 6
+        rounded = round(shown, digits)
+        out[key] = to_si(f"{rounded!r} {p.unit}", p.dimension) if p.unit else rounded
+    return out
+
+
+def residual_lines(result) -> list[str]:
+    """One line per tune (bins, held, t300, launch: model vs logs) and per run."""
+    from cvtlab.metrics import ratio_bin_keys
+
+    def pair(row, key, digits, unit):
+        sim, meas = row.get(f"simulated_{key}"), row.get(f"measured_{key}")
+        if sim is None or meas is None:
+            return None
+        return f"{sim:.{digits}f} vs {meas:.{digits}f} {unit}"
+
+    lines = []
+    for row in result.summary["per_tune"]:
+        bins = []
+        for key in ratio_bin_keys():
+            sim, meas = row.get(f"simulated_{key}"), row.get(f"measured_{key}")
+            bins.append("-" if sim is None or meas is None else f"{sim - meas:+.0f}")
+        parts = [f"bins 3.0->0.9 model - logs {' '.join(bins)} rpm"]
+        for key, label, digits, unit in _METRIC_TEXT:
+            text = pair(row, key, digits, unit)
+            if text:
+                parts.append(f"{label} {text}")
+        lines.append(f"{row['tune']} ({row['runs']} runs, means): " + ", ".join(parts))
+    for row in result.summary["per_log"]:
+        parts = [f"engine {row['engine_rms_rpm']:.0f} rpm rms"]
+        for key, label, digits, unit in _METRIC_TEXT:
+            text = pair(row, key, digits, unit)
+            if text:
+                parts.append(f"{label} {text}")
+        lines.append(f"{row['log']}: " + ", ".join(parts))
+    return lines
+
+
+_METRIC_TEXT = (("held_shift_1_3_speed_rpm", "held (ratio 1-3)", 0, "rpm"),
+                ("time_to_300_wheel_rpm_from_move_s", "t300 from move", 2, "s"),
+                ("launch_speed_rpm", "launch", 0, "rpm"))
+
+
 def _covariance_entries(result) -> dict:
-    """The covariance of the parameters the data pinned (finite error, off their bounds):
-    what :mod:`cvtlab.tuning.bands` carries to predictions."""
+    """The covariance of the parameters off their bounds (a parameter the data did not pin
+    keeps its large error, so that it widens the bands): what :mod:`cvtlab.tuning.bands`
+    carries to predictions."""
     from cvtlab.tuning.bands import covariance_record
 
     keys = result.meta["keys"]
-    pinned = [i for i, (error, on_bound) in enumerate(zip(result["std_error"],
-                                                          result["on_bound"], strict=True))
-              if np.isfinite(error) and not on_bound]
+    pinned = [i for i in range(len(keys))
+              if not result["on_bound"][i] and np.isfinite(result["std_error"][i])]
     if not pinned:
         return {}
     correlation = np.asarray(result.meta["correlation"], dtype=float)[np.ix_(pinned, pinned)]
     return covariance_record([keys[i] for i in pinned],
                              [float(result["std_error"][i]) for i in pinned], correlation)
+
+
+__all__ = ["CalibrationResult", "LoggedRun", "calibrate", "calibrated_setup", "tune_label",
+           "tune_overrides"]

@@ -12,6 +12,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from cvtlab.constants import DEG, RPM
 from cvtlab.errors import SetupError
 
 
@@ -67,15 +68,37 @@ PARAMETERS = {p.key: p for p in (
               "radius of the helix cam buttons (hard to measure: 36.96 vs 46.04 mm on a GX9)"),
     Parameter("secondary.torque_share", "dimensionless", 0.05, 1.0, "", False,
               "share of the belt torque through the moving sheave and helix"),
+    Parameter("engine.governor_band", "angular_speed", 50 * RPM, 2000 * RPM, "rpm", False,
+              "mechanical governor's regulation band below the no-load speed: how much "
+              "torque the governor takes away at high rpm under load"),
+    Parameter("engine.governor_exponent", "dimensionless", 0.5, 4.0, "", False,
+              "shape of the governor's torque cut over its band"),
+    Parameter("secondary.torsion_hole_pitch", "angle", 2 * DEG, 40 * DEG, "deg", False,
+              "torsion pretension per hole (a Gaged secondary's pitch is not published)"),
+)}
+#: Entries of a list of tables (``primary.ramp[2].angle``): any index, these bounds.
+ENTRY_PARAMETERS = {p.key: p for p in (
+    Parameter("primary.ramp[].length", "length", 0.2e-3, 40e-3, "mm", False,
+              "length of a ramp segment (where the ramp's slope changes)"),
+    Parameter("primary.ramp[].angle", "angle", -60 * DEG, 60 * DEG, "deg", False,
+              "surface angle of a straight ramp segment (the flyweight force per omega^2)"),
 )}
 
 
 def parameter(key: str, bounds=None) -> Parameter:
     """The :class:`Parameter` for ``key``, optionally with other SI ``bounds``."""
-    if key not in PARAMETERS:
-        raise SetupError("not a calibration parameter; fittable: " + ", ".join(PARAMETERS),
-                         key="--fit", value=key)
-    found = PARAMETERS[key]
+    from cvtlab.io.overrides import table_entry
+
+    entry = table_entry(key)
+    pattern = f"{entry[0]}.{entry[1]}[].{entry[3]}" if entry else None
+    if pattern in ENTRY_PARAMETERS:
+        found = dataclasses.replace(ENTRY_PARAMETERS[pattern], key=key)
+    elif key in PARAMETERS:
+        found = PARAMETERS[key]
+    else:
+        raise SetupError("not a calibration parameter; fittable: " + ", ".join(
+            [*PARAMETERS, *(k.replace("[]", "[i]") for k in ENTRY_PARAMETERS)]),
+            key="--fit", value=key)
     if bounds is None:
         return found
     low, high = (float(b) for b in bounds)
@@ -89,10 +112,22 @@ def parameter(key: str, bounds=None) -> Parameter:
 
 def value_of(setup, key: str) -> float:
     """Current SI value of ``section.field`` (with the simulation's defaults filled in)."""
+    from cvtlab.io.overrides import table_entry
+
+    entry = table_entry(key)
+    if entry:
+        section, name, index, sub = entry
+        items = getattr(getattr(setup, section), name) or ()
+        if index >= len(items) or sub not in items[index]:
+            raise SetupError(f"the setup has no {key}", key=key)
+        return float(items[index][sub])
     section, name = key.split(".", 1)
     value = getattr(getattr(setup, section), name)
     if value is None and key == "primary.sheave_damping":
         from cvtlab.solvers.simulate_model import SHEAVE_DAMPING
 
         return SHEAVE_DAMPING
+    if value is None:
+        raise SetupError("the setup has no value here to start from; set one first (--set "
+                         f"{key}=...)", key=key)
     return float(value)
