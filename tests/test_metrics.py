@@ -250,3 +250,69 @@ def test_calibration_runs_match_the_readme():
         assert 0.1 <= m["move_time_s"] <= 0.35
         assert m["max_engine_speed_rpm"] < band["max"]
     assert seen == set(README_BANDS)
+
+
+# --- the shape of the shift: engine rpm in CVT-ratio bins (issue 10) ------------------------
+
+def _shape_trace(step=0.001):
+    """Engine 2500 -> 3500 rpm linearly over 0..5 s; wheel 0 -> 500 rpm linearly: the ratio
+    falls monotonically in time, from infinity to 3500 / (500 x 8.32) = 0.84."""
+    t = np.arange(0.0, 5.0 + step / 2, step)
+    engine = 2500.0 + 200.0 * t
+    wheel = 100.0 * t
+    return {"time_s": t, "engine_speed_rpm": engine, "wheel_speed_rpm": wheel}
+
+
+def test_ratio_bins_have_the_known_medians():
+    from cvtlab.metrics import RATIO_BIN_EDGES, ratio_bin_keys
+
+    run = _shape_trace()
+    m = run_metrics(run, reduction=REDUCTION, smooth_s=0.0)
+
+    def time_at(ratio):
+        # r = (2500 + 200 t) / (100 t x 8.32)  =>  t = 2500 / (832 r - 200)
+        return 2500.0 / (100.0 * REDUCTION * ratio - 200.0)
+
+    t_move, t_end = 0.2, 5.0  # the wheels pass 20 rpm at 0.2 s; the trace ends at 5 s
+    for key, high, low in zip(ratio_bin_keys(), RATIO_BIN_EDGES[:-1], RATIO_BIN_EDGES[1:],
+                              strict=True):
+        # the ratio falls with time: the bin is the interval (t(high), t(low)], clipped to
+        # the moving part; e is linear in t, so its median is e at the interval's middle
+        start, stop = max(time_at(high), t_move), min(time_at(low), t_end)
+        if stop <= start:
+            assert math.isnan(m[key]), key
+            continue
+        expected = 2500.0 + 200.0 * 0.5 * (start + stop)
+        assert m[key] == pytest.approx(expected, abs=0.2), key  # one 1 ms sample's worth
+
+
+def test_ratio_bins_ignore_creep_and_need_three_samples():
+    from cvtlab.metrics import ratio_bin_keys, ratio_bins
+
+    # below 20 wheel rpm nothing counts: a creeping wheel at a huge ratio is no bin
+    t = np.arange(0.0, 2.0, 0.01)
+    creep = {"time_s": t, "engine_speed_rpm": np.full_like(t, 2600.0),
+             "wheel_speed_rpm": np.full_like(t, 15.0)}
+    m = run_metrics(creep, reduction=REDUCTION)
+    assert all(math.isnan(m[k]) for k in ratio_bin_keys())
+    # two samples in a bin are not enough; three are
+    engine = np.array([3000.0, 3100.0, 3200.0, 3300.0, 3400.0])
+    ratio = np.array([2.9, 2.8, 2.2, 2.1, 2.05])
+    bins = ratio_bins(engine, ratio)
+    assert math.isnan(bins["ratio_bin_3_2.5_engine_speed_rpm"])
+    assert bins["ratio_bin_2.5_2_engine_speed_rpm"] == 3300.0
+    # edges: a sample exactly on an edge belongs to the bin below it (high >= r > low)
+    edge = ratio_bins([1.0, 2.0, 3.0, 4.0], [2.5, 2.5, 2.5, 2.6])
+    assert edge["ratio_bin_2.5_2_engine_speed_rpm"] == 2.0
+    with pytest.raises(SetupError, match="decreasing"):
+        ratio_bins(engine, ratio, (2.0, 3.0))
+
+
+def test_plain_band_held_is_the_median_over_ratio_1_to_3():
+    run = _shape_trace()
+    m = run_metrics(run, reduction=REDUCTION, smooth_s=0.0)
+    e, w = run["engine_speed_rpm"], run["wheel_speed_rpm"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = e / (w * REDUCTION)
+    inside = (w >= 50.0) & (ratio > 1.0) & (ratio < 3.0)  # the 50 rpm ratio floor
+    assert m["held_shift_1_3_speed_rpm"] == pytest.approx(float(np.median(e[inside])))

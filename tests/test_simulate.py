@@ -268,9 +268,12 @@ def test_slow_launch_follows_the_quasi_static_accelerate_curve(name):
 def test_lag_model_shift_limited_by_the_belt_capacity(baja):
     """With the lag model the prescribed shift speed can need more torque than the belt
     holds: the belt then stays at zero slip at its capacity (mode ``limit``) and relocks."""
-    # the belt friction before calibration (0.5) leaves the belt short of capacity
-    weak_belt = cvtlab.example("baja-gx9-ch440", ["belt.friction=0.5"])
-    run = simulate(weak_belt, duration=8.0, shift_model="lag", output_step=2e-4)
+    # a weak belt (friction 0.5) on a lighter-loaded car, with a quick prescribed shift
+    # (80 ms), leaves the belt short of capacity for a few milliseconds
+    weak_belt = cvtlab.example("baja-gx9-ch440", [
+        "belt.friction=0.5", "vehicle.rolling_resistance=0.0519", "engine.torque_scale=0.894"])
+    run = simulate(weak_belt, duration=8.0, shift_model="lag", shift_time_constant=0.08,
+                   output_step=2e-4)
     transitions = run.meta["transitions"]
     windows = [(a["time_s"], b["time_s"])
                for a, b in zip(transitions, transitions[1:], strict=False) if "limit" in a["mode"]]

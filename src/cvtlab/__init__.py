@@ -32,6 +32,7 @@ _LAZY = {
     "Experiment": "cvtlab.experiments", "Step": "cvtlab.experiments",
     "SolverOptions": "cvtlab.solvers.simulate",
     "simulate": "cvtlab.api", "shift_curve": "cvtlab.api", "shift_metrics": "cvtlab.api",
+    "prediction_bands": "cvtlab.api",
     "force_map": "cvtlab.api", "fixed_ratio": "cvtlab.api",
     "gearbox_comparison": "cvtlab.api",
     "run_metrics": "cvtlab.metrics", "read_log": "cvtlab.io.logs",

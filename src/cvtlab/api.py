@@ -163,5 +163,65 @@ def gearbox_comparison(setup, ratios=None, *, shift_speed=None, shift_time=0.3, 
                  duration=condition("duration", duration))
 
 
+def _numbers(mapping) -> dict:
+    import math
+
+    return {k: float(v) for k, v in mapping.items()
+            if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)}
+
+
+def prediction_bands(setup, job="shift_curve", *, evaluate=None, **arguments):
+    """Predicted metrics with their one-standard-error bands from the calibration.
+
+    The covariance of a calibrated setup's ``[calibration]`` record is carried to each
+    metric by first-order propagation (:func:`cvtlab.tuning.bands.prediction_bands`):
+    ``2 n + 1`` runs of the job for ``n`` fitted parameters.
+
+    Parameters
+    ----------
+    setup : Setup
+        A setup calibrated by ``cvtlab calibrate`` (or a tune made from one).
+    job : str or Experiment
+        ``"shift_curve"`` (the curve's summary), or an experiment for :func:`simulate`
+        (``"launch"``, ``"drag"``, ...): the run's summary and its launch and shift-shape
+        metrics (:func:`cvtlab.metrics.run_metrics`).
+    evaluate : callable, optional
+        Instead of a job: ``evaluate(setup) -> {metric: float}``.
+    **arguments
+        For the job (``distance="500 ft"``, ``throttle=0.8``, ...).
+
+    Returns
+    -------
+    dict of str to Band
+        ``band.value``, ``band.standard_error`` in the metric's unit (its name's suffix).
+
+    Examples
+    --------
+    >>> import cvtlab
+    >>> bands = cvtlab.prediction_bands(cvtlab.example("baja-gx9-ch440"))
+    >>> band = bands["held_shift_speed_rpm"]
+    >>> 2800 < band.value < 3400 and 0 < band.standard_error < 200
+    True
+    """
+    from cvtlab.tuning.bands import prediction_bands as bands
+
+    if evaluate is None:
+        if job == "shift_curve":
+            def evaluate(trial):
+                return _numbers(shift_curve(trial, **arguments).summary)
+        else:
+            from cvtlab.metrics import run_metrics
+
+            def evaluate(trial):
+                run = simulate(trial, job, **arguments)
+                shape = run_metrics(run, reduction=trial.driveline.reduction, ratio_range=(
+                    trial.ratio_range.low_ratio, trial.ratio_range.high_ratio))
+                return {**_numbers(shape), **_numbers(run.summary)}
+    elif arguments or job != "shift_curve":
+        raise SetupError("give a job with its arguments, or evaluate, not both",
+                         key="evaluate")
+    return bands(setup, evaluate)
+
+
 __all__ = ["build_model", "fixed_ratio", "force_map", "gearbox_comparison", "model_of",
-           "shift_curve", "shift_metrics", "simulate"]
+           "prediction_bands", "shift_curve", "shift_metrics", "simulate"]

@@ -125,8 +125,13 @@ def _fast_si(value, dimension: str):
     if not isinstance(value, str):
         return None
     match = _QUANTITY_TEXT.match(value)
-    if match is None or match.group(2) is None:
+    if match is None:
         return None
+    if match.group(2) is None:  # a bare number: only a dimensionless field reads it
+        if dimension != "dimensionless":
+            return None
+        number = float(match.group(1))
+        return number if math.isfinite(number) else None
     unit = match.group(2)
     found = _table_unit(unit)
     if found is None or found[1] != DIMENSION_VECTORS[dimension]:

@@ -1,4 +1,4 @@
-"""``cvtlab examples``, ``example``, ``check``, ``fixed-ratio``, ``log-metrics`` and ``demo``.
+"""``cvtlab examples``, ``example``, ``check``, ``fixed-ratio`` and ``demo``.
 They call the public API only; no physics."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import math
 from pathlib import Path
 
 from cvtlab.atomic import check_output
-from cvtlab.cli.common import load, numbers, read_log
-from cvtlab.cli.options import add_log_options, add_set
+from cvtlab.cli.common import load
+from cvtlab.cli.options import add_set
 from cvtlab.cli.terminal import console, new_table
 from cvtlab.conditions import optional_condition
 from cvtlab.constants import HP, INCH, RPM
@@ -263,31 +263,6 @@ def _write_demo(setup, folder: Path) -> None:
                   f"{ls['energy_balance_residual']:.1e}, {ls['wall_time_s'] * 1e3:.0f} ms)")
 
 
-def run_log_metrics(args) -> int:
-    from cvtlab.metrics import format_metrics, run_metrics
-
-    reduction = numbers(args.reduction, "--reduction", 1)[0]
-    ratio_range = tuple(numbers(args.ratio_range, "--ratio-range", 2)) \
-        if args.ratio_range else None
-    results = {}
-    for path in args.logs:
-        run = read_log(path, args)
-        results[path] = run_metrics(run, reduction=reduction, ratio_range=ratio_range)
-    if args.json:
-        from cvtlab.results import jsonable
-
-        print(json.dumps(jsonable(results), indent=1))
-        return 0
-    for path, metrics in results.items():
-        table = new_table(title=f"log metrics: {path}", show_header=False)
-        table.add_column("metric")
-        table.add_column("value", justify="right")
-        for label, text in format_metrics(metrics):
-            table.add_row(label, text)
-        console.print(table)
-    return 0
-
-
 def register(sub) -> None:
     """Add this module's commands to the ``cvtlab`` parser."""
     p = sub.add_parser("examples", help="list the bundled example setups")
@@ -321,17 +296,6 @@ def register(sub) -> None:
     p.add_argument("--plot", help="write the RPM-vs-time plot (.png or .html)")
     p.add_argument("--json", action="store_true", help="print summary and series as JSON")
     p.set_defaults(func=run_fixed_ratio)
-
-    p = sub.add_parser("log-metrics", help="launch metrics of a logged run (the same ones as "
-                                           "a simulation's)")
-    p.add_argument("logs", nargs="+", help="logger files (Terps format, or CSV with --map)")
-    add_log_options(p)
-    p.add_argument("--reduction", default="8.32", help="secondary-to-wheel reduction "
-                                                       "(for the CVT ratio)")
-    p.add_argument("--ratio-range", default=None,
-                   help="CVT ratio range for the shifting band, e.g. 3.9,0.9")
-    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
-    p.set_defaults(func=run_log_metrics)
 
     p = sub.add_parser("demo", help="run the main job on a bundled example into a folder")
     p.add_argument("-o", "--output", default="cvtlab-demo", help="folder (default cvtlab-demo)")

@@ -32,6 +32,11 @@ def run_shift_curve(args) -> int:
         check_output(path, (".png", ".html"), option)
     check_output(args.csv, (".csv",), "--csv")
     curve = shift_curve(setup, **options)
+    bands = None
+    if args.bands:
+        from cvtlab.api import prediction_bands
+
+        bands = prediction_bands(setup, "shift_curve", **options)
     if args.csv:
         curve.to_csv(args.csv)
     if args.plot:
@@ -47,13 +52,17 @@ def run_shift_curve(args) -> int:
     if args.json:
         from cvtlab.results import jsonable
 
-        print(json.dumps({"summary": jsonable(curve.summary), "meta": jsonable(curve.meta),
-                          "points": jsonable(_points(curve))}, indent=1))
+        document = {"summary": jsonable(curve.summary), "meta": jsonable(curve.meta),
+                    "points": jsonable(_points(curve))}
+        if bands is not None:
+            document["bands"] = {k: {"value": b.value, "standard_error": b.standard_error}
+                                 for k, b in bands.items()}
+        print(json.dumps(document, indent=1))
         return 0
     from cvtlab.cli.display import SHIFT_CURVE_GROUPS, print_summary
 
     print_summary(console, f"shift curve of {setup.name or args.setup} ({options['mode']}, "
-                  f"{options['direction']}shift)", curve.summary, SHIFT_CURVE_GROUPS)
+                  f"{options['direction']}shift)", curve.summary, SHIFT_CURVE_GROUPS, bands)
     for path in (args.csv, args.plot, args.force_map, args.belt_plot):
         if path:
             console.print(f"wrote {path}")
@@ -167,6 +176,9 @@ def register(sub) -> None:
     p.add_argument("--force-map", help="write the clutch force map plot (.png or .html)")
     p.add_argument("--belt-plot", help="write belt tension / slip margin vs speed (.png/.html)")
     p.add_argument("--json", action="store_true", help="print summary and points as JSON")
+    p.add_argument("--bands", action="store_true",
+                   help="each metric with its band (1 standard error) from the setup's "
+                        "calibration: 2n + 1 curves for n fitted parameters")
     p.set_defaults(func=run_shift_curve)
 
     p = sub.add_parser("compare", help="compare setups: overlaid shift curves and a table of "

@@ -11,6 +11,7 @@ import math
 
 from cvtlab.cli.terminal import new_table
 from cvtlab.constants import FOOT, MPH
+from cvtlab.metrics import ratio_bin_keys
 
 
 def _speed(value):
@@ -93,6 +94,11 @@ SIMULATION_GROUPS = (
            ("final_vehicle_speed_mps", "vehicle speed"),
            ("final_engine_speed_rpm", "engine speed"), ("final_cvt_ratio", "ratio"),
            ("final_distance_m", "distance")),
+    _group("shift shape (engine rpm by CVT ratio, as logged runs are read)",
+           ("held_shift_1_3_speed_rpm", "held over ratio 1 to 3"),
+           ("time_to_300_wheel_rpm_from_move_s", "wheels 20 -> 300 rpm in"),
+           *((key, f"ratio {key.split('_')[2]} to {key.split('_')[3]}")
+             for key in ratio_bin_keys())),
     _group("check", ("energy_balance_residual", "energy balance residual (relative)")),
 )
 
@@ -131,18 +137,26 @@ FIXED_RATIO_GROUPS = (
 )
 
 
-def print_summary(console, title: str, summary: dict, groups) -> None:
-    """Print ``summary`` as one table of labelled groups (rows with no value left out)."""
-    table = new_table(title=title, show_header=False, title_justify="left")
+def print_summary(console, title: str, summary: dict, groups, bands=None) -> None:
+    """Print ``summary`` as one table of labelled groups (rows with no value left out);
+    with ``bands`` (:func:`cvtlab.prediction_bands`), a column of one standard error."""
+    table = new_table(title=title, show_header=bands is not None, title_justify="left")
     table.add_column("what")
     table.add_column("value", justify="right")
+    if bands is not None:
+        table.add_column("+- 1 s.e. (calibration)", justify="right")
     for name, rows in groups:
-        shown = [(label, _format(key, summary.get(key))) for key, label in rows]
-        shown = [(label, text) for label, text in shown if text is not None]
+        shown = [(key, label, _format(key, summary.get(key))) for key, label in rows]
+        shown = [(key, label, text) for key, label, text in shown if text is not None]
         if not shown:
             continue
-        table.add_row(f"[bold]{name}[/]", "")
-        for label, text in shown:
-            table.add_row(f"  {label}", text)
+        table.add_row(f"[bold]{name}[/]", "", *([""] if bands is not None else []))
+        for key, label, text in shown:
+            extra = []
+            if bands is not None:
+                band = bands.get(key)
+                extra = [(_format(key, band.standard_error) or "") if band is not None
+                         else ""]
+            table.add_row(f"  {label}", text, *extra)
     console.print(table)
     console.print("[dim](every value: --json)[/]")

@@ -152,6 +152,17 @@ def run_scenario_for(setup, args):
                          key="--" + attribute.replace("_", "-"), value=typed) from None
 
 
+def _bands_for(setup, args):
+    """The run's metrics with their bands from the setup's calibration (2n + 1 runs)."""
+    from cvtlab.api import prediction_bands
+
+    experiment, options = experiment_from_options(args)
+    if options is not None and options != type(options)():
+        raise SetupError("bands come from the calibrated model as it is: leave out the model "
+                         "options", file="command line", key="--bands")
+    return prediction_bands(setup, experiment)
+
+
 def _curve_for(setup, result):
     """The quasi-static curve under the run's grade and payload, for its plot (or None)."""
     from cvtlab.api import shift_curve
@@ -183,6 +194,7 @@ def run_simulate(args) -> int:
 
         args.duration = f"{max(float(np.nanmax(log['time_s'])) for log in logs):.6g} s"
     result = run_scenario_for(setup, args)
+    bands = _bands_for(setup, args) if args.bands else None
     if args.csv:
         result.to_csv(args.csv)
     if args.plot:
@@ -196,6 +208,9 @@ def run_simulate(args) -> int:
         from cvtlab.results import jsonable
 
         document = result.to_dict(include_columns=False)
+        if bands is not None:
+            document["bands"] = {k: {"value": b.value, "standard_error": b.standard_error}
+                                 for k, b in bands.items()}
         if measured:
             document["simulated_metrics"] = run_metrics(result, reduction=reduction,
                                                         ratio_range=ratio_range)
@@ -204,8 +219,12 @@ def run_simulate(args) -> int:
         return 0
     from cvtlab.cli.display import SIMULATION_GROUPS, print_summary
 
+    shape = run_metrics(result, reduction=reduction, ratio_range=ratio_range)
+    shown = {**{k: v for k, v in shape.items() if k.startswith(("ratio_bin_", "held_shift_1_3",
+                                                                 "time_to_300_wheel_rpm_from"))},
+             **result.summary}
     print_summary(console, f"{args.scenario} on {setup.name or args.setup} "
-                  f"({args.shift_model} shift model)", result.summary, SIMULATION_GROUPS)
+                  f"({args.shift_model} shift model)", shown, SIMULATION_GROUPS, bands)
     if measured:
         simulated = run_metrics(result, reduction=reduction, ratio_range=ratio_range)
         table = new_table(title="simulated vs measured (same metrics, cvtlab.metrics)")
@@ -246,6 +265,9 @@ def register(sub) -> None:
     p.add_argument("--csv", help="write the time series (10 ms) to this CSV file")
     p.add_argument("--plot", help="write the 2x2 run plot (.png or .html)")
     p.add_argument("--json", action="store_true", help="print summary and metadata as JSON")
+    p.add_argument("--bands", action="store_true",
+                   help="each metric with its band (1 standard error) from the setup's "
+                        "calibration: 2n + 1 runs for n fitted parameters")
     p.add_argument("--compare-log", action="append", default=[], metavar="LOG",
                    help="overlay a logged run and compare its metrics (repeatable)")
     add_log_options(p)

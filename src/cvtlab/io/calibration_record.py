@@ -74,16 +74,25 @@ def read_covariance(record: Mapping, file: str = "<setup>") -> Covariance | None
 
 def _dimension(key, file: str) -> str:
     from cvtlab.io.fields import unknown_key
+    from cvtlab.io.overrides import table_entry
     from cvtlab.parts import SECTIONS
     from cvtlab.parts.spec import part_fields
 
+    entry = table_entry(str(key))
     section, _, name = str(key).partition(".")
+    if entry:
+        section, name = entry[0], entry[1]
     if section not in SECTIONS:
         raise unknown_key(file, "calibration.parameters", key, SECTIONS)
-    fields = {f.name: f for f in part_fields(SECTIONS[section])
-              if f.metadata["kind"] == "quantity"}
+    kinds = ("table_list",) if entry else ("quantity",)
+    fields = {f.name: f for f in part_fields(SECTIONS[section]) if f.metadata["kind"] in kinds}
     if name not in fields:
         raise unknown_key(file, "calibration.parameters", key, fields)
+    if entry:
+        keys = fields[name].metadata["keys"]
+        if keys.get(entry[3]) in (None, "text", "flag"):
+            raise unknown_key(file, "calibration.parameters", key, keys)
+        return keys[entry[3]]
     return fields[name].metadata["dimension"]
 
 

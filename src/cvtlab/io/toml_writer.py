@@ -51,7 +51,30 @@ def _table_value(value, dimension: str):
     return _quantity(value, dimension, TABLE_UNITS.get(dimension))
 
 
-def _section(setup, section: str, cls) -> dict:
+def _curve_file(setup, base_dir) -> str | None:
+    """The engine's torque-curve CSV name if ``base_dir`` holds that file with the same
+    curve (then the written setup refers to it instead of inlining the points)."""
+    import numpy as np
+
+    name = setup.engine.torque_curve_file
+    if not name or base_dir is None:
+        return None
+    from pathlib import Path
+
+    from cvtlab.io.torque_file import read_torque_csv
+
+    path = Path(base_dir) / name
+    if not path.is_file():
+        return None
+    speeds, torques = read_torque_csv(path, file=str(path), key="engine.torque_curve_file")
+    curve = setup.engine.curve
+    if len(speeds) == len(curve.speeds) and np.allclose(speeds, curve.speeds) and \
+            np.allclose(torques, curve.torques):
+        return name
+    return None
+
+
+def _section(setup, section: str, cls, curve_file: str | None = None) -> dict:
     part = getattr(setup, section)
     derived = getattr(cls, "DERIVED_FIELDS", {})
     table: dict = {}
@@ -60,6 +83,9 @@ def _section(setup, section: str, cls) -> dict:
         if field.name == "torque_curve_file":
             continue
         if field.name in derived and getattr(part, derived[field.name]) is not None:
+            continue
+        if field.name == "torque_curve" and curve_file:
+            table["torque_curve_file"] = curve_file
             continue
         if field.name == "torque_curve":
             table["torque_curve"] = [
@@ -88,13 +114,16 @@ def _section(setup, section: str, cls) -> dict:
     return table
 
 
-def setup_document(setup) -> dict:
+def setup_document(setup, base_dir=None) -> dict:
     """The setup as a TOML-ready document (what :func:`cvtlab.io.setup_file.setup_from_dict`
-    reads back)."""
+    reads back). With ``base_dir`` (the folder the document will live in), a torque curve
+    whose CSV is there with the same points stays a reference to that file."""
     document: dict = {key: getattr(setup, key) for key in ("name", "description", "source")
                       if getattr(setup, key)}
+    curve_file = _curve_file(setup, base_dir)
     for section, cls in SECTIONS.items():
-        document[section] = _section(setup, section, cls)
+        document[section] = _section(setup, section, cls,
+                                     curve_file if section == "engine" else None)
     if setup.calibration:
         document["calibration"] = dict(setup.calibration)
     return document
@@ -124,14 +153,18 @@ def dumps_toml(data: dict) -> str:
     return tomli_w.dumps(_clean(data, ""))
 
 
-def setup_to_toml(setup) -> str:
-    """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15)."""
-    return dumps_toml(setup_document(setup))
+def setup_to_toml(setup, base_dir=None) -> str:
+    """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15). ``base_dir``:
+    see :func:`setup_document`."""
+    return dumps_toml(setup_document(setup, base_dir))
 
 
 def save_setup(setup, path) -> None:
-    """Write ``setup`` to ``path`` atomically."""
-    write_text(path, setup_to_toml(setup))
+    """Write ``setup`` to ``path`` atomically (a torque-curve CSV beside it is kept as a
+    reference)."""
+    from pathlib import Path
+
+    write_text(path, setup_to_toml(setup, Path(path).parent))
 
 
 __all__ = ["dumps_toml", "save_setup", "setup_document", "setup_to_toml"]

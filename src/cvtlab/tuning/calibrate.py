@@ -306,6 +306,7 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, priors=None,
         "logs": [r.label for r in runs], "tunes": {k: [runs[i].label for i in v]
                                                    for k, v in groups.items()},
         "overrides": [r.overrides for r in runs], "priors": priors, "sigmas": sigmas,
+        "reduction": setup.driveline.reduction,
         "residuals": list(names)})
     result._setup = with_values(setup, dict(zip(keys, fitted, strict=True)))
     result._runs = [(r.label, r.log, s) for r, s in zip(runs, sims, strict=True)]
@@ -469,7 +470,7 @@ def calibrated_setup(result, *, date=None):
 
 
 def _rounded(result) -> dict:
-    """The fitted values rounded to a tenth of their standard error (in display units; four
+    """The fitted values rounded to a hundredth of their standard error (in display units; four
     significant digits when the error is unknown): what the data support, and a setup file
     a person can read. The shift is far inside the error."""
     from cvtlab.tuning.parameters import parameter as parameter_of
@@ -481,7 +482,7 @@ def _rounded(result) -> dict:
         value, error = float(result["fitted"][k]), float(result["std_error"][k])
         shown = p.display(value)
         if np.isfinite(error) and error > 0:
-            step = abs(p.display(value + error) - shown) / 10
+            step = abs(p.display(value + error) - shown) / 100
             digits = max(0, -math.floor(math.log10(step))) if step > 0 else 6
         else:
             digits = max(0, 3 - math.floor(math.log10(abs(shown)))) if shown else 6
