@@ -15,7 +15,7 @@ CLI's start-up) stays fast.
 
 from importlib import import_module
 
-__version__ = "0.1.0"
+__version__ = import_module("importlib.metadata").version(__name__)
 
 _LAZY = {
     "CvtError": "cvtlab.errors", "GeometryError": "cvtlab.errors",
