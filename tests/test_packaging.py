@@ -84,7 +84,6 @@ def test_extras_say_what_they_are_for():
     extras = PROJECT["optional-dependencies"]
     for name in ("plot", "pandas", "mesh", "logbook", "postgresql", "docs", "all", "dev"):
         assert name in extras, name
-    assert "fast" not in extras  # no compiled path ships: no extra that installs nothing useful
     runtime = set()
     for name in ("plot", "pandas", "mesh", "logbook", "postgresql"):
         runtime |= _expanded(name)

@@ -3,7 +3,8 @@
 A page holds a marker ``<!-- cvtlab:NAME -->`` on a line of its own; this hook replaces it
 with the Markdown that ``scripts/docs_tables.py`` (``TABLES[NAME]``) computes, or, for
 ``setup-reference``, with :func:`cvtlab.io.reference.setup_reference_markdown`. An unknown
-name stops the build. Each block is computed once per build.
+name stops the build. Each block is computed once per build (the tables module is loaded
+afresh too, so ``mkdocs serve`` shows the code as it is now).
 """
 
 from __future__ import annotations
@@ -35,13 +36,18 @@ def generated(name: str, where: str = "") -> str:
 
             _cache[name] = setup_reference_markdown()
         else:
-            tables = _cache.setdefault("__tables__", None) or _tables()
+            tables = _cache.get("__tables__") or _tables()
             _cache["__tables__"] = tables
             if name not in tables:
                 raise PluginError(f"{where}: unknown generated block {name!r}; known: "
                                   f"setup-reference, {', '.join(tables)}")
             _cache[name] = tables[name]()
     return _cache[name]
+
+
+def on_pre_build(config):
+    """Every build computes afresh (``mkdocs serve`` rebuilds in one process)."""
+    _cache.clear()
 
 
 def on_page_markdown(markdown, page, config, files):
