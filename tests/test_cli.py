@@ -112,17 +112,6 @@ def test_demo_runs_into_a_folder(tmp_path, capsys):
         assert (folder / name).is_file(), name
 
 
-def test_readme_setup_reference_is_current():
-    from pathlib import Path
-
-    from cvtlab.io.reference import BEGIN, END, setup_reference_markdown
-
-    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
-    current = readme[readme.index(BEGIN):readme.index(END) + len(END)]
-    assert current == setup_reference_markdown(), (
-        "regenerate with: python -m cvtlab.io.reference README.md")
-
-
 def test_internal_error_exits_1(monkeypatch, capsys):
     from cvtlab.cli import commands
 

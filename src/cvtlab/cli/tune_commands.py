@@ -192,7 +192,7 @@ def register(sub) -> None:
                                            "tune")
     p.add_argument("--fit", required=True, metavar="KEY[,KEY...]",
                    help="parameters to fit, e.g. belt.friction,primary.deadzone "
-                        "(see the README for the list)")
+                        "(the list: docs/calibration.md, or an unknown key lists them)")
     p.add_argument("--bounds", action="append", default=[], metavar="KEY=LOW,HIGH",
                    help='bounds with units, e.g. "primary.deadzone=0 mm,6 mm" (repeatable)')
     p.add_argument("-o", "--output", required=True, help="calibrated setup to write (.toml)")

@@ -4,7 +4,8 @@ saving and documenting a setup file.
 A part is a frozen dataclass whose fields are declared with :func:`quantity`,
 :func:`number`, :func:`integer`, :func:`text` or :func:`flag`. The metadata on
 each field (dimension, range, default, meaning) drives the loader in
-:mod:`cvtlab.io.setup_file`, the ``--set`` overrides and the README reference.
+:mod:`cvtlab.io.setup_file`, the ``--set`` overrides and the setup-file reference of the
+docs (:mod:`cvtlab.io.reference`).
 """
 
 from __future__ import annotations
