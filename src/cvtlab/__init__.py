@@ -33,7 +33,8 @@ _LAZY = {
     "SolverOptions": "cvtlab.solvers.simulate",
     "simulate": "cvtlab.api", "shift_curve": "cvtlab.api", "shift_metrics": "cvtlab.api",
     "force_map": "cvtlab.api", "fixed_ratio": "cvtlab.api",
-    "gearbox_comparison": "cvtlab.api",
+    "gearbox_comparison": "cvtlab.api", "tune": "cvtlab.api", "sweep": "cvtlab.api",
+    "sensitivity": "cvtlab.api", "advise": "cvtlab.api", "procedure": "cvtlab.api",
     "run_metrics": "cvtlab.metrics", "read_log": "cvtlab.io.logs",
     "Q_": "cvtlab.units", "ureg": "cvtlab.units",
 }

@@ -163,5 +163,52 @@ def gearbox_comparison(setup, ratios=None, *, shift_speed=None, shift_time=0.3, 
                  duration=condition("duration", duration))
 
 
-__all__ = ["build_model", "fixed_ratio", "force_map", "gearbox_comparison", "model_of",
-           "shift_curve", "shift_metrics", "simulate"]
+def tune(setup, targets, **options):
+    """Tunes that meet ``targets`` on real parts, verified in the time domain and ranked
+    (:func:`cvtlab.tuning.tune.tune`: ``vary``, ``parts``, ``verify``, ...).
+
+    >>> import cvtlab
+    >>> best = cvtlab.tune("baja-gx9-ch440", ["held_shift=3050 rpm"], verify=1)
+    >>> abs(best["held_shift_speed_rpm"][0] - 3050) < 30
+    True
+    """
+    from cvtlab.tuning.tune import tune as run
+
+    return run(setup, targets, **options)
+
+
+def sweep(setup, vary, **options):
+    """Metrics over a grid or Latin hypercube of setup values, resumable, here or on Dask
+    (:func:`cvtlab.tuning.sweep.sweep`)."""
+    from cvtlab.tuning.sweep import sweep as run
+
+    return run(setup, vary, **options)
+
+
+def sensitivity(setup, **options):
+    """Change of each metric per tuner unit (a gram, 2 deg of helix, a hole, a spring step)
+    by central differences of full runs (:func:`cvtlab.tuning.sensitivity.sensitivity`)."""
+    from cvtlab.tuning.sensitivity import sensitivity as run
+
+    return run(setup, **options)
+
+
+def advise(setup, **options):
+    """What is wrong with a logged or simulated launch and what to change, quantified
+    (:func:`cvtlab.tuning.advise.advise`)."""
+    from cvtlab.tuning.advise import advise as run
+
+    return run(setup, **options)
+
+
+def procedure(setup, **options):
+    """The thesis's ten-step tuning procedure run on a setup
+    (:func:`cvtlab.tuning.procedure.procedure`)."""
+    from cvtlab.tuning.procedure import procedure as run
+
+    return run(setup, **options)
+
+
+__all__ = ["advise", "build_model", "fixed_ratio", "force_map", "gearbox_comparison",
+           "model_of", "procedure", "sensitivity", "shift_curve", "shift_metrics", "simulate",
+           "sweep", "tune"]

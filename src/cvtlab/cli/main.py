@@ -32,13 +32,14 @@ def build_parser() -> argparse.ArgumentParser:
         parts_commands,
         sim_commands,
         tune_commands,
+        tuning_commands,
     )
 
     parser = _Parser(prog="cvtlab", description="Model, simulate and tune rubber V-belt CVTs.")
     parser.add_argument("--version", action="version", version=f"cvtlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for module in (commands, curve_commands, sim_commands, tune_commands, log_commands,
-                   parts_commands):
+    for module in (commands, curve_commands, sim_commands, tune_commands, tuning_commands,
+                   log_commands, parts_commands):
         module.register(sub)
     return parser
 

@@ -94,7 +94,8 @@ def quasi_static(setup, values: dict, *, grade=None, extra_mass=0.0, snow_condit
         for name in BATCH_METRICS[:-3]:
             if name in found:
                 out[name][rows] = found[name]
-        out["shift_rise_rpm"][rows] = found["shift_end_speed_rpm"] - found["shift_out_speed_rpm"]
+        out["shift_rise_rpm"][rows] = (found["shift_end_speed_rpm"]
+                                       - found["shift_out_speed_rpm"])
         out["shift_out_vehicle_speed_mps"][rows] = found["shift_out_vehicle_speed_mps"]
         out["shift_end_vehicle_speed_mps"][rows] = found["shift_end_vehicle_speed_mps"]
         out["valid"][rows] = True
@@ -112,8 +113,8 @@ def curve_metrics(setup, *, grade=None, extra_mass=0.0, snow_condition=None) -> 
         warnings.simplefilter("ignore")
         summary = shift_curve(setup, grade=grade, extra_mass=extra_mass,
                               snow_condition=snow_condition).summary
-    keys = ("top_vehicle_speed_mps", "overrev_at_top_speed_rpm", "power_band_share",
-            "lock_up_vehicle_speed_mps", "launch_speed_rpm", "power_peak_speed_rpm",
+    keys = ("top_vehicle_speed_mps", "top_speed_engine_rpm", "overrev_at_top_speed_rpm",
+            "power_band_share", "lock_up_vehicle_speed_mps", "launch_speed_rpm", "power_peak_speed_rpm",
             "power_band_low_rpm", "power_band_high_rpm")
     return {k: _number(summary.get(k)) for k in keys}
 
