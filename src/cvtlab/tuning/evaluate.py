@@ -114,8 +114,8 @@ def curve_metrics(setup, *, grade=None, extra_mass=0.0, snow_condition=None) -> 
         summary = shift_curve(setup, grade=grade, extra_mass=extra_mass,
                               snow_condition=snow_condition).summary
     keys = ("top_vehicle_speed_mps", "top_speed_engine_rpm", "overrev_at_top_speed_rpm",
-            "power_band_share", "lock_up_vehicle_speed_mps", "launch_speed_rpm", "power_peak_speed_rpm",
-            "power_band_low_rpm", "power_band_high_rpm")
+            "power_band_share", "lock_up_vehicle_speed_mps", "launch_speed_rpm",
+            "power_peak_speed_rpm", "power_band_low_rpm", "power_band_high_rpm")
     return {k: _number(summary.get(k)) for k in keys}
 
 

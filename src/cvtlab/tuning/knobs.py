@@ -270,8 +270,16 @@ def default_bounds(knob: Knob, setup) -> tuple[float, float]:
 
 
 def check_axis(axis: Axis, setup, option: str = "--vary") -> None:
-    """Both ends of the axis make a valid setup (the part's own checks), else SetupError."""
+    """Both ends of the axis lie in the field's range and make a valid setup (the part's
+    own checks), else SetupError."""
+    from cvtlab.parts.spec import in_range, range_text
+
+    meta = field_of(axis.key, option).metadata
     for end in (axis.low, axis.high):
+        if not in_range(end, meta):
+            raise SetupError(f"{axis.text(end)} makes an invalid setup: out of range, "
+                             f"expected {range_text(meta)}", file="command line",
+                             key=f"{option} {axis.key}", value=axis.text(end))
         try:
             tuned_setup(setup, {axis.key: end})
         except SetupError as exc:
@@ -316,7 +324,11 @@ def overrides(setup, values: dict, axes) -> list[str]:
     out = []
     for key, value in values.items():
         axis = by_key.get(key)
-        out.append(f"{key}={axis.text(value, 8) if axis else value}")
+        if axis is None:
+            meta = field_of(key).metadata
+            unit = KNOBS[key].unit if key in KNOBS else (meta.get("unit") or "")
+            axis = Axis(key, meta["dimension"], unit, value, value)
+        out.append(f"{key}={axis.text(value, 8)}")
         if key == "primary.flyweight_mass":
             factor = value / setup.primary.flyweight_mass
             for name, dimension, unit in (("flyweight_first_moment", "first_moment", "kg*m"),

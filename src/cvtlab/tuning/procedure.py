@@ -136,7 +136,7 @@ def procedure(setup, *, torque="100 lbf*ft") -> ProcedureResult:
                 f"eq 12 (point masses, k = 1): the {primary.flyweight_count} weights add "
                 f"{inertia.to('kg*m^2').magnitude:.2e} kg*m^2 to the primary"]
     steps.setdefault(8, []).insert(0, "a gram more on each arm: more flyweight force at "
-                                      "every speed, so the clutch balances lower (below)")
+                                      "every speed; what the model makes of it:")
     secondary = setup.secondary
     side = equations.secondary_side_force(
         f"{peak_torque:.8g} N*m", rr.low_ratio, f"{secondary.helix_radius:.8g} m",
