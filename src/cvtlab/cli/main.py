@@ -68,6 +68,7 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_USER
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # provenance of outputs
     from cvtlab.errors import CvtError
 
     try:

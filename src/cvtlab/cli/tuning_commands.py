@@ -21,8 +21,8 @@ def _dump(payload) -> None:
     print(json.dumps(jsonable(payload), indent=1))
 
 
-def _command_line() -> str:
-    return "cvtlab " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+def _command_line(args) -> str:
+    return "cvtlab " + " ".join(shlex.quote(a) for a in getattr(args, "argv", sys.argv[1:]))
 
 
 def _dask_options(args) -> dict:
@@ -41,7 +41,7 @@ def run_tune(args) -> int:
     check_output(args.output, (".toml",), "--output")
     check_output(args.plot, (".png", ".html"), "--plot")
     result = tune(setup, args.targets, vary=args.vary or None, parts=args.parts,
-                  verify=args.verify, distance=args.distance, command=_command_line(),
+                  verify=args.verify, distance=args.distance, command=_command_line(args),
                   progress=not args.json)
     if args.output and result.setup is not None:
         write_text(args.output, setup_to_toml(result.setup))

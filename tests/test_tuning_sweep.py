@@ -1,0 +1,136 @@
+"""Sweeps (serial == Dask, resume), the sensitivity table against finite differences of full
+runs, and advice on deliberately mistuned setups."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import cvtlab
+from cvtlab.io.overrides import override_setup
+
+AXES = ["secondary.helix_angle=30..42 deg step 6", "primary.flyweight_mass=125..145 g step 10"]
+
+
+def test_sweep_grid_matches_single_runs():
+    setup = cvtlab.example("baja-gx9-ch440")
+    result = cvtlab.sweep(setup, AXES)
+    assert len(result) == 9
+    for i in (0, 4, 8):
+        angle, mass = result["secondary.helix_angle_deg"][i], result["primary.flyweight_mass_g"][i]
+        own = override_setup(setup, [f"secondary.helix_angle={angle} deg",
+                                     f"primary.flyweight_mass={mass} g"])
+        held = float(cvtlab.shift_metrics(own)["held_shift_speed_rpm"][0])
+        assert result["held_shift_speed_rpm"][i] == pytest.approx(held, abs=0.5)
+
+
+def test_serial_equals_parallel_sweep():
+    pytest.importorskip("dask.distributed")
+    setup = cvtlab.example("baja-gx9-ch440")
+    serial = cvtlab.sweep(setup, AXES, chunk_rows=2)
+    parallel = cvtlab.sweep(setup, AXES, chunk_rows=2, workers=2, processes=False)
+    assert list(serial["setup_hash"]) == list(parallel["setup_hash"])
+    for name in ("engagement_speed_rpm", "held_shift_speed_rpm", "shift_rise_rpm"):
+        np.testing.assert_array_equal(serial[name], parallel[name])
+
+
+def test_sweep_resume_skips_finished_rows(tmp_path, monkeypatch):
+    from cvtlab.tuning import sweep as module
+
+    setup = cvtlab.example("baja-gx9-ch440")
+    output = tmp_path / "sweep.csv"
+    calls = []
+    original = module.run_chunk
+
+    def interrupted(shared, chunk):
+        if len(calls) == 2:
+            raise KeyboardInterrupt  # the third chunk never finishes
+        calls.append(len(chunk[3]))
+        return original(shared, chunk)
+
+    monkeypatch.setattr(module, "run_chunk", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        cvtlab.sweep(setup, AXES, output=output, chunk_rows=3)
+    sidecar = module.sidecar_path(output)
+    assert not output.exists() and len(sidecar.read_text().splitlines()) == 6
+    with sidecar.open("a") as handle:  # a crash mid-write leaves half a line
+        handle.write('{"setup_hash": "trunc')
+    calls.clear()
+    monkeypatch.setattr(module, "run_chunk", lambda shared, chunk: (calls.append(
+        len(chunk[3])), original(shared, chunk))[1])
+    resumed = cvtlab.sweep(setup, AXES, output=output, chunk_rows=3)
+    assert calls == [3] and resumed.summary["resumed_rows"] == 6
+    assert output.exists() and not sidecar.exists()
+    fresh = cvtlab.sweep(setup, AXES)
+    np.testing.assert_allclose(resumed["held_shift_speed_rpm"], fresh["held_shift_speed_rpm"])
+
+
+def test_sweep_writes_parquet_and_plots(tmp_path):
+    pytest.importorskip("pyarrow")
+    pytest.importorskip("matplotlib")
+    import pandas as pd
+
+    setup = cvtlab.example("baja-gx9-ch440")
+    result = cvtlab.sweep(setup, AXES, output=tmp_path / "s.parquet")
+    frame = pd.read_parquet(tmp_path / "s.parquet")
+    np.testing.assert_allclose(frame["held_shift_speed_rpm"], result["held_shift_speed_rpm"])
+    result.plot(tmp_path / "s.png")
+    assert (tmp_path / "s.png").stat().st_size > 1000
+
+
+def test_sensitivity_agrees_with_finite_differences_of_full_runs():
+    """Each entry against the test's own central difference: the setup rebuilt from text
+    overrides, a full shift curve and a full time-domain launch on either side."""
+    setup = cvtlab.example("baja-gx9-ch440")
+    table = cvtlab.sensitivity(setup, distance="200 ft")
+    helix = math.degrees(setup.secondary.helix_angle)
+    mass = setup.primary.flyweight_mass * 1e3
+    for knob, plus, minus in (
+            ("secondary.helix_angle", f"secondary.helix_angle={helix + 2} deg",
+             f"secondary.helix_angle={helix - 2} deg"),
+            ("primary.flyweight_mass", f"primary.flyweight_mass={mass + 1} g",
+             f"primary.flyweight_mass={mass - 1} g")):
+        sides = [override_setup(setup, [text]) for text in (plus, minus)]
+        held = [float(cvtlab.shift_metrics(s)["held_shift_speed_rpm"][0]) for s in sides]
+        top = [cvtlab.shift_curve(s).summary["top_vehicle_speed_mps"] for s in sides]
+        engage = [cvtlab.shift_curve(s).summary["engagement_speed_rpm"] for s in sides]
+        drag = [cvtlab.simulate(s, "drag", distance="200 ft").summary["elapsed_time_s"]
+                for s in sides]
+        assert table.per_unit(knob, "held_shift_speed_rpm") == pytest.approx(
+            (held[0] - held[1]) / 2, abs=0.05)
+        assert table.per_unit(knob, "top_vehicle_speed_mps") == pytest.approx(
+            (top[0] - top[1]) / 2, abs=1e-6)
+        assert table.per_unit(knob, "engagement_speed_rpm") == pytest.approx(
+            (engage[0] - engage[1]) / 2, abs=0.2)
+        assert table.per_unit(knob, "drag_time_s") == pytest.approx(
+            (drag[0] - drag[1]) / 2, abs=2e-3)
+    assert any("engine.altitude" in line for line in table.summary["left_out"])
+
+
+@pytest.mark.parametrize("overrides, part", [
+    (["primary.flyweight_mass=165 g"], "primary.flyweight_mass"),
+    (["primary.spring_installed_length=2.25 in"], "primary.spring_installed_length"),
+])
+def test_advice_names_the_part_that_was_mistuned(overrides, part):
+    good = cvtlab.advise("baja-gx9-ch440")
+    bad = cvtlab.advise(cvtlab.example("baja-gx9-ch440", overrides))
+    assert part not in list(good["part"])[:2] or part == "primary.flyweight_mass"
+    assert part in list(bad["part"])
+    finding = bad.findings[list(bad["part"]).index(part)]
+    assert "rpm" in finding.change and finding.rule
+
+
+def test_cli_tune_writes_toml_and_json(tmp_path, capsys):
+    from cvtlab.cli.main import main
+
+    out = tmp_path / "tuned.toml"
+    code = main(["tune", "baja-gx9-ch440", "--target", "held_shift=3050 rpm +- 20 rpm",
+                 "--verify", "1", "-o", str(out), "--json"])
+    assert code == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["candidates"][0]["targets_met"]
+    tuned = cvtlab.load_setup(out)
+    assert any("cvtlab tune" in v.get("source", "") for v in tuned.annotations.values())
