@@ -64,14 +64,14 @@ def run_tune(args) -> int:
     table = new_table(title="ranked tunes (quasi-static metrics; t300 and 'time-domain held' "
                             "from a 10 s launch)")
     table.add_column("#", justify="right")
-    table.add_column("change")
     shown = result.meta["shown_metrics"]
     for name in shown:
-        table.add_column(name, justify="right")
-    table.add_column("time-domain held", justify="right")
+        table.add_column(HEADERS.get(name, name), justify="right")
+    table.add_column("held in time", justify="right")
     table.add_column("targets", justify="right")
+    table.add_column("change", justify="right")
     for c in result.candidates:
-        cells = [str(c["rank"]), escape("; ".join(c["overrides"]) or "(as set up)")]
+        cells = [str(c["rank"])]
         for name in shown:
             value = c["metrics"].get(name, np.nan)
             text = METRICS[name].text(value) if name in METRICS else f"{value:.4g}"
@@ -81,8 +81,13 @@ def run_tune(args) -> int:
         cells.append(METRICS["held_shift_speed_rpm"].text(
             c["metrics"].get("time_domain_held_shift_speed_rpm", np.nan)))
         cells.append("met" if c["targets_met"] else f"miss {c['worst_miss']:.1f} tol")
+        cells.append(f"{c['change']:.1f}")
         table.add_row(*cells)
     console.print(table)
+    for c in result.candidates:
+        console.print(f"#{c['rank']}: " + escape("; ".join(c["overrides"]) or "(as set up)"))
+    console.print("[dim]change: size of the change in tuner units (grams, 2 deg, holes, "
+                  "10 lbf/in, 0.06 in of shims)[/]")
     if not any(c["bands"] for c in result.candidates):
         console.print("[dim]no bands: the setup carries no calibration covariance "
                       "(cvtlab calibrate writes one)[/]")
@@ -179,7 +184,9 @@ def run_sensitivity(args) -> int:
 HEADERS = {"engagement_speed_rpm": "engagement rpm", "held_shift_speed_rpm": "held rpm",
            "shift_out_speed_rpm": "shift-out rpm", "shift_rise_rpm": "rise rpm",
            "top_vehicle_speed_mps": "top mph", "time_to_300_wheel_rpm_s": "t300 s",
-           "drag_time_s": "drag s"}
+           "drag_time_s": "drag s", "power_band_share": "band share",
+           "lock_up_vehicle_speed_mps": "lock-up mph", "overrev_at_top_speed_rpm": "over-rev",
+           "launch_speed_rpm": "launch rpm"}
 
 
 def _signed(metric, value) -> str:

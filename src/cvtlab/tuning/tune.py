@@ -32,7 +32,8 @@ from cvtlab.tuning.targets import METRICS, parse_target
 
 #: metrics every verified candidate shows (besides the targets')
 SHOWN = ("engagement_speed_rpm", "held_shift_speed_rpm", "shift_rise_rpm",
-         "top_vehicle_speed_mps", "power_band_share", "time_to_300_wheel_rpm_s")
+         "lock_up_vehicle_speed_mps", "top_vehicle_speed_mps", "power_band_share",
+         "time_to_300_wheel_rpm_s")
 
 
 class TuneResult(Result):
