@@ -169,7 +169,7 @@ def tune(setup, targets, **options):
 
     >>> import cvtlab
     >>> best = cvtlab.tune("baja-gx9-ch440", ["held_shift=3050 rpm"], verify=1)
-    >>> abs(best["held_shift_speed_rpm"][0] - 3050) < 30
+    >>> bool(abs(best["held_shift_speed_rpm"][0] - 3050) < 30)
     True
     """
     from cvtlab.tuning.tune import tune as run

@@ -142,7 +142,8 @@ class Axis:
 
         if self.dimension == "dimensionless":
             return value
-        return np.asarray(value, float) * from_si(1.0, self.dimension, self.unit)
+        shown = np.asarray(value, float) * from_si(1.0, self.dimension, self.unit)
+        return np.vectorize(lambda v: float(f"{v:.12g}"))(shown)  # no 37.99999999999999
 
     @property
     def column(self) -> str:
