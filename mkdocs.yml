@@ -75,6 +75,8 @@ nav:
   - Guides:
       - Command line: cli.md
       - Python: python.md
+      - Tuning: tuning.md
+      - The ten-step procedure: procedure.md
       - Calibrate to your vehicle: calibration.md
       - The tuner's logbook: logbook.md
       - Parts and mass properties: parts.md

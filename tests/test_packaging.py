@@ -85,7 +85,7 @@ def test_extras_say_what_they_are_for():
     for name in ("plot", "pandas", "mesh", "logbook", "postgresql", "docs", "all", "dev"):
         assert name in extras, name
     runtime = set()
-    for name in ("plot", "pandas", "mesh", "logbook", "postgresql"):
+    for name in set(extras) - {"all", "dev", "docs"}:  # every runtime extra
         runtime |= _expanded(name)
     assert _expanded("all") == runtime
     tools = {"pytest", "hypothesis", "ruff", "pytest-benchmark", "mkdocs-material",
