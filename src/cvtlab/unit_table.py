@@ -83,5 +83,7 @@ DIMENSION_VECTORS = {
     'linear_damping': (0, 1, -1, 0, 0, 0, 0),
     'inverse_length': (-1, 0, 0, 0, 0, 0, 0),
     'first_moment': (1, 1, 0, 0, 0, 0, 0),
+    'temperature': (0, 0, 0, 1, 0, 0, 0),
+    'pressure': (-1, 1, -2, 0, 0, 0, 0),
     'dimensionless': (0, 0, 0, 0, 0, 0, 0),
 }

@@ -79,6 +79,8 @@ DIMENSIONS: dict[str, str] = {
     "linear_damping": "N*s/m",
     "inverse_length": "1/m",
     "first_moment": "kg*m",
+    "temperature": "K",
+    "pressure": "Pa",
     "dimensionless": "",
 }
 
@@ -265,7 +267,8 @@ _EXAMPLE_UNITS = {
     "torsion_stiffness": "lbf*in/deg", "inertia": "kg*m^2", "speed": "mph",
     "time": "s", "area": "m^2", "density": "kg/m^3", "mass_per_length": "kg/m",
     "power": "hp", "rotational_damping": "N*m*s/rad", "linear_damping": "lbf/mph",
-    "inverse_length": "1/mm", "first_moment": "kg*m", "dimensionless": "",
+    "inverse_length": "1/mm", "first_moment": "kg*m", "temperature": "degC", "pressure": "kPa",
+    "dimensionless": "",
 }
 
 

@@ -1,4 +1,5 @@
-"""The engine: torque curve (the thesis's "spline file"), idle, governor, inertia."""
+"""The engine: torque curve (the thesis's "spline file"), idle, governor, inertia, and the
+air it breathes (altitude and temperature, :mod:`cvtlab.parts.air`)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import numpy as np
 
 from cvtlab.errors import SetupError
 from cvtlab.numerics import Pchip
+from cvtlab.parts import air
 from cvtlab.parts.spec import flag, number, quantity, special, text
 
 POWER_BAND_FRACTION = 0.95
@@ -95,12 +97,69 @@ class Engine:
     governed_speed: float | None = quantity(
         "angular_speed", "Governor / rev-limiter speed; default: the top of the torque curve.",
         minimum=0.0, exclusive_minimum=True, unit="rpm", optional=True)
-    torque_scale: float = number("Multiplies the whole torque curve (altitude, restrictor, "
-                                 "calibration).", default=1.0, minimum=0.0,
-                                 exclusive_minimum=True, maximum=3.0)
+    torque_scale: float = number("Multiplies the whole torque curve (restrictor, wear, "
+                                 "calibration; for the air use altitude and air_temperature).",
+                                 default=1.0, minimum=0.0, exclusive_minimum=True, maximum=3.0)
+    altitude: float | None = quantity(
+        "length", "Altitude the engine runs at: scales the torque curve (taken as rated at the "
+        "SAE J1349 reference, 99 kPa dry air and 25 degC) by the standard-atmosphere air "
+        "there (docs/altitude.md). Default: no correction (or sea level when only "
+        "air_temperature is given).", minimum=-1000.0, maximum=air.TROPOPAUSE, unit="ft",
+        optional=True)
+    air_temperature: float | None = quantity(
+        "temperature", "Intake air temperature for the power correction. Default: the "
+        "standard-atmosphere temperature at the altitude (15 degC at sea level).",
+        minimum=213.15, maximum=333.15, unit="degC", optional=True)
+    cycle: str = text("'four-stroke' (SAE J1349 correction) or 'two-stroke' (power taken "
+                      "proportional to air density) for the air correction.",
+                      default="four-stroke", choices=air.CYCLES)
+    aspiration: str = text("'natural' or 'turbo' (no air correction up to critical_altitude).",
+                           default="natural", choices=air.ASPIRATIONS)
+    critical_altitude: float | None = quantity(
+        "length", "Turbo: altitude up to which the boost control holds the rated intake "
+        "pressure; needed for an air correction of a turbo engine.", minimum=-1000.0,
+        maximum=air.TROPOPAUSE, unit="ft", optional=True)
     source: str = text("Where the numbers come from.")
     estimated: bool = flag("True when the numbers are typical values, not measured.")
     note: str = text("Free text: assumptions and reasons.")
+
+    def __post_init__(self):
+        if self.critical_altitude is not None and self.aspiration != "turbo":
+            raise SetupError("critical_altitude is for a turbocharged engine; set "
+                             "engine.aspiration = \"turbo\" or remove it",
+                             key="engine.critical_altitude")
+        if self.corrected_for_air and self.aspiration == "turbo" and \
+                self.critical_altitude is None:
+            raise SetupError("a turbocharged engine needs engine.critical_altitude (up to "
+                             "where its boost control holds the rated intake pressure) for "
+                             "an altitude or air-temperature correction",
+                             key="engine.critical_altitude")
+
+    @property
+    def corrected_for_air(self) -> bool:
+        """True when altitude or air temperature is given (the curve is then scaled)."""
+        return self.altitude is not None or self.air_temperature is not None
+
+    @property
+    def air_temperature_used(self) -> float:
+        """Intake air temperature of the correction, K (the ISA one when not given)."""
+        if self.air_temperature is not None:
+            return self.air_temperature
+        return air.isa_temperature(self.altitude or 0.0)
+
+    @property
+    def air_correction(self) -> float:
+        """Share of the rated torque the engine makes in its air (1 without altitude or air
+        temperature): ``1 / CF`` of :func:`cvtlab.parts.air.power_ratio`, at every speed."""
+        if not self.corrected_for_air:
+            return 1.0
+        cached = self.__dict__.get("_air_correction")
+        if cached is None:
+            cached = air.power_ratio(self.altitude or 0.0, self.air_temperature_used,
+                                     cycle=self.cycle, aspiration=self.aspiration,
+                                     critical_altitude=self.critical_altitude)
+            object.__setattr__(self, "_air_correction", cached)
+        return cached
 
     @property
     def curve(self) -> TorqueCurve:
@@ -123,13 +182,15 @@ class Engine:
         return min((1.0 + GOVERNOR_DROOP) * self.governed_speed, fade_end)
 
     def torque(self, speed, throttle: float = 1.0):
-        """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle and torque_scale.
+        """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle, torque_scale and
+        the air correction (:attr:`air_correction`).
 
         Above the governed speed the governor cuts the torque linearly to zero
         over GOVERNOR_DROOP x governed speed (a 3 % droop).
         """
         speed = np.asarray(speed, dtype=float)
-        torque = throttle * self.torque_scale * np.asarray(self.curve.torque(speed))
+        scale = throttle * self.torque_scale * self.air_correction
+        torque = scale * np.asarray(self.curve.torque(speed))
         if self.governed_speed is not None:
             band = GOVERNOR_DROOP * self.governed_speed
             torque = torque * np.clip((self.governed_speed + band - speed) / band, 0.0, 1.0)
@@ -137,7 +198,7 @@ class Engine:
 
     def power_peak(self) -> tuple[float, float]:
         speed, power = self.curve.power_peak()
-        return speed, power * self.torque_scale
+        return speed, power * self.torque_scale * self.air_correction
 
     def power_band(self) -> tuple[float, float]:
         return self.curve.power_band()
