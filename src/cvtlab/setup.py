@@ -30,6 +30,12 @@ class Setup:
     calibration : dict
         The ``[calibration]`` record of a calibrated setup (what was fitted, to which logs,
         the residuals; text only), empty otherwise.
+    named_parts : dict
+        Catalogue parts the setup names (``primary.spring = "gaged-orange"``): part key ->
+        :class:`~cvtlab.io.part_names.NamedPart`; see
+        :func:`~cvtlab.io.part_names.current_named_parts` for those still true.
+    catalogue_files : tuple of pathlib.Path
+        The user catalogues part names are looked up in (besides the bundled one).
     """
 
     engine: Engine
@@ -45,6 +51,8 @@ class Setup:
     path: Path | None = None
     annotations: dict = field(default_factory=dict, compare=False)
     calibration: dict = field(default_factory=dict, compare=False)
+    named_parts: dict = field(default_factory=dict, compare=False)
+    catalogue_files: tuple = field(default=(), compare=False)
 
     @cached_property
     def ratio_range(self) -> geometry.RatioRange:

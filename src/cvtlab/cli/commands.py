@@ -105,7 +105,7 @@ def check_summary(setup) -> dict:
 def run_check(args) -> int:
     from cvtlab.model import build_model
 
-    setup = load(args.setup, args.overrides)
+    setup = load(args.setup, args.overrides, args.catalogues)
     build_model(setup)  # the solvers' own build: flyweight linkage, ramp, belt closure
     summary = check_summary(setup)
     if args.json:
@@ -145,7 +145,7 @@ def run_check(args) -> int:
 def run_fixed_ratio(args) -> int:
     from cvtlab.api import fixed_ratio
 
-    setup = load(args.setup, args.overrides)
+    setup = load(args.setup, args.overrides, args.catalogues)
     torque = optional_condition("torque", args.torque, option="--torque")
     duration = optional_condition("duration", args.duration, option="--duration")
     damping = optional_condition("driven_damping", args.driven_damping,

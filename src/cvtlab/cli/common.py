@@ -10,15 +10,16 @@ from cvtlab.conditions import condition, optional_condition
 from cvtlab.errors import SetupError
 
 
-def load(spec: str, overrides=()):
-    """A setup file path, or the name of a bundled example."""
+def load(spec: str, overrides=(), catalogues=()):
+    """A setup file path, or the name of a bundled example; ``catalogues``: the
+    ``--catalogue`` files part names are also looked up in."""
     from cvtlab.examples import example, list_examples
     from cvtlab.io.setup_file import load_setup
 
     path = Path(spec)
     if not path.exists() and spec in list_examples():
-        return example(spec, overrides)
-    return load_setup(path, overrides)
+        return example(spec, overrides, catalogues)
+    return load_setup(path, overrides, catalogues)
 
 
 def parse_option(text: str | None, dimension: str, option: str) -> float | None:
@@ -50,7 +51,7 @@ def compare_runs(args, specs, run, metrics, *, skip_empty=False):
     from cvtlab.io.overrides import override_setup
 
     for index, spec in enumerate(specs):
-        setup = load(spec, args.overrides)
+        setup = load(spec, args.overrides, args.catalogues)
         if index > 0 and args.overrides_b:
             setup = override_setup(setup, args.overrides_b, option="--set-b")
         results.append(run(setup))

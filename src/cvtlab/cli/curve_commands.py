@@ -25,7 +25,7 @@ def _points(result) -> list[dict]:
 def run_shift_curve(args) -> int:
     from cvtlab.api import force_map, shift_curve
 
-    setup = load(args.setup, args.overrides)
+    setup = load(args.setup, args.overrides, args.catalogues)
     options = load_options(args)
     for path, option in ((args.plot, "--plot"), (args.force_map, "--force-map"),
                          (args.belt_plot, "--belt-plot")):
@@ -121,7 +121,7 @@ def run_compare(args) -> int:
 def run_gearbox(args) -> int:
     from cvtlab.api import gearbox_comparison
 
-    setup = load(args.setup, args.overrides)
+    setup = load(args.setup, args.overrides, args.catalogues)
     ratios = None
     if args.ratios:
         try:

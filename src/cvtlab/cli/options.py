@@ -21,7 +21,13 @@ def add_set(parser):
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help='override a setup value, e.g. --set "secondary.helix_angle=28 deg" '
+                             "or a catalogue part, --set primary.spring=gaged-purple "
                              "(repeatable; validated like the file)")
+    parser.add_argument("--catalogue", dest="catalogues", action="append", default=[],
+                        metavar="FILE",
+                        help="a parts catalogue of your own (.csv with units in the column "
+                             "names, or .toml) for part names in the setup or in --set; "
+                             "repeatable")
 
 
 def add_load_options(parser):

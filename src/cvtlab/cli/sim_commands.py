@@ -173,7 +173,7 @@ def _log_label(path):
 def run_simulate(args) -> int:
     from cvtlab.metrics import format_metrics, run_metrics
 
-    setup = load(args.setup, args.overrides)
+    setup = load(args.setup, args.overrides, args.catalogues)
     check_output(args.plot, (".png", ".html"), "--plot")
     check_output(args.csv, (".csv",), "--csv")
     logs = [read_log(path, args) for path in args.compare_log]
@@ -229,8 +229,9 @@ def compare_scenario(args, specs):
     runs, labels, rows = compare_runs(args, specs, lambda setup: run_scenario_for(setup, args),
                                       SIMULATION_METRICS, skip_empty=True)
     if args.plot:
+        first = load(specs[0], args.overrides, args.catalogues)
         runs[0].plot(args.plot, overlays=runs[1:], labels=labels[1:],
-                     shift_curve=_curve_for(load(specs[0], args.overrides), runs[0]),
+                     shift_curve=_curve_for(first, runs[0]),
                      title=f"compare ({args.scenario}): " + " vs ".join(labels))
     return rows, labels
 

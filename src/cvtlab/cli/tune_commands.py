@@ -57,7 +57,7 @@ def run_calibrate(args) -> int:
     from cvtlab.io.toml_writer import setup_to_toml
     from cvtlab.tuning.calibrate import LoggedRun, calibrate, calibrated_setup, tune_overrides
 
-    setup = load(args.setup, args.overrides)
+    setup = load(args.setup, args.overrides, args.catalogues)
     keys = [k.strip() for k in args.fit.split(",") if k.strip()]
     bounds = _bounds(args.bounds)
     check_output(args.output, (".toml",), "--output")

@@ -37,11 +37,12 @@ def example_path(name: str) -> Path:
     return path
 
 
-def example(name: str, overrides=()):
-    """Load a bundled example as a validated :class:`~cvtlab.setup.Setup`."""
+def example(name: str, overrides=(), catalogues=()):
+    """Load a bundled example as a validated :class:`~cvtlab.setup.Setup` (``catalogues``:
+    parts catalogue files for part names in ``overrides``)."""
     from cvtlab.io.setup_file import load_setup
 
-    return load_setup(example_path(name), overrides)
+    return load_setup(example_path(name), overrides, catalogues)
 
 
 def example_logs(name: str = "terps-2024") -> Path:

@@ -9,6 +9,10 @@ the geometry is checked. Nothing is written out and parsed back.
 A field that replaces an alternative clears it: ``secondary.helix_angle`` on a setup with
 ``helix_segments`` drops the segments, ``primary.spring_rate`` replaces ``spring_points``,
 ``belt.pitch_length`` replaces ``outside_length`` (and each the other way round).
+
+A part key takes a catalogue id (``primary.spring=gaged-purple``,
+``secondary.helix=gaged-helix-36``; :mod:`cvtlab.io.part_names`): its fields are set as if
+each were given, with the part's provenance, and the setup names the new part.
 """
 
 from __future__ import annotations
@@ -84,23 +88,37 @@ def override_setup(setup, overrides, option: str = "--set"):
     >>> round(steeper.secondary.helix_angle * 180 / 3.141592653589793, 6)
     34.0
     """
+    from cvtlab.io import part_names
     from cvtlab.io.fields import check_geometry, read_field
 
     changes: dict[str, dict] = {}
     annotations = dict(setup.annotations)
+    chosen: dict = {}  # part key -> NamedPart, for the parts these overrides name
     for item in overrides:
         key, value = parse_override(item, option)
-        section, name, field = _field(key, option)
-        base_dir = setup.path.parent if setup.path is not None else None
-        read = read_field(field, value, option, key, base_dir, {})
-        section_changes = changes.setdefault(section, {})
-        section_changes[name] = read
-        for other in ALTERNATIVES.get(key, ()):
-            other_section, other_name = other.split(".")
-            if other_name not in section_changes:
-                section_changes[other_name] = None
-                annotations.pop(other, None)
-        annotations[key] = {"source": f"{option} {key}={value}"}
+        section, _, name = key.partition(".")
+        part_key = part_names.is_part_key(section, name)
+        if part_key:
+            pairs, provenance, ids = part_names.override_fields(setup, key, value, option)
+            provenance["source"] = f"{option} {key}={value}; {provenance['source']}"
+        else:
+            pairs, provenance = [(key, value)], {"source": f"{option} {key}={value}"}
+        values = {}
+        for field_key, field_value in pairs:
+            section, name, field = _field(field_key, option)
+            base_dir = setup.path.parent if setup.path is not None else None
+            read = read_field(field, field_value, option, field_key, base_dir, {})
+            values[field_key] = read
+            section_changes = changes.setdefault(section, {})
+            section_changes[name] = read
+            for other in ALTERNATIVES.get(field_key, ()):
+                other_section, other_name = other.split(".")
+                if other_name not in section_changes:
+                    section_changes[other_name] = None
+                    annotations.pop(other, None)
+            annotations[field_key] = dict(provenance)
+        if part_key:
+            chosen[key] = part_names.NamedPart(key, ids, values)
     if not changes:
         return setup
     parts = {}
@@ -109,7 +127,8 @@ def override_setup(setup, overrides, option: str = "--set"):
             parts[section] = dataclasses.replace(getattr(setup, section), **fields)
         except SetupError as exc:
             raise SetupError(exc.detail, file=option, key=exc.key, value=exc.value) from None
-    new = dataclasses.replace(setup, **parts, annotations=annotations)
+    named = {**setup.named_parts, **chosen}
+    new = dataclasses.replace(setup, **parts, annotations=annotations, named_parts=named)
     check_geometry(new, option)
     return new
 

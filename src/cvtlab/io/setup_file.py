@@ -1,16 +1,20 @@
 """Read, validate, override and write setup files (TOML, a unit on every number).
 
 Every user mistake becomes a :class:`~cvtlab.errors.SetupError` that names the
-file, the key path, the value given and what was expected.
+file, the key path, the value given and what was expected. Catalogue parts named in a
+section (``spring = "gaged-orange"``) are expanded into their fields first
+(:mod:`cvtlab.io.part_names`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from pathlib import Path
 from typing import Any
 
 from cvtlab.errors import SetupError
+from cvtlab.io import part_names
 from cvtlab.io.fields import check_geometry, make_curve, read_field, unknown_key
 from cvtlab.io.torque_file import read_torque_csv
 from cvtlab.parts import SECTIONS
@@ -20,6 +24,8 @@ from cvtlab.setup import Setup
 from cvtlab.units import example_unit
 
 TOP_LEVEL_TEXT = ("name", "description", "source")
+#: Top-level key naming the setup's own parts catalogues (paths relative to the file).
+CATALOGUE_KEY = "catalogue"
 #: Keys of the optional ``[calibration]`` record (written by ``cvtlab calibrate``): text or
 #: lists of text; numbers there are text with their units, like everywhere.
 CALIBRATION_KEYS = ("method", "date", "fitted", "logs", "residuals", "metrics", "note")
@@ -34,7 +40,8 @@ def _build_part(section: str, raw: Any, file: str, base_dir: Path | None,
     fields = {f.name: f for f in part_fields(cls)}
     for key in raw:
         if key not in fields:
-            raise unknown_key(file, f"{section}.{key}", key, fields)
+            raise unknown_key(file, f"{section}.{key}", key,
+                              [*fields, *part_names.PART_KEYS.get(section, ())])
     values = {}
     for name, field in fields.items():
         key_path = f"{section}.{name}"
@@ -85,26 +92,44 @@ def _read_calibration(raw, file: str) -> dict:
 
 
 def setup_from_dict(data: dict, *, file: str = "<setup>", base_dir: Path | None = None,
-                    path: Path | None = None) -> Setup:
-    """Validate a parsed TOML document and build a :class:`Setup`."""
+                    path: Path | None = None, catalogues=()) -> Setup:
+    """Validate a parsed TOML document and build a :class:`Setup`.
+
+    ``catalogues`` are more parts catalogue files (the command line's ``--catalogue``),
+    besides the bundled one and the document's own ``catalogue`` key.
+    """
     if not isinstance(data, dict):
         raise SetupError("a setup is a TOML table", file=file)
+    known = [*SECTIONS, *TOP_LEVEL_TEXT, "calibration", CATALOGUE_KEY]
     for key in data:
-        if key not in SECTIONS and key not in TOP_LEVEL_TEXT and key != "calibration":
-            raise unknown_key(file, key, key, [*SECTIONS, *TOP_LEVEL_TEXT, "calibration"])
+        if key not in known:
+            raise unknown_key(file, key, key, known)
     calibration = _read_calibration(data.get("calibration", {}), file)
     for key in TOP_LEVEL_TEXT:
         if key in data and not isinstance(data[key], str):
             raise SetupError("expected a text string", file=file, key=key, value=data[key])
+    files = part_names.catalogue_paths(data[CATALOGUE_KEY], file, base_dir) \
+        if CATALOGUE_KEY in data else ()
+    for extra in catalogues:
+        if not Path(extra).is_file():
+            raise SetupError("catalogue file not found", file="--catalogue", value=str(extra))
+    files += tuple(Path(p).resolve() for p in catalogues)
     annotations: dict = {}
-    parts = {}
+    parts, named = {}, {}
     for section in SECTIONS:
         if section not in data:
             raise SetupError(f"missing section [{section}]", file=file, key=section)
-        parts[section] = _build_part(section, data[section], file, base_dir, annotations)
+        raw = data[section]
+        if isinstance(raw, dict):
+            raw, found = part_names.expand_part_keys(
+                raw, section, lambda: part_names.parts_catalogue(files), file, annotations)
+            named.update(found)
+        parts[section] = _build_part(section, raw, file, base_dir, annotations)
     setup = Setup(**parts, name=data.get("name", ""), description=data.get("description", ""),
                   source=data.get("source", ""), path=path, annotations=annotations,
-                  calibration=calibration)
+                  calibration=calibration, catalogue_files=files)
+    if named:
+        setup = dataclasses.replace(setup, named_parts=part_names.record(setup, named))
     check_geometry(setup, file)
     return setup
 
@@ -116,7 +141,7 @@ def parse_toml(text: str, file: str) -> dict:
         raise SetupError(f"not valid TOML: {exc}", file=file) from None
 
 
-def load_setup(path, overrides=()) -> Setup:
+def load_setup(path, overrides=(), catalogues=()) -> Setup:
     """Load and validate a setup file, applying ``--set`` style overrides.
 
     Parameters
@@ -124,7 +149,10 @@ def load_setup(path, overrides=()) -> Setup:
     path : str or pathlib.Path
         The TOML setup file.
     overrides : iterable of str or of (key, value)
-        ``"secondary.helix_angle=28 deg"`` strings or ``(key, value)`` pairs.
+        ``"secondary.helix_angle=28 deg"`` strings or ``(key, value)`` pairs (a part key
+        takes a catalogue id: ``"primary.spring=gaged-purple"``).
+    catalogues : iterable of paths
+        More parts catalogues (CSV or TOML) to look part names up in.
 
     Examples
     --------
@@ -142,7 +170,8 @@ def load_setup(path, overrides=()) -> Setup:
     except (OSError, UnicodeDecodeError) as exc:
         raise SetupError(f"cannot read the setup file ({exc})", file=file) from None
     data = parse_toml(text, file)
-    setup = setup_from_dict(data, file=file, base_dir=path.parent, path=path)
+    setup = setup_from_dict(data, file=file, base_dir=path.parent, path=path,
+                            catalogues=catalogues)
     if not overrides:
         return setup
     from cvtlab.io.overrides import override_setup

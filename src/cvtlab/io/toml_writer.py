@@ -3,14 +3,19 @@
 The setup becomes a plain document (dicts, lists, strings, numbers, booleans: every number
 with its unit as a quantity string, each field's provenance as ``{ value, source, ... }``)
 and :mod:`tomli_w` writes it, so keys with spaces or dots, control characters and unicode
-are quoted and escaped as TOML requires.
+are quoted and escaped as TOML requires. A catalogue part the setup names is written as its
+name (``spring = "gaged-orange"``) in place of its numbers while the numbers are still the
+part's (:func:`cvtlab.io.part_names.current_named_parts`), with the setup's own catalogue
+files as the top-level ``catalogue``.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from cvtlab.atomic import write_text
+from cvtlab.io.part_names import catalogue_text, current_named_parts
 from cvtlab.parts import SECTIONS
 from cvtlab.parts.spec import part_fields
 from cvtlab.units import example_unit, format_quantity
@@ -51,12 +56,17 @@ def _table_value(value, dimension: str):
     return _quantity(value, dimension, TABLE_UNITS.get(dimension))
 
 
-def _section(setup, section: str, cls) -> dict:
+def _section(setup, section: str, cls, named: dict) -> dict:
     part = getattr(setup, section)
     table: dict = {}
+    by_part = set()
+    for key, choice in named.items():
+        if key.startswith(f"{section}."):
+            table[key.split(".", 1)[1]] = choice.text
+            by_part.update(choice.values)
     for field in part_fields(cls):
         value = getattr(part, field.name)
-        if field.name == "torque_curve_file":
+        if field.name == "torque_curve_file" or f"{section}.{field.name}" in by_part:
             continue
         if field.name == "torque_curve":
             table["torque_curve"] = [
@@ -85,13 +95,17 @@ def _section(setup, section: str, cls) -> dict:
     return table
 
 
-def setup_document(setup) -> dict:
+def setup_document(setup, base_dir=None) -> dict:
     """The setup as a TOML-ready document (what :func:`cvtlab.io.setup_file.setup_from_dict`
-    reads back)."""
+    reads back). ``base_dir``: the folder the document will be written in (catalogue paths
+    are then relative to it; absolute otherwise)."""
     document: dict = {key: getattr(setup, key) for key in ("name", "description", "source")
                       if getattr(setup, key)}
+    named = current_named_parts(setup)
+    if named and setup.catalogue_files:
+        document["catalogue"] = catalogue_text(setup.catalogue_files, base_dir)
     for section, cls in SECTIONS.items():
-        document[section] = _section(setup, section, cls)
+        document[section] = _section(setup, section, cls, named)
     if setup.calibration:
         document["calibration"] = dict(setup.calibration)
     return document
@@ -121,14 +135,14 @@ def dumps_toml(data: dict) -> str:
     return tomli_w.dumps(_clean(data, ""))
 
 
-def setup_to_toml(setup) -> str:
+def setup_to_toml(setup, base_dir=None) -> str:
     """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15)."""
-    return dumps_toml(setup_document(setup))
+    return dumps_toml(setup_document(setup, base_dir))
 
 
 def save_setup(setup, path) -> None:
     """Write ``setup`` to ``path`` atomically."""
-    write_text(path, setup_to_toml(setup))
+    write_text(path, setup_to_toml(setup, Path(path).parent))
 
 
 __all__ = ["dumps_toml", "save_setup", "setup_document", "setup_to_toml"]
