@@ -208,8 +208,11 @@ def point_mass_table(count: int, mass: float, travel, radius, *, own_inertia: fl
 
 
 # -- rigid arm in the meridional plane ------------------------------------------------
-def _moments(mass, cg_distance, cg_angle, first_moment, second_moment):
-    """(S_u, S_v, I_uu, I_vv, I_uv) about the pivot, arm frame."""
+def arm_moments(mass, cg_distance, cg_angle, first_moment, second_moment):
+    """(S_u, S_v, I_uu, I_vv, I_uv) of one arm about its pivot, arm frame, from the setup's
+    ways of giving them: the c.g. (``cg_distance``, ``cg_angle``) or ``first_moment``
+    (``S_u`` or ``(S_u, S_v)``), and ``second_moment`` (None: a point mass at the c.g.;
+    ``I_uu``; or ``(I_uu, I_vv, I_uv)``). Refuses moments no rigid body has."""
     if first_moment is not None:
         if cg_distance is not None:
             raise SetupError("give cg_distance or first_moment, not both", key="first_moment",
@@ -253,7 +256,7 @@ def _pivot_solve(travel, count, mass, arm_length, pivot_radius, roller_radius, r
     if ramp_direction not in (1, -1):
         raise SetupError("ramp_direction must be +1 or -1", key="ramp_direction",
                          value=ramp_direction)
-    mom = _moments(m, L if cg_distance is None and first_moment is None else cg_distance,
+    mom = arm_moments(m, L if cg_distance is None and first_moment is None else cg_distance,
                    cg_angle, first_moment, second_moment)
 
     def centre(theta, s):
@@ -435,7 +438,7 @@ def cam_face_table(count: int, mass: float, pivot_radius: float, roller_axial: f
     n, m, r_p = _count(count), _check(mass, "mass"), _check(pivot_radius, "pivot_radius")
     qr = _check(roller_radius_position, "roller_radius_position") - r_p
     qz0 = _check(roller_axial, "roller_axial", positive=False)
-    mom = _moments(m, cg_distance, cg_angle, None, second_moment)
+    mom = arm_moments(m, cg_distance, cg_angle, None, second_moment)
 
     def centre(theta, s):
         qz = qz0 + s

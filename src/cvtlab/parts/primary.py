@@ -15,6 +15,8 @@ RAMP_KEYS = {"kind": "text", "length": "length", "start_height": "length",
              "start_angle": "angle", "end_angle": "angle", "x": "length list",
              "h": "length list", "relative": "flag"}
 GRIND_KEYS = {"start": "length", "end": "length", "depth": "length", "blend": "length"}
+ADDED_KEYS = {"mass": "mass", "distance": "length", "angle": "angle", "note": "text"}
+REMOVED_KEYS = {"u": "length list", "v": "length list", "thickness": "length", "note": "text"}
 MODEL_FIELDS = {
     "point_mass": ("flyweight_radius_start", "flyweight_radius_end"),
     "pivot_arm": ("arm_length", "arm_pivot_radius", "roller_radius", "ramp", "ramp_offset",
@@ -153,8 +155,27 @@ class Primary:
                                         "segment does not give one.", default=0.0, unit="mm")
     ramp_grind: tuple | None = table_list(
         "Material ground off the ramp or cam face: `[[primary.ramp_grind]]` with start, end, "
-        "depth (and blend): 'grind 0.025 in off the engagement area' (thesis 2.2.3).",
-        GRIND_KEYS, required=("start", "end", "depth"))
+        "depth (and blend): 'grind 0.025 in off the engagement area' (thesis 2.2.3). On a "
+        "cam_face weight it also takes the strip's mass off (needs flyweight_thickness and "
+        "flyweight_density).", GRIND_KEYS, required=("start", "end", "depth"))
+    flyweight_added: tuple | None = table_list(
+        "Rivets, set screws, washers added to each arm: `[[primary.flyweight_added]]` with "
+        "`mass` and, for pivot_arm / cam_face, `distance` from the pivot and `angle` from the "
+        "arm's line (as flyweight_cg_angle; without them the mass sits at the c.g.); `note`.",
+        ADDED_KEYS, required=("mass",))
+    flyweight_removed: tuple | None = table_list(
+        "Material drilled or ground off each arm (pivot_arm / cam_face): "
+        "`[[primary.flyweight_removed]]` with the region's outline in the arm frame, `u` "
+        "(along the arm from the pivot) and `v` lists, and `thickness` (default "
+        "flyweight_thickness); needs flyweight_density.", REMOVED_KEYS, required=("u", "v"))
+    flyweight_thickness: float | None = quantity(
+        "length", "Thickness of the weight across its cam face: the width a ramp_grind takes "
+        "off a cam_face weight, and the default thickness of flyweight_removed.",
+        minimum=0.0, exclusive_minimum=True, unit="mm", optional=True)
+    flyweight_density: float | None = quantity(
+        "density", "Density of the weight's material, for material removed (steel about "
+        "7850 kg/m^3 = 0.284 lb/in^3; the thesis's SolidWorks weight 0.28 lb/in^3).",
+        minimum=0.0, exclusive_minimum=True, unit="kg/m^3", optional=True)
     source: str = text("Where the numbers come from.")
     estimated: bool = flag("True when the numbers are typical values, not measured.")
     note: str = text("Free text: assumptions and reasons.")
@@ -195,11 +216,13 @@ class Primary:
                          self.spring_solid_length)
         if self.ramp is not None:
             self.ramp_profile()  # every segment checked now, not when a solver first asks
+        if self.flyweight_changed:
+            self.flyweight_arm()  # the same for the flyweight changes
 
-    def ramp_profile(self):
-        """The ramp or cam face as a :class:`~cvtlab.parts.ramp.RampProfile`, ground
-        (built once and kept)."""
-        cached = self.__dict__.get("_ramp_profile")
+    def ramp_profile(self, ground: bool = True):
+        """The ramp or cam face as a :class:`~cvtlab.parts.ramp.RampProfile`, ground by
+        ``ramp_grind`` (or as made, ``ground=False``; built once and kept)."""
+        cached = self.__dict__.get("_ramp_profile" if ground else "_ramp_made")
         if cached is not None:
             return cached
         from cvtlab.parts import ramp as ramps
@@ -223,15 +246,110 @@ class Primary:
                 raise SetupError(exc.detail, key=f"{key}.{field}" if field else key,
                                  value=_shown(spec.get(field, exc.value), field)) from None
         try:
-            profile = ramps.RampProfile(segments, start=self.ramp_start,
-                                        start_height=self.ramp_start_height)
+            made = profile = ramps.RampProfile(segments, start=self.ramp_start,
+                                               start_height=self.ramp_start_height)
             for grind in self.ramp_grind or ():
                 profile = profile.ground(grind["start"], grind["end"], grind["depth"],
                                          blend=grind.get("blend"))
         except SetupError as exc:
             raise SetupError(exc.detail, key="primary.ramp", value=exc.value) from None
         object.__setattr__(self, "_ramp_profile", profile)
-        return profile
+        object.__setattr__(self, "_ramp_made", made)
+        return profile if ground else made
+
+    @property
+    def flyweight_changed(self) -> bool:
+        """Whether the arm's mass properties differ from the stock ones given (added or
+        removed material, or a cam-face grind)."""
+        return bool(self.flyweight_added or self.flyweight_removed or (
+            self.flyweight_model == "cam_face" and self.ramp_grind))
+
+    def flyweight_arm(self, changes: bool = True):
+        """One arm's mass and moments about its pivot
+        (:class:`~cvtlab.parts.flyweight_changes.ArmMoments`), with the changes of
+        ``flyweight_added``, ``flyweight_removed`` and a cam-face ``ramp_grind``
+        (``changes=False``: the arm as given by flyweight_mass, c.g. and moments).
+
+        Raises
+        ------
+        SetupError
+            A change the model cannot take (a position on a point_mass weight), a missing
+            density or thickness, or a result no body has.
+        """
+        from cvtlab.parts.flyweight_changes import ArmMoments
+
+        key = "_flyweight_arm" if changes else "_flyweight_stock"
+        cached = self.__dict__.get(key)
+        if cached is not None:
+            return cached
+        if self.flyweight_model == "point_mass":
+            stock = ArmMoments(self.flyweight_mass, (0.0, 0.0))
+        else:
+            from cvtlab.parts.flyweights import arm_moments
+
+            distance = self.flyweight_cg_distance
+            if self.flyweight_model == "pivot_arm" and distance is None and \
+                    self.flyweight_first_moment is None:
+                distance = self.arm_length  # pivot_arm_table's default
+            su, sv, iuu, ivv, iuv = arm_moments(
+                self.flyweight_mass, distance, self.flyweight_cg_angle,
+                self.flyweight_first_moment, self.flyweight_second_moment)
+            stock = ArmMoments(self.flyweight_mass, (su, sv), None if
+                               self.flyweight_second_moment is None else (iuu, ivv, iuv))
+        arm = self._changed_arm(stock) if changes else stock
+        object.__setattr__(self, key, arm)
+        return arm
+
+    def _changed_arm(self, stock):
+        from cvtlab.parts.flyweight_changes import changed, grind_strip, region
+
+        point_mass = self.flyweight_model == "point_mass"
+        added = []
+        for index, item in enumerate(self.flyweight_added or ()):
+            where = f"primary.flyweight_added[{index}]"
+            if point_mass and ("distance" in item or "angle" in item):
+                raise SetupError("a point_mass flyweight has no arm to place a mass on: give "
+                                 "the mass alone (it adds at the c.g.)", key=f"{where}.distance")
+            if "angle" in item and "distance" not in item:
+                raise SetupError("an angle needs its distance from the pivot", key=where)
+            if "distance" in item:
+                angle = item.get("angle", 0.0)
+                u, v = item["distance"] * math.cos(angle), item["distance"] * math.sin(angle)
+            else:  # at the c.g.
+                su, sv = stock.first_moment
+                u, v = su / stock.mass, sv / stock.mass
+            added.append((item["mass"], u, v))
+        removed = []
+        if (self.flyweight_removed or (self.ramp_grind and self.flyweight_model == "cam_face")) \
+                and point_mass:
+            raise SetupError("a point_mass flyweight has no shape to remove material from; "
+                             "lower flyweight_mass instead", key="primary.flyweight_removed")
+        for index, item in enumerate(self.flyweight_removed or ()):
+            where = f"primary.flyweight_removed[{index}]"
+            thickness = item.get("thickness", self.flyweight_thickness)
+            if thickness is None:
+                raise SetupError("give the region's thickness, or primary.flyweight_thickness",
+                                 key=f"{where}.thickness")
+            removed.append(region(item["u"], item["v"], thickness, self._density(where),
+                                  where))
+        if self.flyweight_model == "cam_face" and self.ramp_grind:
+            if self.flyweight_thickness is None:
+                raise SetupError(
+                    "a grind of the cam face takes material off the weight: give "
+                    "primary.flyweight_thickness (the width of the face ground) and "
+                    "primary.flyweight_density so that its mass comes off too",
+                    key="primary.flyweight_thickness")
+            removed += grind_strip(self.ramp_profile(ground=False), self.ramp_profile(),
+                                   self.flyweight_thickness, self._density("primary.ramp_grind"),
+                                   "primary.ramp_grind")
+        return changed(stock, added, removed)
+
+    def _density(self, where: str) -> float:
+        if self.flyweight_density is None:
+            raise SetupError("material removed needs primary.flyweight_density (e.g. "
+                             "'0.28 lb/in^3', the thesis's SolidWorks steel)",
+                             key="primary.flyweight_density", value=where)
+        return self.flyweight_density
 
     def flyweights(self, points: int = 401):
         """The flyweight force table over travel (:class:`~cvtlab.parts.flyweights.
@@ -241,7 +359,9 @@ class Primary:
             return cached[1]
         from cvtlab.parts import flyweights
 
-        if self.flyweight_model == "point_mass":
+        if self.flyweight_changed:
+            table = self._changed_table(points)
+        elif self.flyweight_model == "point_mass":
             table = flyweights.point_mass_table(
                 self.flyweight_count, self.flyweight_mass, [0.0, self.max_travel],
                 [self.flyweight_radius_start, self.flyweight_radius_end], points=points)
@@ -262,6 +382,27 @@ class Primary:
                 second_moment=self.flyweight_second_moment, points=points)
         object.__setattr__(self, "_flyweights", (points, table))
         return table
+
+    def _changed_table(self, points: int):
+        """The force table of the arm with its changes (:meth:`flyweight_arm`)."""
+        from cvtlab.parts import flyweights
+
+        arm = self.flyweight_arm()
+        if self.flyweight_model == "point_mass":
+            return flyweights.point_mass_table(
+                self.flyweight_count, arm.mass, [0.0, self.max_travel],
+                [self.flyweight_radius_start, self.flyweight_radius_end], points=points)
+        if self.flyweight_model == "pivot_arm":
+            return flyweights.pivot_arm_table(
+                self.flyweight_count, arm.mass, self.arm_length, self.arm_pivot_radius,
+                self.roller_radius, self.ramp_profile(), self.ramp_offset,
+                self.ramp_cage_radius, self.max_travel, first_moment=arm.first_moment,
+                second_moment=arm.second_moment, points=points)
+        return flyweights.cam_face_table(
+            self.flyweight_count, arm.mass, self.arm_pivot_radius, self.cam_roller_axial,
+            self.cam_roller_radius_position, self.roller_radius, self.ramp_profile(),
+            self.max_travel, cg_distance=arm.cg_distance, cg_angle=arm.cg_angle,
+            second_moment=arm.second_moment, points=points)
 
     def spring_force(self, travel):
         """Pressure-spring force (N) at sheave travel ``travel`` (m).
