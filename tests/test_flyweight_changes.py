@@ -6,6 +6,7 @@ law of a point-mass arm, F / omega^2 = n m r_cg dr_cg/dtheta dtheta/ds, at the s
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -193,3 +194,22 @@ def test_a_point_mass_flyweight_takes_mass_but_no_place(baja):
         rtol=1e-12)
     with pytest.raises(SetupError, match="no arm"):
         override_setup(setup, ['primary.flyweight_added=[{mass = "5 g", distance = "1 in"}]'])
+
+
+def test_parts_flyweight_command(capsys):
+    from cvtlab.cli.main import main
+
+    assert main(["parts", "flyweight", "baja-gx9-ch440", "--add", "2 g at 38 mm",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    base, what_if = data["setup"], data["what_if"]
+    assert what_if["mass_g"] == pytest.approx(base["mass_g"] + 2.0, rel=1e-12)
+    # first moment: + 2 g x 38 mm on the arm line
+    assert what_if["first_moment_g_mm"] == pytest.approx(base["first_moment_g_mm"] + 76.0,
+                                                         rel=1e-12)
+    assert what_if["engagement_speed_rpm"] < base["engagement_speed_rpm"]
+    assert main(["parts", "flyweight", "baja-gx9-ch440", "--add", "2 at 38 mm"]) == 2
+    assert "has no unit" in capsys.readouterr().err
+    assert main(["parts", "flyweight", "thesis-arctic-cat-2004", *[
+        a for item in GRIND for a in ("--set", item)]]) == 0
+    assert "what-if" in capsys.readouterr().out

@@ -34,6 +34,7 @@ _LAZY = {
     "simulate": "cvtlab.api", "shift_curve": "cvtlab.api", "shift_metrics": "cvtlab.api",
     "force_map": "cvtlab.api", "fixed_ratio": "cvtlab.api",
     "gearbox_comparison": "cvtlab.api",
+    "checks": "cvtlab.setup_checks",
     "run_metrics": "cvtlab.metrics", "read_log": "cvtlab.io.logs",
     "Q_": "cvtlab.units", "ureg": "cvtlab.units",
 }

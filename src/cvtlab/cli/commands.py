@@ -104,12 +104,17 @@ def check_summary(setup) -> dict:
 
 def run_check(args) -> int:
     from cvtlab.model import build_model
+    from cvtlab.results import jsonable
+    from cvtlab.setup_checks import checks
 
     setup = load(args.setup, args.overrides, args.catalogues)
     build_model(setup)  # the solvers' own build: flyweight linkage, ramp, belt closure
     summary = check_summary(setup)
+    found = checks(setup, launch=not args.no_launch)
+    rows = [dict(zip(found.columns, values, strict=True))
+            for values in zip(*found.columns.values(), strict=True)]
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(json.dumps({**summary, "checks": jsonable(rows)}, indent=2))
         return 0
     s = summary
     table = new_table(title=f"{setup.name or args.setup}: valid setup", show_header=False)
@@ -139,7 +144,31 @@ def run_check(args) -> int:
     for row in rows:
         table.add_row(*row)
     console.print(table)
+    _print_checks(found)
     return 0
+
+
+def _print_checks(found) -> None:
+    """The tuner's checks (:func:`cvtlab.checks`); one row per label, its units side by
+    side (``67.5 lbf = 300.3 N``)."""
+    table = new_table(title="before you buy: springs, over-rev, launch slip, air")
+    for name in ("check", "value", "ok", "note"):
+        table.add_column(name, justify="right" if name == "value" else "left",
+                         overflow="fold")
+    columns = found.columns
+    grouped: dict = {}
+    for label, value, unit, ok, note in zip(columns["label"], columns["value"],
+                                            columns["unit"], columns["ok"], columns["note"],
+                                            strict=True):
+        row = grouped.setdefault(label, {"values": [], "ok": ok, "notes": []})
+        row["values"].append("-" if value is None else f"{value:.4g} {unit}".strip())
+        if note:
+            row["notes"].append(note)
+    for label, row in grouped.items():
+        values = " = ".join(dict.fromkeys(row["values"]))
+        table.add_row(label, values, {True: "yes", False: "NO"}.get(row["ok"], ""),
+                      "; ".join(row["notes"]))
+    console.print(table)
 
 
 def run_fixed_ratio(args) -> int:
@@ -298,9 +327,12 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", help="file to write (default: print to the terminal)")
     p.set_defaults(func=run_example)
 
-    p = sub.add_parser("check", help="validate a setup and print its geometry and engine summary")
+    p = sub.add_parser("check", help="validate a setup; print its geometry and engine summary and "
+                                     "the checks before buying (springs, over-rev, launch slip)")
     p.add_argument("setup", help="setup TOML file or the name of a bundled example")
     add_set(p)
+    p.add_argument("--no-launch", action="store_true",
+                   help="skip the launch run (its belt slip energy)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run_check)
 

@@ -1,4 +1,5 @@
-"""``cvtlab parts list`` and ``cvtlab parts show``: the parts catalogue with its sources.
+"""``cvtlab parts list`` and ``cvtlab parts show``: the parts catalogue with its sources;
+``cvtlab parts flyweight``: a flyweight what-if (mass, c.g., moments, force).
 
 Wiring: in :func:`cvtlab.cli.main.build_parser`, call ``parts_commands.register(sub)``
 with the top-level subparsers. Each action sets ``func`` (``handler(args) -> int``);
@@ -38,6 +39,19 @@ def register(subparsers):
     _add_catalogue_option(p)
     p.add_argument("--json", action="store_true", help="print the part as JSON")
     p.set_defaults(func=run_parts_show)
+    p = actions.add_parser(
+        "flyweight", help="flyweight what-if: mass, c.g., second moment and force of one arm, "
+                          "as the setup has it and with --add / --set")
+    p.add_argument("setup", help="setup TOML file or the name of a bundled example")
+    p.add_argument("--add", action="append", default=[], metavar="MASS[ at DISTANCE[, ANGLE]]",
+                   help='add a rivet or set screw to each arm, e.g. --add "2 g at 38 mm" or '
+                        '"2 g at 38 mm, 10 deg" (from the pivot, angle from the arm line; '
+                        'no position: at the c.g.); repeatable')
+    from cvtlab.cli.options import add_set
+
+    add_set(p)
+    p.add_argument("--json", action="store_true", help="print both summaries as JSON")
+    p.set_defaults(func=run_parts_flyweight)
     return parts
 
 
@@ -175,4 +189,106 @@ def run_parts_show(args) -> int:
                         ("read from", part.origin)):
         table.add_row(label, escape(text or "-"))
     _console().print(table)
+    return 0
+
+
+def _added(text: str) -> dict:
+    """``"2 g at 38 mm, 10 deg"`` -> ``{"mass": "2 g", "distance": "38 mm", "angle": ...}``."""
+    mass, _, place = (part.strip() for part in text.partition(" at "))
+    item = {"mass": mass}
+    if place:
+        distance, _, angle = (part.strip() for part in place.partition(","))
+        item["distance"] = distance
+        if angle:
+            item["angle"] = angle
+    return item
+
+
+def _what_if(setup, args):
+    """The setup with ``--set`` and then ``--add`` applied."""
+    import dataclasses
+
+    from cvtlab.errors import SetupError
+    from cvtlab.io.fields import read_field
+    from cvtlab.io.overrides import override_setup
+    from cvtlab.parts.primary import Primary
+    from cvtlab.parts.spec import part_fields
+
+    changed = override_setup(setup, args.overrides)
+    if not args.add:
+        return changed
+    field = next(f for f in part_fields(Primary) if f.name == "flyweight_added")
+    new = read_field(field, [_added(text) for text in args.add], "--add",
+                     "primary.flyweight_added", None, {})
+    try:
+        primary = dataclasses.replace(changed.primary, flyweight_added=(
+            changed.primary.flyweight_added or ()) + new)
+    except SetupError as exc:
+        raise SetupError(exc.detail, file="--add", key=exc.key, value=args.add) from None
+    return changed.replace(primary=primary)
+
+
+FLYWEIGHT_ROWS = (
+    ("mass_g", "mass per arm", "g", 2), ("cg_distance_mm", "c.g. from the pivot", "mm", 3),
+    ("cg_angle_deg", "c.g. angle from the arm line", "deg", 2),
+    ("first_moment_g_mm", "first moment (m x c.g. distance)", "g*mm", 1),
+    ("second_moment_about_pivot_kg_m2", "second moment about the pivot", "kg*m^2", 4),
+    ("cg_radius_open_mm", "c.g. radius, sheave open", "mm", 3),
+    ("cg_radius_full_mm", "c.g. radius, full travel", "mm", 3),
+    ("force_at_1000_rpm_open_n", "force at 1000 rpm (x (rpm/1000)^2), open", "N", 3),
+    ("force_at_1000_rpm_full_n", "force at 1000 rpm, full travel", "N", 3),
+    ("engagement_speed_rpm", "engagement (shift curve)", "rpm", 0),
+    ("held_shift_speed_rpm", "held shift (shift curve)", "rpm", 0),
+)
+
+
+def _flyweight_numbers(setup) -> dict:
+    from cvtlab.api import shift_curve
+    from cvtlab.parts.flyweight_changes import flyweight_summary
+
+    summary = flyweight_summary(setup.primary)
+    curve = shift_curve(setup).summary
+    return {**summary, "engagement_speed_rpm": curve["engagement_speed_rpm"],
+            "held_shift_speed_rpm": curve["held_shift_speed_rpm"]}
+
+
+def _shown(value, unit: str, digits: int) -> str:
+    if value is None:
+        return "-"
+    if unit == "kg*m^2":
+        return f"{value:.{digits}g} {unit}"
+    return f"{value:.{digits}f} {unit}"
+
+
+def run_parts_flyweight(args) -> int:
+    """``cvtlab parts flyweight SETUP [--add ...] [--set ...] [--json]``."""
+    from cvtlab.cli.common import load
+
+    setup = load(args.setup, (), args.catalogues)
+    what_if = _what_if(setup, args) if (args.add or args.overrides) else None
+    base = _flyweight_numbers(setup)
+    other = _flyweight_numbers(what_if) if what_if is not None else None
+    if args.json:
+        print(json.dumps({"setup": base, "what_if": other,
+                          "what_if_changes": {"set": args.overrides, "add": args.add}},
+                         indent=1))
+        return 0
+    title = f"{setup.name or args.setup}: one flyweight arm ({base['flyweight_model']}, " \
+            f"{base['flyweight_count']} arms)"
+    table = new_table(title=title)
+    for name in ("quantity", "setup") + (("what-if", "change") if other else ()):
+        table.add_column(name, justify="left" if name == "quantity" else "right")
+    for key, label, unit, digits in FLYWEIGHT_ROWS:
+        row = [label, _shown(base[key], unit, digits)]
+        if other:
+            a, b = base[key], other[key]
+            change = "-" if a is None or b is None else (
+                f"{b - a:+.0f} rpm" if unit == "rpm" else
+                f"{(b - a) / a * 100:+.2f} %" if a else f"{b - a:+.4g}")
+            row += [_shown(b, unit, digits), change]
+        table.add_row(*row)
+    _console().print(table)
+    if other:
+        _console().print("what-if: " + "; ".join([*(f"--set {o}" for o in args.overrides),
+                                                  *(f"--add {a}" for a in args.add)]))
     return 0

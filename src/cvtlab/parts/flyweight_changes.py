@@ -154,4 +154,36 @@ def changed(stock: ArmMoments, added=(), removed=()) -> ArmMoments:
     return ArmMoments(mass, (su, sv), second)
 
 
-__all__ = ["GRIND_SAMPLES", "ArmMoments", "changed", "grind_strip", "region"]
+
+
+def flyweight_summary(primary) -> dict:
+    """What a tuner reads off one flyweight arm of ``primary`` (a
+    :class:`~cvtlab.parts.primary.Primary`), units in the keys: mass, c.g. (distance and angle
+    from the pivot), first moment, second moment about the pivot pin, the c.g. radius and
+    the flyweights' force per speed squared (all arms) with the sheave open and at full
+    travel, and that force at 1000 rpm (it grows as rpm^2). ``None`` where the model has no
+    such number (a point_mass weight has no pivot)."""
+    arm, table = primary.flyweight_arm(), primary.flyweights()
+    linkage = primary.flyweight_model != "point_mass"
+    open_, full = 0.0, table.max_travel
+    per_1000 = (1000.0 * 2.0 * math.pi / 60.0) ** 2
+    return {
+        "flyweight_model": primary.flyweight_model,
+        "flyweight_count": primary.flyweight_count,
+        "mass_g": arm.mass * 1e3,
+        "cg_distance_mm": arm.cg_distance * 1e3 if linkage else None,
+        "cg_angle_deg": math.degrees(arm.cg_angle) if linkage else None,
+        "first_moment_g_mm": arm.mass * arm.cg_distance * 1e6 if linkage else None,
+        "second_moment_about_pivot_kg_m2": arm.about_pivot_axis if linkage else None,
+        "cg_radius_open_mm": float(table.radius(open_)) * 1e3,
+        "cg_radius_full_mm": float(table.radius(full)) * 1e3,
+        "force_per_speed_squared_open_kg_m": float(table.coefficient(open_)),
+        "force_per_speed_squared_full_kg_m": float(table.coefficient(full)),
+        "force_at_1000_rpm_open_n": float(table.coefficient(open_)) * per_1000,
+        "force_at_1000_rpm_full_n": float(table.coefficient(full)) * per_1000,
+        "changed": primary.flyweight_changed,
+    }
+
+
+__all__ = ["GRIND_SAMPLES", "ArmMoments", "changed", "flyweight_summary", "grind_strip",
+           "region"]
