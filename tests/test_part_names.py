@@ -209,3 +209,13 @@ def test_command_line_catalogue(tmp_path, capsys):
     assert code == 0
     assert main(["check", str(path), "--set", "primary.spring=acme-green"]) == 2
     assert "closest primary spring ids" in capsys.readouterr().err
+
+
+def test_the_logbook_stores_the_numbers_not_the_names(named):
+    from cvtlab.logbook.hashing import canonical_setup
+
+    digest, text = canonical_setup(named)
+    assert 'spring = "gaged-orange"' not in text and "spring_rate" in text
+    assert "catalogue =" not in text
+    # the same hardware written out by hand is a different text only by its provenance
+    assert "catalogue part gaged-orange" in text

@@ -77,7 +77,7 @@ def run_calibrate(args) -> int:
     record = calibrated_setup(result)
     from cvtlab.atomic import write_text
 
-    write_text(args.output, setup_to_toml(record))
+    write_text(args.output, setup_to_toml(record, Path(args.output).parent))
     if args.plot:
         result.plot(args.plot)
     if args.json:

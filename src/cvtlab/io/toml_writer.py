@@ -95,13 +95,14 @@ def _section(setup, section: str, cls, named: dict) -> dict:
     return table
 
 
-def setup_document(setup, base_dir=None) -> dict:
+def setup_document(setup, base_dir=None, *, part_names: bool = True) -> dict:
     """The setup as a TOML-ready document (what :func:`cvtlab.io.setup_file.setup_from_dict`
     reads back). ``base_dir``: the folder the document will be written in (catalogue paths
-    are then relative to it; absolute otherwise)."""
+    are then relative to it; absolute otherwise). ``part_names=False`` writes the numbers
+    of named catalogue parts instead of their names (a document that needs no catalogue)."""
     document: dict = {key: getattr(setup, key) for key in ("name", "description", "source")
                       if getattr(setup, key)}
-    named = current_named_parts(setup)
+    named = current_named_parts(setup) if part_names else {}
     if named and setup.catalogue_files:
         document["catalogue"] = catalogue_text(setup.catalogue_files, base_dir)
     for section, cls in SECTIONS.items():
@@ -135,9 +136,10 @@ def dumps_toml(data: dict) -> str:
     return tomli_w.dumps(_clean(data, ""))
 
 
-def setup_to_toml(setup, base_dir=None) -> str:
-    """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15)."""
-    return dumps_toml(setup_document(setup, base_dir))
+def setup_to_toml(setup, base_dir=None, *, part_names: bool = True) -> str:
+    """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15). Arguments as
+    :func:`setup_document`."""
+    return dumps_toml(setup_document(setup, base_dir, part_names=part_names))
 
 
 def save_setup(setup, path) -> None:

@@ -2,7 +2,9 @@
 
 A setup's identity is the sha256 of its canonical TOML text (:func:`setup_to_toml`), not of
 the file the tuner wrote: comments, key order and unit spelling (``"60 lbf/in"`` vs
-``"10.5 N/mm"``) do not make a new setup, a changed value does.
+``"10.5 N/mm"``) do not make a new setup, a changed value does. Catalogue parts a setup names
+are written as their numbers, so the stored text needs no catalogue file to reload and a
+catalogue that changes later cannot change what it means.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ def canonical_setup(setup) -> tuple[str, str]:
     """
     from cvtlab.io.toml_writer import setup_to_toml
 
-    text = setup_to_toml(setup)
+    text = setup_to_toml(setup, part_names=False)
     return sha256_hex(text), text
 
 
