@@ -64,7 +64,7 @@ def test_5000_ft_25_deg_c_scales_torque_at_every_speed(baja):
     high = override_setup(baja, ["engine.altitude=5000 ft", "engine.air_temperature=25 degC"])
     expected = 1.0 / j1349(barometric(5000 * FT) / 1e3, 25.0)
     assert 0.82 < expected < 0.84  # ~17 % down, the usual 3 %-per-1000-ft ballpark
-    speeds = np.linspace(1800, 3800, 9) * 2 * math.pi / 60
+    speeds = np.linspace(1800, 3000, 9) * 2 * math.pi / 60  # below the governor's band
     ratio = np.asarray(high.engine.torque(speeds)) / np.asarray(baja.engine.torque(speeds))
     np.testing.assert_allclose(ratio, expected, rtol=1e-12)
     assert high.engine.power_peak()[1] / baja.engine.power_peak()[1] == \

@@ -1,7 +1,8 @@
 """cvtlab.checks (the tuner's checks before buying) and ``cvtlab check``: every number against
 a hand calculation from the setup's printed values (the Baja example: orange spring 60 lbf/in,
 3 in free, 1.875 in installed; red secondary spring 14.65 lbf/in, 3 in free, 1.825 in
-installed, 0.592 lbf*in/deg at 60 deg preload; 38 deg helix at 46.04 mm; governed 3800 rpm)."""
+installed, 0.592 lbf*in/deg in hole 6 of a 10.9 deg pitch from hole 3.5; 38 deg helix at
+46.04 mm; governed 3800 rpm with a 714 rpm proportional governor band)."""
 
 from __future__ import annotations
 
@@ -70,10 +71,11 @@ def test_spring_forces_installed_and_at_full_shift(baja, found):
         14.65 * (3 - 1.825 + x_full / IN) * LBF, rel=1e-6)
     # torsion: kappa (phi0 + x / (r_h tan 38 deg)), in lbf*in with angles in degrees
     twist = math.degrees(x_full / (46.04e-3 * math.tan(math.radians(38))))
-    assert got["secondary_torsion_torque_installed_lbf_in"] == pytest.approx(0.592 * 60,
+    preload = (6 - 3.5) * 10.9  # deg
+    assert got["secondary_torsion_torque_installed_lbf_in"] == pytest.approx(0.592 * preload,
                                                                              rel=1e-12)
     assert got["secondary_torsion_torque_full_shift_lbf_in"] == pytest.approx(
-        0.592 * (60 + twist), rel=1e-6)
+        0.592 * (preload + twist), rel=1e-6)
 
 
 def test_overrev_is_the_shift_curves_top_speed_rpm_against_the_governor(baja, found):
@@ -81,7 +83,8 @@ def test_overrev_is_the_shift_curves_top_speed_rpm_against_the_governor(baja, fo
     assert found.summary["top_speed_engine_rpm"] == curve["top_speed_engine_rpm"]
     assert found.summary["overrev_past_governor_rpm"] == pytest.approx(
         curve["top_speed_engine_rpm"] - 3800.0, rel=1e-12)
-    assert found.summary["max_engine_speed_rpm"] == pytest.approx(3800 * 1.03, rel=1e-12)
+    # a proportional governor shuts the throttle at the governed (no-load) speed
+    assert found.summary["max_engine_speed_rpm"] == pytest.approx(3800.0, rel=1e-12)
 
 
 def test_launch_slip_energy_is_the_integral_of_slip_power(baja, found):

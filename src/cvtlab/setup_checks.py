@@ -109,9 +109,12 @@ def _overrev_rows(setup, model) -> list[tuple]:
     top = summary["top_speed_engine_rpm"]
     governed = setup.engine.top_speed / RPM
     over = top - governed
-    where = (f"on the governor at top speed ({over:.0f} rpm into its droop): top speed is "
-             "governor-limited" if over > 0.0 else
-             f"{-over:.0f} rpm below the governed speed at top speed")
+    # where the governor starts to cut torque: the governed speed (a limiter's droop above
+    # it), or the bottom of a proportional governor's band
+    start = governed - (setup.engine.governor_band or 0.0) / RPM
+    where = (f"on the governor at top speed ({top - start:.0f} rpm past {start:.0f} rpm, where "
+             "it starts to cut torque): top speed is governor-limited" if top > start else
+             f"{start - top:.0f} rpm below where the governor starts ({start:.0f} rpm)")
     return [
         ("top_speed_engine_rpm", "engine speed at top speed", top, "rpm", None,
          f"at {summary['top_vehicle_speed_mps']:.2f} m/s, ratio "

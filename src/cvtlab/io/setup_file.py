@@ -28,7 +28,8 @@ TOP_LEVEL_TEXT = ("name", "description", "source")
 CATALOGUE_KEY = "catalogue"
 #: Keys of the optional ``[calibration]`` record (written by ``cvtlab calibrate``): text or
 #: lists of text; numbers there are text with their units, like everywhere.
-CALIBRATION_KEYS = ("method", "date", "fitted", "logs", "residuals", "metrics", "note")
+CALIBRATION_KEYS = ("method", "date", "fitted", "logs", "residuals", "metrics", "note",
+                    "parameters", "standard_errors", "correlation")
 PROVENANCE_KEYS = ("source", "estimated", "note")
 
 
@@ -42,6 +43,11 @@ def _build_part(section: str, raw: Any, file: str, base_dir: Path | None,
         if key not in fields:
             raise unknown_key(file, f"{section}.{key}", key,
                               [*fields, *part_names.PART_KEYS.get(section, ())])
+    for derived, source in getattr(cls, "DERIVED_FIELDS", {}).items():
+        if derived in raw and source in raw:
+            raise SetupError(f"give {derived} or {source}, not both ({source} sets "
+                             f"{derived})", file=file, key=f"{section}.{derived}",
+                             value=raw[derived])
     values = {}
     for name, field in fields.items():
         key_path = f"{section}.{name}"
@@ -84,10 +90,15 @@ def _read_calibration(raw, file: str) -> dict:
     for key, value in raw.items():
         if key not in CALIBRATION_KEYS:
             raise unknown_key(file, f"calibration.{key}", key, CALIBRATION_KEYS)
+        if key == "correlation":
+            continue
         items = value if isinstance(value, list) else [value]
         if not all(isinstance(item, str) for item in items):
             raise SetupError("expected text or a list of text (numbers as text with units)",
                              file=file, key=f"calibration.{key}", value=value)
+    from cvtlab.io.calibration_record import read_covariance
+
+    read_covariance(raw, file)
     return dict(raw)
 
 

@@ -58,6 +58,7 @@ def _table_value(value, dimension: str):
 
 def _section(setup, section: str, cls, named: dict) -> dict:
     part = getattr(setup, section)
+    derived = getattr(cls, "DERIVED_FIELDS", {})
     table: dict = {}
     by_part = set()
     for key, choice in named.items():
@@ -67,6 +68,8 @@ def _section(setup, section: str, cls, named: dict) -> dict:
     for field in part_fields(cls):
         value = getattr(part, field.name)
         if field.name == "torque_curve_file" or f"{section}.{field.name}" in by_part:
+            continue
+        if field.name in derived and getattr(part, derived[field.name]) is not None:
             continue
         if field.name == "torque_curve":
             table["torque_curve"] = [
