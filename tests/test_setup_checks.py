@@ -1,8 +1,8 @@
 """cvtlab.checks (the tuner's checks before buying) and ``cvtlab check``: every number against
 a hand calculation from the setup's printed values (the Baja example: orange spring 60 lbf/in,
 3 in free, 1.875 in installed; red secondary spring 14.65 lbf/in, 3 in free, 1.825 in
-installed, 0.592 lbf*in/deg in hole 6 of a 10.9 deg pitch from hole 3.5; 38 deg helix at
-46.04 mm; governed 3800 rpm with a 714 rpm proportional governor band)."""
+installed, 0.592 lbf*in/deg in pretension hole 6; 38 deg helix at 46.04 mm; governed
+3800 rpm with a proportional governor)."""
 
 from __future__ import annotations
 
@@ -71,7 +71,9 @@ def test_spring_forces_installed_and_at_full_shift(baja, found):
         14.65 * (3 - 1.825 + x_full / IN) * LBF, rel=1e-6)
     # torsion: kappa (phi0 + x / (r_h tan 38 deg)), in lbf*in with angles in degrees
     twist = math.degrees(x_full / (46.04e-3 * math.tan(math.radians(38))))
-    preload = (6 - 3.5) * 10.9  # deg
+    # hole n of the pretension: (n - hole_zero) x hole_pitch (the example's calibrated pitch)
+    sec = baja.secondary
+    preload = (6 - sec.torsion_hole_zero) * math.degrees(sec.torsion_hole_pitch)
     assert got["secondary_torsion_torque_installed_lbf_in"] == pytest.approx(0.592 * preload,
                                                                              rel=1e-12)
     assert got["secondary_torsion_torque_full_shift_lbf_in"] == pytest.approx(

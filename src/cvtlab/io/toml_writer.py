@@ -56,7 +56,29 @@ def _table_value(value, dimension: str):
     return _quantity(value, dimension, TABLE_UNITS.get(dimension))
 
 
-def _section(setup, section: str, cls, named: dict) -> dict:
+def _curve_file(setup, base_dir) -> str | None:
+    """The engine's torque-curve CSV name if ``base_dir`` holds that file with the same
+    curve (then the written setup refers to it instead of inlining the points)."""
+    import numpy as np
+
+    name = setup.engine.torque_curve_file
+    if not name or base_dir is None:
+        return None
+    from cvtlab.io.torque_file import read_torque_csv
+
+    path = Path(base_dir) / name
+    if not path.is_file():
+        return None
+    speeds, torques = read_torque_csv(path, file=str(path), key="engine.torque_curve_file")
+    curve = setup.engine.curve
+    if len(speeds) == len(curve.speeds) and np.allclose(speeds, curve.speeds) and \
+            np.allclose(torques, curve.torques):
+        return name
+    return None
+
+
+def _section(setup, section: str, cls, named: dict,
+             curve_file: str | None = None) -> dict:
     part = getattr(setup, section)
     derived = getattr(cls, "DERIVED_FIELDS", {})
     table: dict = {}
@@ -70,6 +92,9 @@ def _section(setup, section: str, cls, named: dict) -> dict:
         if field.name == "torque_curve_file" or f"{section}.{field.name}" in by_part:
             continue
         if field.name in derived and getattr(part, derived[field.name]) is not None:
+            continue
+        if field.name == "torque_curve" and curve_file:
+            table["torque_curve_file"] = curve_file
             continue
         if field.name == "torque_curve":
             table["torque_curve"] = [
@@ -100,16 +125,19 @@ def _section(setup, section: str, cls, named: dict) -> dict:
 
 def setup_document(setup, base_dir=None, *, part_names: bool = True) -> dict:
     """The setup as a TOML-ready document (what :func:`cvtlab.io.setup_file.setup_from_dict`
-    reads back). ``base_dir``: the folder the document will be written in (catalogue paths
-    are then relative to it; absolute otherwise). ``part_names=False`` writes the numbers
+    reads back). With ``base_dir`` (the folder the document will live in), a torque curve
+    whose CSV is there with the same points stays a reference to that file, and catalogue
+    paths are relative to it (absolute otherwise). ``part_names=False`` writes the numbers
     of named catalogue parts instead of their names (a document that needs no catalogue)."""
     document: dict = {key: getattr(setup, key) for key in ("name", "description", "source")
                       if getattr(setup, key)}
     named = current_named_parts(setup) if part_names else {}
     if named and setup.catalogue_files:
         document["catalogue"] = catalogue_text(setup.catalogue_files, base_dir)
+    curve_file = _curve_file(setup, base_dir)
     for section, cls in SECTIONS.items():
-        document[section] = _section(setup, section, cls, named)
+        document[section] = _section(setup, section, cls, named,
+                                     curve_file if section == "engine" else None)
     if setup.calibration:
         document["calibration"] = dict(setup.calibration)
     return document
@@ -146,7 +174,8 @@ def setup_to_toml(setup, base_dir=None, *, part_names: bool = True) -> str:
 
 
 def save_setup(setup, path) -> None:
-    """Write ``setup`` to ``path`` atomically."""
+    """Write ``setup`` to ``path`` atomically (a torque-curve CSV beside it is kept as a
+    reference)."""
     write_text(path, setup_to_toml(setup, Path(path).parent))
 
 
