@@ -80,6 +80,7 @@ nav:
       - Calibrate to your vehicle: calibration.md
       - The tuner's logbook: logbook.md
       - Parts and mass properties: parts.md
+      - Altitude and air temperature: altitude.md
   - The model:
       - Physics: physics.md
       - The thesis in cvtlab: thesis.md

@@ -107,7 +107,12 @@ def test_sensitivity_agrees_with_finite_differences_of_full_runs():
             (engage[0] - engage[1]) / 2, abs=0.2)
         assert table.per_unit(knob, "drag_time_s") == pytest.approx(
             (drag[0] - drag[1]) / 2, abs=2e-3)
-    assert any("engine.altitude" in line for line in table.summary["left_out"])
+    # altitude: the setup has none (no correction), so the row is sea level to 1,000 ft
+    sides = [override_setup(setup, [f"engine.altitude={feet} ft"]) for feet in (1000, 0)]
+    held = [float(cvtlab.shift_metrics(s)["held_shift_speed_rpm"][0]) for s in sides]
+    assert table.per_unit("engine.altitude", "held_shift_speed_rpm") == pytest.approx(
+        held[0] - held[1], abs=0.05)
+    assert held[0] < held[1]  # thinner air, less torque: the clutch holds a lower rpm
 
 
 @pytest.mark.parametrize("overrides, part", [

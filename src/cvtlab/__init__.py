@@ -36,6 +36,7 @@ _LAZY = {
     "force_map": "cvtlab.api", "fixed_ratio": "cvtlab.api",
     "gearbox_comparison": "cvtlab.api", "tune": "cvtlab.api", "sweep": "cvtlab.api",
     "sensitivity": "cvtlab.api", "advise": "cvtlab.api", "procedure": "cvtlab.api",
+    "checks": "cvtlab.setup_checks",
     "run_metrics": "cvtlab.metrics", "read_log": "cvtlab.io.logs",
     "Q_": "cvtlab.units", "ureg": "cvtlab.units",
 }

@@ -96,7 +96,7 @@ def run_calibrate(args) -> int:
         tune_overrides,
     )
 
-    setup = load(args.setup, args.overrides)
+    setup = load(args.setup, args.overrides, args.catalogues)
     keys = [k.strip() for k in args.fit.split(",") if k.strip()]
     bounds = _bounds(args.bounds)
     priors = _priors(args.prior)

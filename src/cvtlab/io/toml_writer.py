@@ -3,14 +3,19 @@
 The setup becomes a plain document (dicts, lists, strings, numbers, booleans: every number
 with its unit as a quantity string, each field's provenance as ``{ value, source, ... }``)
 and :mod:`tomli_w` writes it, so keys with spaces or dots, control characters and unicode
-are quoted and escaped as TOML requires.
+are quoted and escaped as TOML requires. A catalogue part the setup names is written as its
+name (``spring = "gaged-orange"``) in place of its numbers while the numbers are still the
+part's (:func:`cvtlab.io.part_names.current_named_parts`), with the setup's own catalogue
+files as the top-level ``catalogue``.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from cvtlab.atomic import write_text
+from cvtlab.io.part_names import catalogue_text, current_named_parts
 from cvtlab.parts import SECTIONS
 from cvtlab.parts.spec import part_fields
 from cvtlab.units import example_unit, format_quantity
@@ -59,8 +64,6 @@ def _curve_file(setup, base_dir) -> str | None:
     name = setup.engine.torque_curve_file
     if not name or base_dir is None:
         return None
-    from pathlib import Path
-
     from cvtlab.io.torque_file import read_torque_csv
 
     path = Path(base_dir) / name
@@ -74,13 +77,19 @@ def _curve_file(setup, base_dir) -> str | None:
     return None
 
 
-def _section(setup, section: str, cls, curve_file: str | None = None) -> dict:
+def _section(setup, section: str, cls, named: dict,
+             curve_file: str | None = None) -> dict:
     part = getattr(setup, section)
     derived = getattr(cls, "DERIVED_FIELDS", {})
     table: dict = {}
+    by_part = set()
+    for key, choice in named.items():
+        if key.startswith(f"{section}."):
+            table[key.split(".", 1)[1]] = choice.text
+            by_part.update(choice.values)
     for field in part_fields(cls):
         value = getattr(part, field.name)
-        if field.name == "torque_curve_file":
+        if field.name == "torque_curve_file" or f"{section}.{field.name}" in by_part:
             continue
         if field.name in derived and getattr(part, derived[field.name]) is not None:
             continue
@@ -114,15 +123,20 @@ def _section(setup, section: str, cls, curve_file: str | None = None) -> dict:
     return table
 
 
-def setup_document(setup, base_dir=None) -> dict:
+def setup_document(setup, base_dir=None, *, part_names: bool = True) -> dict:
     """The setup as a TOML-ready document (what :func:`cvtlab.io.setup_file.setup_from_dict`
     reads back). With ``base_dir`` (the folder the document will live in), a torque curve
-    whose CSV is there with the same points stays a reference to that file."""
+    whose CSV is there with the same points stays a reference to that file, and catalogue
+    paths are relative to it (absolute otherwise). ``part_names=False`` writes the numbers
+    of named catalogue parts instead of their names (a document that needs no catalogue)."""
     document: dict = {key: getattr(setup, key) for key in ("name", "description", "source")
                       if getattr(setup, key)}
+    named = current_named_parts(setup) if part_names else {}
+    if named and setup.catalogue_files:
+        document["catalogue"] = catalogue_text(setup.catalogue_files, base_dir)
     curve_file = _curve_file(setup, base_dir)
     for section, cls in SECTIONS.items():
-        document[section] = _section(setup, section, cls,
+        document[section] = _section(setup, section, cls, named,
                                      curve_file if section == "engine" else None)
     if setup.calibration:
         document["calibration"] = dict(setup.calibration)
@@ -153,17 +167,15 @@ def dumps_toml(data: dict) -> str:
     return tomli_w.dumps(_clean(data, ""))
 
 
-def setup_to_toml(setup, base_dir=None) -> str:
-    """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15). ``base_dir``:
-    see :func:`setup_document`."""
-    return dumps_toml(setup_document(setup, base_dir))
+def setup_to_toml(setup, base_dir=None, *, part_names: bool = True) -> str:
+    """TOML text of ``setup``; loading it gives an equal setup (to ~1e-15). Arguments as
+    :func:`setup_document`."""
+    return dumps_toml(setup_document(setup, base_dir, part_names=part_names))
 
 
 def save_setup(setup, path) -> None:
     """Write ``setup`` to ``path`` atomically (a torque-curve CSV beside it is kept as a
     reference)."""
-    from pathlib import Path
-
     write_text(path, setup_to_toml(setup, Path(path).parent))
 
 

@@ -95,15 +95,22 @@ def _table(setup, knobs, distance, tiers):
     table = {}
     for knob in knobs:
         value = value_of(setup, knob.key)
+        if value is None:
+            if knob is not ALTITUDE:
+                continue
+            # no altitude set (no correction): the change from sea level to the first step
+            values = (knob.tuner_step, 0.0)
+        else:
+            values = (value + knob.tuner_step, value - knob.tuner_step)
         sides = []
-        for sign in (1.0, -1.0):
+        for trial in values:
             try:
-                sides.append(full_metrics(tuned_setup(setup, {knob.key: value + sign
-                                                              * knob.tuner_step}),
-                                          tiers, distance=distance))
+                sides.append(full_metrics(tuned_setup(setup, {knob.key: trial}), tiers,
+                                          distance=distance))
             except CvtError:
                 sides.append({})
-        table[knob.key] = {m: (sides[0].get(m, math.nan) - sides[1].get(m, math.nan)) / 2.0
+        span = (values[0] - values[1]) / knob.tuner_step
+        table[knob.key] = {m: (sides[0].get(m, math.nan) - sides[1].get(m, math.nan)) / span
                            for m in TABLE_METRICS}
     return table, base
 
