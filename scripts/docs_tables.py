@@ -258,114 +258,112 @@ def _calibration_record() -> dict:
 
 
 def calibration_record() -> str:
-    """The ``[calibration]`` table shipped in ``baja-gx9-ch440.toml``."""
+    """The fitted parameters of ``baja-gx9-ch440.toml``: value, error, status, meaning."""
+    from cvtlab.tuning.parameters import parameter
+
     record = _calibration_record()
-    rows = [(f"`{item.split(' = ')[0]}`", item.split(" = ", 1)[1]) for item in
-            record.get("fitted", [])]
-    text = _table(("parameter", "fitted value ± standard error"), rows)
+    rows = []
+    for item in record.get("fitted", []):
+        key, text = item.split(" = ", 1)
+        value, _, status = text.rpartition(" (")
+        rows.append((f"`{key}`", value, status.rstrip(")"), parameter(key).meaning))
+    text = _table(("parameter", "fitted ± standard error", "status", "what it is"), rows)
     logs = ", ".join(f"`{log}`" for log in record.get("logs", []))
-    return f"{text}\n\nFitted on {logs} (recorded {record.get('date', '?')})."
+    note = f" {record['note']}." if record.get("note") else ""
+    return f"{text}\n\nFitted on {logs} (recorded {record.get('date', '?')}).{note}"
 
 
 @cache
-def _logged_runs():
-    """(name, tune overrides, measured metrics, simulated metrics) of every bundled log."""
+def _per_tune():
+    """Per tune: (label, runs, model means, log means) of the shipped setup on the logs."""
     import numpy as np
 
+    import cvtlab
     from cvtlab.examples import example_logs
     from cvtlab.io.logs import calibration_logs
-    from cvtlab.metrics import run_metrics
-    from cvtlab.tuning.calibrate import tune_overrides
+    from cvtlab.tuning.calibrate import tune_label, tune_overrides
+    from cvtlab.tuning.residuals import LoggedRun, metrics_of, tune_groups, tune_means
 
     setup = _setup("baja-gx9-ch440")
-    ratio = (setup.ratio_range.low_ratio, setup.ratio_range.high_ratio)
-    reduction = setup.driveline.reduction
-    out = []
+    runs, model = [], []
     for log, row in calibration_logs(example_logs()):
-        overrides = tuple(tune_overrides(row, setup))
-        duration = float(np.nanmax(np.asarray(log["time_s"], float)))
-        sim = _launch("baja-gx9-ch440", *overrides, duration=f"{duration} s")
-        rms = {}
-        for column in ("engine_speed_rpm", "wheel_speed_rpm"):
-            t = np.asarray(log["time_s"], float)
-            measured = np.asarray(log[column], float)
-            keep = (t >= 0.0) & np.isfinite(measured) & (t <= sim["time_s"][-1])
-            misfit = np.interp(t[keep], sim["time_s"], sim[column]) - measured[keep]
-            rms[column] = float(np.sqrt(np.mean(misfit**2)))
-        out.append((row["logfile"], row, run_metrics(log, reduction=reduction,
-                                                     ratio_range=ratio),
-                    run_metrics(sim, reduction=reduction, ratio_range=ratio), rms))
-    return out
+        overrides = tune_overrides(row, setup)
+        tuned = cvtlab.example("baja-gx9-ch440", overrides)
+        sim = cvtlab.simulate(tuned, "launch", duration=float(np.nanmax(log["time_s"])))
+        runs.append(LoggedRun(log, row["logfile"], overrides, tune_label(row)))
+        model.append(metrics_of(sim, setup))
+    measured = [metrics_of(r.log, setup) for r in runs]
+    groups = tune_groups(runs)
+    return (groups, tune_means(model, groups), tune_means(measured, groups),
+            [(r.label, m, s) for r, m, s in zip(runs, measured, model, strict=True)])
+
+
+def _signed(value) -> str:
+    return "—" if value is None or not math.isfinite(value) else f"{value:+.0f}"
+
+
+def calibration_fit() -> str:
+    """The fit-set table of issue 10, re-measured: per tune, model minus logs."""
+    from cvtlab.metrics import ratio_bin_keys
+
+    groups, model, logs, _ = _per_tune()
+    rows = []
+    for tune in groups:
+        m, g = model[tune], logs[tune]
+        bins = " ".join(_signed(m[k] - g[k]) for k in ratio_bin_keys())
+        rows.append((f"{tune} ({len(groups[tune])} runs)", bins,
+                     f"{m['held_shift_1_3_speed_rpm']:.0f} vs {g['held_shift_1_3_speed_rpm']:.0f}",
+                     f"{m['time_to_300_wheel_rpm_from_move_s']:.2f} vs "
+                     f"{g['time_to_300_wheel_rpm_from_move_s']:.2f} s",
+                     f"{m['launch_speed_rpm']:.0f} vs {g['launch_speed_rpm']:.0f}"))
+    return _table(("tune", "bins 3.0 → 0.9, model − logs (rpm)", "held, ratio 1–3 (rpm)",
+                   "t300 from first movement", "launch (rpm)"), rows)
 
 
 def calibration_runs() -> str:
-    """Each bundled log against the shipped setup run with that log's tune."""
-    fitted = set(_calibration_record().get("logs", []))
-    rows = []
-    def pair(simulated, measured, key, fmt):
-        def show(value):
-            return "—" if value is None or not math.isfinite(value) else fmt(value)
+    """Each bundled log against the shipped setup run with that log's own tune and idle."""
+    _, _, _, runs = _per_tune()
 
-        return f"{show(simulated.get(key))} / {show(measured.get(key))}"
+    def pair(sim, meas, key, form):
+        a, b = sim.get(key), meas.get(key)
+        if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
+            return "—"
+        return f"{form.format(a)} / {form.format(b)}"
 
-    for name, row, measured, simulated, rms in _logged_runs():
-
-        rows.append((f"`{name}`", f"{row['theta_helix']}, hole {row['pretension']}",
-                     "yes" if name in fitted else "no (prediction)",
-                     pair(simulated, measured, "launch_speed_rpm", lambda v: f"{v:.0f}"),
-                     pair(simulated, measured, "held_shift_speed_rpm", lambda v: f"{v:.0f}"),
-                     pair(simulated, measured, "time_to_300_wheel_rpm_s",
-                          lambda v: f"{v:.2f} s"),
-                     f"{rms['engine_speed_rpm']:.0f} rpm", f"{rms['wheel_speed_rpm']:.1f} rpm"))
-    return _table(("log", "tune (helix, torsion hole)", "in the fit",
-                   "launch rpm, simulated / measured", "held shift rpm, simulated / measured",
-                   "300 wheel rpm at, simulated / measured", "engine trace, rms misfit",
-                   "wheel trace, rms misfit"), rows)
+    rows = [(f"`{name}`", pair(sim, meas, "held_shift_1_3_speed_rpm", "{:.0f}"),
+             pair(sim, meas, "time_to_300_wheel_rpm_from_move_s", "{:.2f}"),
+             pair(sim, meas, "launch_speed_rpm", "{:.0f}")) for name, meas, sim in runs]
+    return _table(("log", "held 1–3, model / log (rpm)", "t300 from move, model / log (s)",
+                   "launch, model / log (rpm)"), rows)
 
 
-def prediction_check() -> str:
-    """The change from tune 1 to tune 4: measured (mean over the runs) against predicted."""
-    import numpy as np
-
-    runs = _logged_runs()
-    rows = []
-    for key, label, digits, unit in (("held_shift_speed_rpm", "held shift speed", 0, "rpm"),
-                                     ("time_to_300_wheel_rpm_s", "time to 300 wheel rpm", 2,
-                                      "s"),
-                                     ("launch_speed_rpm", "launch speed", 0, "rpm")):
-        means = {}
-        for side in (2, 3):  # measured, simulated
-            for tune in ("tune1", "tune4"):
-                values = [r[side].get(key) for r in runs if f"-{tune}-" in r[0]]
-                values = [v for v in values if v is not None and math.isfinite(v)]
-                means[side, tune] = float(np.mean(values)) if values else math.nan
-        measured = means[2, "tune4"] - means[2, "tune1"]
-        simulated = means[3, "tune4"] - means[3, "tune1"]
-        def show(value, digits=digits, unit=unit):
-            return f"{round(value, digits) + 0.0:+.{digits}f} {unit}"
-
-        rows.append((label, show(measured), show(simulated)))
-    return _table(("tune 1 → tune 4 (mean of the runs)", "measured change",
-                   "predicted change"), rows)
+PREDICTED_TUNES = (("28° helix, hole 6, idle 2055 rpm", 28, 6, 2055),
+                   ("38° helix, hole 4, idle 2100 rpm", 38, 4, 2100))
 
 
 def tune_predictions() -> str:
-    """The calibrated car with other tunes: helix angle and torsion preload hole."""
-    rows = []
-    for angle, hole in ((38, 6), (28, 4), (28, 6), (38, 4)):
-        preload = (0.5 + (hole - 4)) * 24
-        run = _launch("baja-gx9-ch440", f"secondary.helix_angle={angle} deg",
-                      f"secondary.torsion_preload={preload:g} deg")
-        s = run.summary
-        from cvtlab.metrics import run_metrics
+    """Two tunes that are not in the logs, with their bands from the calibration."""
+    import cvtlab
+    from cvtlab.metrics import ratio_bin_keys
 
-        metrics = run_metrics(run, reduction=run.meta["reduction"])
-        label = f"{angle}°, hole {hole} ({preload:g}° preload)"
-        if (angle, hole) == (38, 6):
-            label += ", as shipped"
-        rows.append((label, _rpm(s["held_shift_speed_rpm"]),
-                     _s(metrics.get("time_to_300_wheel_rpm_s"))))
-    return _table(("tune", "held shift speed", "300 wheel rpm at"), rows)
+    rows = []
+    for label, helix, hole, idle in PREDICTED_TUNES:
+        tuned = cvtlab.example("baja-gx9-ch440", [f"secondary.helix_angle={helix} deg",
+                                                  f"secondary.torsion_preload_hole={hole}",
+                                                  f"engine.idle_speed={idle} rpm"])
+        bands = cvtlab.prediction_bands(tuned, "launch", duration="6 s")
+
+        def show(key, digits=0, bands=bands):
+            band = bands.get(key)
+            if band is None:
+                return "—"
+            return f"{band.value:.{digits}f} ± {band.standard_error:.{digits}f}"
+
+        rows.append((label, show("held_shift_1_3_speed_rpm"),
+                     show("time_to_300_wheel_rpm_from_move_s", 2),
+                     " / ".join(show(k) for k in ratio_bin_keys())))
+    return _table(("tune (6 s launch)", "held, ratio 1–3 (rpm)", "t300 from move (s)",
+                   "bins 3.0 → 0.9 (rpm)"), rows)
 
 
 # ---- the logbook session --------------------------------------------------------------------
@@ -439,8 +437,8 @@ TABLES = {
     "examples": examples, "shift-curves": shift_curves, "launches": launches,
     "belt-closures": belt_closures, "thesis-fixed-ratio": thesis_fixed_ratio,
     "case-1": case_1, "case-2": case_2, "case-3": case_3, "case-4": case_4,
-    "calibration-record": calibration_record, "calibration-runs": calibration_runs,
-    "prediction-check": prediction_check, "tune-predictions": tune_predictions,
+    "calibration-record": calibration_record, "calibration-fit": calibration_fit,
+    "calibration-runs": calibration_runs, "tune-predictions": tune_predictions,
     "logbook-session": logbook_session,
 }
 

@@ -49,7 +49,8 @@ PARAMETERS = {p.key: p for p in (
     Parameter("primary.deadzone", "length", 0.0, 8e-3, "mm", False,
               "sheave travel before the faces touch the belt: when and how hard it grabs"),
     Parameter("primary.sheave_damping", "linear_damping", 100.0, 3e4, "N*s/m", True,
-              "moving-sheave damping of the force-driven shift: shift rate"),
+              "resistance of the shift to its rate: the belt sliding radially in the "
+              "sheaves as its pitch radius changes"),
     Parameter("primary.sheave_friction", "force", 0.0, 300.0, "lbf", False,
               "moving-sheave sliding friction: upshift/backshift hysteresis"),
     Parameter("engine.torque_scale", "dimensionless", 0.5, 1.5, "", False,
