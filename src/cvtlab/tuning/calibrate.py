@@ -514,7 +514,11 @@ def residual_lines(result) -> list[str]:
                 parts.append(f"{label} {text}")
         lines.append(f"{row['tune']} ({row['runs']} runs, means): " + ", ".join(parts))
     for row in result.summary["per_log"]:
-        parts = [f"engine {row['engine_rms_rpm']:.0f} rpm rms"]
+        bins = []
+        for key in ratio_bin_keys():
+            sim, meas = row.get(f"simulated_{key}"), row.get(f"measured_{key}")
+            bins.append("-" if sim is None or meas is None else f"{sim - meas:+.0f}")
+        parts = [f"bins {' '.join(bins)} rpm", f"engine {row['engine_rms_rpm']:.0f} rpm rms"]
         for key, label, digits, unit in _METRIC_TEXT:
             text = pair(row, key, digits, unit)
             if text:
