@@ -185,7 +185,7 @@ def checks(setup, *, launch: bool = True, launch_duration="30 s") -> ChecksResul
     -------
     ChecksResult
     """
-    from cvtlab.api import model_of
+    from cvtlab.jobs import model_of
 
     model = model_of(setup)
     setup = model.setup

@@ -26,20 +26,7 @@ import tomllib
 from typing import Any
 
 from cvtlab.errors import SetupError
-
-#: field -> the fields it replaces (the "give exactly one of" groups of the parts)
-ALTERNATIVES = {
-    "secondary.helix_angle": ("secondary.helix_segments",),
-    "secondary.helix_segments": ("secondary.helix_angle",),
-    "primary.spring_points": ("primary.spring_rate", "primary.spring_free_length"),
-    "primary.spring_rate": ("primary.spring_points",),
-    "primary.spring_free_length": ("primary.spring_points",),
-    "belt.pitch_length": ("belt.outside_length",),
-    "belt.outside_length": ("belt.pitch_length",),
-    "engine.torque_curve": ("engine.torque_curve_file",),
-    "secondary.torsion_preload": ("secondary.torsion_preload_hole",),
-    "secondary.torsion_preload_hole": ("secondary.torsion_preload",),
-}
+from cvtlab.parts.spec import ALTERNATIVES
 
 
 def parse_override(item, option: str = "--set") -> tuple[str, Any]:

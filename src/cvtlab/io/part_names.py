@@ -200,7 +200,7 @@ def part_fields(parts, section: str, name: str, value, file: str) -> tuple[dict,
 def check_conflicts(raw: dict, section: str, name: str, part_id, fields: dict,
                     file: str) -> None:
     """Refuse a field written both by a part key and by hand (or one of its alternatives)."""
-    from cvtlab.io.overrides import ALTERNATIVES
+    from cvtlab.parts.spec import ALTERNATIVES
 
     for field in fields:
         clashing = [field, *(other.split(".", 1)[1]
@@ -248,7 +248,7 @@ def record(setup, named: dict) -> dict:
 
 
 def _still(setup, named: NamedPart) -> bool:
-    from cvtlab.io.overrides import ALTERNATIVES
+    from cvtlab.parts.spec import ALTERNATIVES
 
     for key, value in named.values.items():
         section, field = key.split(".", 1)

@@ -111,3 +111,18 @@ def range_text(meta: dict) -> str:
         parts.append(("<" if meta.get("exclusive_maximum") else "<=") + " " +
                      show(meta["maximum"]))
     return " and ".join(parts)
+
+
+#: field -> the fields it replaces (the "give exactly one of" groups of the parts)
+ALTERNATIVES = {
+    "secondary.helix_angle": ("secondary.helix_segments",),
+    "secondary.helix_segments": ("secondary.helix_angle",),
+    "primary.spring_points": ("primary.spring_rate", "primary.spring_free_length"),
+    "primary.spring_rate": ("primary.spring_points",),
+    "primary.spring_free_length": ("primary.spring_points",),
+    "belt.pitch_length": ("belt.outside_length",),
+    "belt.outside_length": ("belt.pitch_length",),
+    "engine.torque_curve": ("engine.torque_curve_file",),
+    "secondary.torsion_preload": ("secondary.torsion_preload_hole",),
+    "secondary.torsion_preload_hole": ("secondary.torsion_preload",),
+}

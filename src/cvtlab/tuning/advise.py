@@ -188,7 +188,7 @@ def advise(setup, *, log=None, engagement=None, grade=LOAD_GRADE) -> AdviceResul
     >>> "primary.flyweight_mass" in advice["part"]
     True
     """
-    from cvtlab.api import simulate
+    from cvtlab.jobs import simulate
     from cvtlab.metrics import run_metrics
 
     if isinstance(setup, str):
@@ -355,7 +355,7 @@ def _overrev(findings, setup, curve, measured, peak, ratio_range, source):
                else curve["overrev_at_top_speed_rpm"])
     if not np.isfinite(overrev) or overrev <= OVERREV_LIMIT_RPM:
         return
-    from cvtlab.api import shift_curve
+    from cvtlab.jobs import shift_curve
 
     at_top = shift_curve(setup).summary["ratio_at_top_speed"]
     complete = at_top <= min(ratio_range) * 1.01

@@ -64,7 +64,7 @@ def quasi_static(setup, values: dict, *, grade=None, extra_mass=0.0, snow_condit
         One entry per metric, plus ``valid`` (False where the values make no valid setup:
         those rows are NaN).
     """
-    from cvtlab.api import shift_metrics
+    from cvtlab.jobs import shift_metrics
 
     count = _rows(values)
     arrays = {k: np.broadcast_to(np.asarray(v, float), (count,)) for k, v in values.items()}
@@ -107,7 +107,7 @@ def curve_metrics(setup, *, grade=None, extra_mass=0.0, snow_condition=None) -> 
     quasi-static shift curve (:func:`cvtlab.api.shift_curve`)."""
     import warnings
 
-    from cvtlab.api import shift_curve
+    from cvtlab.jobs import shift_curve
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -122,7 +122,7 @@ def curve_metrics(setup, *, grade=None, extra_mass=0.0, snow_condition=None) -> 
 def launch_metrics(setup, *, duration: float = LAUNCH_DURATION_S) -> dict:
     """A time-domain full-throttle launch measured as a log is (:func:`cvtlab.metrics.
     run_metrics`): time to 300 wheel rpm, and the run's held shift, launch rpm and slip."""
-    from cvtlab.api import simulate
+    from cvtlab.jobs import simulate
     from cvtlab.metrics import run_metrics
 
     run = simulate(setup, "launch", duration=duration)
@@ -139,7 +139,7 @@ def launch_metrics(setup, *, duration: float = LAUNCH_DURATION_S) -> dict:
 
 def drag_metrics(setup, *, distance=DRAG_DISTANCE) -> dict:
     """Elapsed time and trap speed over a drag distance (time domain)."""
-    from cvtlab.api import simulate
+    from cvtlab.jobs import simulate
 
     run = simulate(setup, "drag", distance=distance)
     return {"drag_time_s": _number(run.summary.get("elapsed_time_s")),

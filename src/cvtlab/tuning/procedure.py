@@ -49,7 +49,7 @@ class ProcedureResult(Result):
 def procedure(setup, *, torque="100 lbf*ft") -> ProcedureResult:
     """Run the ten steps on ``setup`` (module docstring); ``torque`` drives step 3."""
     from cvtlab import equations
-    from cvtlab.api import fixed_ratio, model_of, shift_curve
+    from cvtlab.jobs import fixed_ratio, model_of, shift_curve
     from cvtlab.tuning.evaluate import quasi_static
     from cvtlab.tuning.knobs import KNOBS, tuned_setup, value_of
 

@@ -51,7 +51,7 @@ class TuneResult(Result):
     def plot(self, path=None, **kwargs):
         """The setup's shift curve against the chosen tune's
         (:func:`cvtlab.plotting.shift_curve.plot_shift_curve`)."""
-        from cvtlab.api import shift_curve
+        from cvtlab.jobs import shift_curve
         from cvtlab.plotting.shift_curve import plot_shift_curve
 
         tuned = shift_curve(self.setup)
