@@ -1,4 +1,4 @@
-"""Bundled parts catalogues: CSV tables copied unchanged from ``shared/catalogues``.
+"""Bundled parts catalogues: CSV tables of makers' published figures (``SOURCES.md``).
 
 Every row carries its own ``source``, ``source_locator``, ``confidence`` and ``note``;
 ``SOURCES.md`` beside these files says where each table comes from and how to read it

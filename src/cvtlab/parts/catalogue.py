@@ -1,6 +1,6 @@
 """Parts catalogues: springs, helices, flyweights and belts as typed records with sources.
 
-The bundled tables (:mod:`cvtlab.catalogues`, copied unchanged from ``shared/catalogues``)
+The bundled tables (:mod:`cvtlab.catalogues`, the makers' figures as printed)
 follow the conventions of their ``SOURCES.md``: the unit is in the column name (``_in``,
 ``_lbf``, ``_lbf_per_in``, ``_lbf_in_per_deg``, ``_deg``, ``_g``), values are as printed,
 blank means "not given", and nothing is derived (no spring rate is computed from two force
