@@ -146,13 +146,15 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
             raise SolverError(f"the integrator ({method}) failed at t = {sol.t[-1]:.6g} s "
                               f"(segment from {t:.6g} s, mode {current}): {sol.message}")
         t_new = float(sol.t[-1])
-        segments.append(_Segment(t, t_new, sol.sol, current))
         y_new = sol.y[:, -1].tolist()
-        model.check_finite(t_new, y_new, current)
         event = None
         if sol.status == 1:
             fired = [(float(te[0]), i) for i, te in enumerate(sol.t_events) if te.size]
-            event = kinds[min(fired)[1]]
+            k = min(fired)[1]
+            event = kinds[k]
+            t_new, y_new = past_event(functions[k], sol.sol, t_new, y_new)
+        segments.append(_Segment(t, t_new, sol.sol, current))
+        model.check_finite(t_new, y_new, current)
         stalls = stalls + 1 if t_new - t <= 1e-12 * max(1.0, t) else 0
         if stalls > 50:
             raise SolverError(f"the hybrid model chatters at t = {t_new:.9g} s: 50 mode "
@@ -166,6 +168,31 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
         mode, y = model.decide(t, y_new, current, event)
         if event is not None or mode != current:
             transitions.append((t, event or "input", mode))
+
+
+def past_event(event, dense, t_event, y_event):
+    """The event time moved to where the event function has crossed (as CVODE's root finding
+    returns the right end of its last bracket).
+
+    Brent's method returns a root to within a few ulp on either side of it. Where the event
+    function jumps (the mode's right-hand side is discontinuous, e.g. the lag model's
+    equilibrium travel moving to another root of the force balance), the state on the near
+    side still has the old dynamics: the mode decision would keep the old mode and the event
+    would fire again at once, without progress. Stepping forward by a few ulp (doubling, at
+    most 1e-9 s) to the far side lets the decision see the dynamics after the event."""
+    direction = event.direction
+    if direction * event(t_event, y_event) >= 0.0:
+        return t_event, y_event
+    step = 4.0 * abs(math.nextafter(t_event, math.inf) - t_event)
+    limit = t_event + 1e-9 * max(1.0, abs(t_event))
+    t = t_event + step
+    while t <= limit:
+        y = np.asarray(dense(t), float).tolist()
+        if direction * event(t, y) >= 0.0:
+            return t, y
+        step *= 2.0
+        t = t_event + step
+    return t_event, y_event
 
 
 def _event(g, direction, t0, evaluate):
