@@ -209,6 +209,8 @@ class VehicleModel:
     drag_term: float  #: 1/2 rho Cd A, N / (m/s)^2
     track_speed_drag: float  #: N / (m/s)
     grade: float  #: rad
+    #: traction law of the driven tyres (:class:`cvtlab.physics.tyre.TyreModel`); None: rigid
+    tire: object = None
 
     def resistance_coefficient(self, snow_condition: str | None = None) -> float:
         """Rolling (or track) coefficient plus the snow's, force / weight."""
@@ -332,6 +334,7 @@ def build_model(setup, options: ModelOptions | None = None) -> Model:
         helix, ...), or bad options.
     """
     from cvtlab.physics.cvt import build_cvt_model
+    from cvtlab.physics.tyre import TyreModel
 
     options = options or ModelOptions()
     cache = setup.__dict__.setdefault("_models", {})
@@ -358,7 +361,7 @@ def build_model(setup, options: ModelOptions | None = None) -> Model:
             snow_condition=vehicle.snow_condition,
             drag_term=0.5 * vehicle.air_density * vehicle.drag_coefficient
             * vehicle.frontal_area, track_speed_drag=vehicle.track_speed_drag,
-            grade=vehicle.grade),
+            grade=vehicle.grade, tire=TyreModel.of(vehicle)),
         low_ratio=float(cvt.ratio_at(cvt.low_travel)),
         high_ratio=float(cvt.ratio_at(cvt.high_travel)),
         driver_inertia=setup.engine.inertia + primary.inertia,

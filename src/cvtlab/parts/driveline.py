@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from cvtlab.constants import DEG, GRAVITY
+from cvtlab.constants import DEG, GRAVITY, INCH
+from cvtlab.errors import SetupError
 from cvtlab.parts.spec import flag, number, quantity, text
 
 # Added resistance coefficient (force / weight) of the snow under a snowmobile
@@ -61,9 +62,50 @@ class Vehicle:
     track_speed_drag: float = quantity("linear_damping", "Snowmobiles: track and suspension "
                                        "losses that grow with speed (force per speed).",
                                        default=0.0, minimum=0.0, unit="lbf/mph")
+    tire_friction: float | None = number(
+        "Peak traction coefficient of the driven tyres (or track) on the surface: the largest "
+        "traction force per unit normal load before they spin (docs/tyre.md). Default: none, "
+        "a rigid tyre that never spins.", minimum=0.0, exclusive_minimum=True, maximum=3.0,
+        optional=True)
+    tire_slip_friction: float | None = number(
+        "Traction coefficient while the driven tyres spin (sliding; at most tire_friction). "
+        "Default: tire_friction.", minimum=0.0, exclusive_minimum=True, maximum=3.0,
+        optional=True)
+    driven_load_share: float = number(
+        "With tire_friction: static share of the weight on the driven wheels (the rear axle; "
+        "1 for all-wheel drive or a track, where load transfer changes nothing).",
+        default=1.0, minimum=0.0, exclusive_minimum=True, maximum=1.0)
+    cg_height: float = quantity("length", "With tire_friction: height of the centre of mass "
+                                "above the ground; with wheelbase it sets the load transfer "
+                                "onto the rear driven axle, (h / L) (m a + W sin(grade)).",
+                                default=0.0, minimum=0.0, unit="in")
+    wheelbase: float | None = quantity("length", "With tire_friction and cg_height: distance "
+                                       "between the axles.", minimum=0.0,
+                                       exclusive_minimum=True, unit="in", optional=True)
     source: str = text("Where the numbers come from.")
     estimated: bool = flag("True when the numbers are typical values, not measured.")
     note: str = text("Free text: assumptions and reasons.")
+
+    def __post_init__(self):
+        if self.tire_friction is None:
+            extras = {"tire_slip_friction": self.tire_slip_friction is not None,
+                      "driven_load_share": self.driven_load_share != 1.0,
+                      "cg_height": self.cg_height != 0.0,
+                      "wheelbase": self.wheelbase is not None}
+            named = [name for name, given in extras.items() if given]
+            if named:
+                raise SetupError("acts only with a traction-limited tyre: add tire_friction "
+                                 "(without it the tyre is rigid and never spins)",
+                                 key=f"vehicle.{named[0]}")
+            return
+        if self.tire_slip_friction is not None and self.tire_slip_friction > self.tire_friction:
+            raise SetupError(f"expected a sliding traction coefficient at most the peak "
+                             f"tire_friction = {self.tire_friction:g}",
+                             key="vehicle.tire_slip_friction", value=self.tire_slip_friction)
+        if self.cg_height > 0.0 and self.wheelbase is None:
+            raise SetupError("a centre-of-mass height needs the wheelbase for the load "
+                             "transfer: add wheelbase", key="vehicle.cg_height",
+                             value=f"{self.cg_height / INCH:g} in")
 
     def resistance_coefficient(self, snow_condition: str | None = None) -> float:
         """Rolling (or track) coefficient plus the snow's, force / weight."""

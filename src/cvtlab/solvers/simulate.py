@@ -38,8 +38,9 @@ MAX_SEGMENTS = 20000
 #: Largest number of points on the output grid; longer runs get a coarser grid.
 MAX_OUTPUT_POINTS = 100_001
 #: Absolute tolerances at ``rtol = 1e-6`` per state (scaled with rtol): rad/s, rad/s, m, m/s,
-#: m, J x 5, controller integral (m).
-BASE_ATOL = (1e-4, 1e-4, 1e-9, 1e-6, 1e-5, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-5)
+#: m, J x 5, controller integral (m); with a traction-limited tyre also vehicle speed (m/s)
+#: and tyre slip loss (J).
+BASE_ATOL = (1e-4, 1e-4, 1e-9, 1e-6, 1e-5, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-5, 1e-6, 1e-3)
 #: A distance step without a duration lasts at least this long, s.
 MIN_DISTANCE_DURATION = 120.0
 
@@ -53,7 +54,8 @@ class SolverOptions:
     rtol : float
         Relative tolerance of the integrator.
     atol : float or sequence, optional
-        Absolute tolerances; default :data:`BASE_ATOL` x rtol / 1e-6.
+        Absolute tolerances, one per state (11; 13 with a traction-limited tyre); default
+        :data:`BASE_ATOL` x rtol / 1e-6.
     method : str, optional
         solve_ivp method; default RK45 (Radau with a moving-sheave mass, LSODA for the stiff
         quasi-static sheave).
@@ -319,7 +321,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         output_step = duration / MAX_OUTPUT_POINTS  # long runs: memory stays bounded
     model = SimulationModel(built, experiment, pieces=options.pieces)
     rtol = options.rtol
-    atol = options.atol if options.atol is not None else [a * rtol / 1e-6 for a in BASE_ATOL]
+    atol = options.atol if options.atol is not None else [
+        a * rtol / 1e-6 for a in BASE_ATOL[:model.n_states]]
     method = options.method or _default_method(model)
     y0 = model.initial_state(experiment.initial_engine_speed)
     build = _time.perf_counter()

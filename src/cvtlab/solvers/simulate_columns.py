@@ -20,12 +20,13 @@ from cvtlab.solvers.simulate_state import (
     SHEAVE_SPEED,
     SLIP,
     TRAVEL,
+    VEHICLE_SPEED,
     W_E,
     W_S,
 )
 
 NAMES = ("we", "ws", "s", "sd", "R", "v", "r_p", "slip", "cap", "tau_b", "T_e", "throttle",
-         "F_av", "F_req", "F_s", "F_road", "T_L")
+         "F_av", "F_req", "F_s", "F_road", "T_L", "F_t", "N_t", "tyre_slip")
 
 
 def _slopes(model, tables, s):
@@ -101,7 +102,7 @@ def segment_aux(sim, times, states, mode) -> dict | None:
     (N_STATES x n) in ``mode``; None where only the scalar path can (``lag``)."""
     if sim.shift_model == "lag" or not hasattr(sim.pieces, "_values"):
         return None
-    belt, sign, held, sheave, direction, case, engaged = mode
+    belt, sign, held, sheave, direction, case, engaged, tyre = mode
     cvt = sim.model
     s = states[TRAVEL]
     ws = states[W_S]
@@ -111,9 +112,21 @@ def segment_aux(sim, times, states, mode) -> dict | None:
                                    cvt.flyweight_inertia), s)
     R = r_s / r_p
     dR = (drs * r_p - r_s * drp) / (r_p * r_p)
-    v = ws * sim.rw_over_G
-    F_road = np.asarray(sim.built.road_load(v, sim.cases[case]), float)
-    T_L = F_road * sim.load_factor
+    u = ws * sim.rw_over_G
+    law = sim.built.vehicle.tire
+    conditions = sim.cases[case]
+    grade = sim.built.vehicle.grade if conditions.grade is None else conditions.grade
+    if tyre:
+        v = states[VEHICLE_SPEED]
+        F_road = np.asarray(sim.built.road_load(v, conditions), float)
+        F_t = law.sliding_force(tyre, sim.vehicle_mass, grade, F_road)
+        T_L = (F_t + sim.loss_share * F_road) * sim.rw_over_G
+        Jv = sim.J_rot
+    else:
+        v = u
+        F_road = np.asarray(sim.built.road_load(v, conditions), float)
+        T_L = F_road * sim.load_factor
+        Jv = sim.Jv
     locked = belt != SLIP
     we = R * ws if locked else states[W_E]
     throttle = _throttle(sim, times, v, states[CONTROL], case)
@@ -123,10 +136,10 @@ def segment_aux(sim, times, states, mode) -> dict | None:
         F_av = np.minimum(F_av, 0.0)
     cap = np.maximum(sim.k_cap * r_p * F_av, 0.0) if sim.belt_slip else np.full(s.shape,
                                                                                  np.inf)
-    J_e, m_b, Jv = sim.J0 + jfw, sim.belt_mass, sim.Jv
+    J_e, m_b = sim.J0 + jfw, sim.belt_mass
+    a = zeros = np.zeros_like(s)
     frozen = sheave != FREE or not engaged
     massive = sim.sheave_mass > 0.0
-    zeros = np.zeros_like(s)
     if not locked:
         tau_b = sign * cap
         if frozen:
@@ -135,6 +148,8 @@ def segment_aux(sim, times, states, mode) -> dict | None:
             sd = states[SHEAVE_SPEED]
         else:
             sd = _rate(sim, F_av, tau_b, zeros, we, s)
+        if not held and law is not None:
+            a = (R * tau_b - T_L - m_b * r_s * drs * sd * ws) / (Jv + m_b * r_s * r_s)
     else:
         K = ws * (J_e * dR + djfw * R + m_b * r_p * drs)
         Pm = J_e * R + m_b * r_p * r_s + Jv / R
@@ -159,6 +174,15 @@ def segment_aux(sim, times, states, mode) -> dict | None:
     d_req = np.full(s.shape, float(direction)) if massive else np.where(sd >= 0.0, 1.0, -1.0)
     F_req = _required(cvt, tau_b, we, s, d_req)
     F_s = np.asarray(cvt.secondary_clamp(np.maximum(R * tau_b, 0.0), s, d_req), float)
+    if law is None:
+        F_t = N_t = zeros
+    elif tyre:
+        N_t = np.abs(F_t) / law.slip_friction
+    else:
+        dv = a * sim.rw_over_G
+        F_t = sim.vehicle_mass * dv + F_road
+        N_t = law.normal_load(sim.vehicle_mass, grade, dv)
     return {"we": we, "ws": ws, "s": s, "sd": sd, "R": R, "v": v, "r_p": r_p,
             "slip": we - R * ws, "cap": cap, "tau_b": tau_b, "T_e": T_e, "throttle": throttle,
-            "F_av": F_av, "F_req": F_req, "F_s": F_s, "F_road": F_road, "T_L": T_L}
+            "F_av": F_av, "F_req": F_req, "F_s": F_s, "F_road": F_road, "T_L": T_L,
+            "F_t": F_t, "N_t": N_t, "tyre_slip": u - v}

@@ -110,10 +110,13 @@ from cvtlab.solvers.simulate_state import (
     HIGH,
     LIMIT,
     LOW,
+    N_STATES,
+    N_STATES_TYRE,
     SLIP,
     STUCK,
     Aux,
 )
+from cvtlab.solvers.simulate_tyre import ScalarTyre
 
 INF = math.inf
 
@@ -193,6 +196,17 @@ class SimulationModel(ModeLogic):
         self.load_factor = r_w / (G * built.efficiency)
         self.J0 = built.driver_inertia
         self.Jv = built.driven_inertia(self.cases[0]) + experiment.extra_inertia / G**2
+        # traction-limited tyre (two more states, vehicle speed and tyre slip loss): the
+        # rotating inertia on the secondary without the vehicle's
+        # mass (the spinning wheels'), the mass, and the driveline loss on the road load
+        self.vehicle_mass = built.vehicle.mass + experiment.extra_mass
+        self.J_rot = built.secondary_inertia + (built.driveline_inertia
+                                                + experiment.extra_inertia) / G**2
+        self.loss_share = 1.0 / built.efficiency - 1.0
+        tire = built.vehicle.tire
+        self.tyre = None if tire is None else ScalarTyre(tire, self.vehicle_mass, [
+            built.vehicle.grade if c.grade is None else c.grade for c in self.cases])
+        self.n_states = N_STATES if self.tyre is None else N_STATES_TYRE
         self.belt_mass = built.belt_mass
         self.k_cap = 2.0 * model.belt_friction / math.cos(model.primary_half_angle)
         # helix button friction and the moving sheave's sliding friction both make the
@@ -273,10 +287,16 @@ class SimulationModel(ModeLogic):
                                                                 strict=False))
 
     # ---- the right-hand side ----------------------------------------------------------------
-    def kinetic_energy(self, we, ws, s):
+    def kinetic_energy(self, we, ws, s, v=None):
+        """Kinetic energy (J); with a traction-limited tyre the vehicle's own at speed ``v``
+        (m/s; default the wheels' rolling speed)."""
         geo = self.pieces.at(s)
-        return 0.5 * ((self.J0 + geo[7]) * we * we + (self.Jv + self.belt_mass * geo[1] ** 2)
-                      * ws * ws)
+        engine = (self.J0 + geo[7]) * we * we
+        if self.tyre is None:
+            return 0.5 * (engine + (self.Jv + self.belt_mass * geo[1] ** 2) * ws * ws)
+        v = ws * self.rw_over_G if v is None else v
+        return 0.5 * (engine + (self.J_rot + self.belt_mass * geo[1] ** 2) * ws * ws
+                      + self.vehicle_mass * v * v)
 
     def _rate_overdamped(self, F_av, tau0, g, we, s, geo):
         """Sheave speed of ``c s' = F_av - F_req(tau0 + g s', sign(s'))`` (dead band between
@@ -374,16 +394,30 @@ class SimulationModel(ModeLogic):
 
     def evaluate(self, t, y, mode):
         """Derivatives (list) and auxiliary values (:data:`Aux`) at ``(t, y)`` in ``mode``."""
-        we, ws, s, sd, x, _, _, _, _, _, integral = y
-        belt, sign, held, sheave, direction, case, engaged = mode
+        if self.tyre is None:
+            we, ws, s, sd, x, _, _, _, _, _, integral = y
+            v = 0.0
+        else:
+            we, ws, s, sd, x, _, _, _, _, _, integral, v, _ = y
+        belt, sign, held, sheave, direction, case, engaged, tyre = mode
         P = self.pieces
         geo = P.at(s)
         r_p, r_s, jfw, drp, drs, djfw = geo[0], geo[1], geo[7], geo[8], geo[9], geo[10]
         R = r_s / r_p
         dR = (drs * r_p - r_s * drp) / (r_p * r_p)
-        v = ws * self.rw_over_G
-        F_road = P.road_load(v, case)
-        T_L = F_road * self.load_factor
+        u = ws * self.rw_over_G  # the driven wheels' rolling (tread) speed
+        if tyre:
+            # spinning: the vehicle (speed v, a state) is pushed by the sliding traction; the
+            # secondary turns the wheels against it, the driveline loss on the road load
+            F_road = P.road_load(v, case)
+            F_t, N_t = self.tyre.sliding(tyre, case, F_road)
+            T_L = (F_t + self.loss_share * F_road) * self.rw_over_G
+            Jv = self.J_rot
+        else:
+            v = u
+            F_road = P.road_load(v, case)
+            T_L = F_road * self.load_factor
+            Jv = self.Jv
         locked = belt != SLIP
         if locked:
             we = R * ws
@@ -396,7 +430,6 @@ class SimulationModel(ModeLogic):
         cap = cap_signed if cap_signed > 0.0 else 0.0
         J_e = self.J0 + jfw
         m_b = self.belt_mass
-        Jv = self.Jv
         c = self.damping
         mass = self.sheave_mass
         model = self.shift_model
@@ -464,10 +497,29 @@ class SimulationModel(ModeLogic):
             force_down = F_av - (F_req if d_req == -1 else P.required(tau_b, we, s, -1, geo))
         F_s = P.secondary_clamp(R * tau_b, s, d_req, geo)
         p_road = F_road * v
-        dy = [dwe, a, sd, sdd, v, T_e * we, p_road, p_slip, T_L * ws - p_road,
-              0.5 * djfw * sd * we * we, d_integral]
+        if self.tyre is None:
+            dy = [dwe, a, sd, sdd, v, T_e * we, p_road, p_slip, T_L * ws - p_road,
+                  0.5 * djfw * sd * we * we, d_integral]
+            F_t = N_t = 0.0  # rigid tyre: no traction law (the columns leave it out)
+            margin = math.nan
+        else:
+            if tyre:
+                dv = (F_t - F_road) / self.vehicle_mass
+                p_tyre = F_t * (u - v)  # the tread sliding over the ground
+                p_driveline = self.loss_share * F_road * u
+                margin = math.nan
+            else:
+                dv = a * self.rw_over_G
+                p_tyre = 0.0
+                p_driveline = T_L * ws - p_road
+                # gripping: the force the tyres pass, against the peak at this load transfer
+                F_t = self.vehicle_mass * dv + F_road
+                N_t = self.tyre.normal_load(case, dv)
+                margin = self.tyre.peak * N_t - abs(F_t)
+            dy = [dwe, a, sd, sdd, v, T_e * we, p_road, p_slip, p_driveline,
+                  0.5 * djfw * sd * we * we, d_integral, dv, p_tyre]
         T_L0 = P.road_load(0.0, case) * self.load_factor
         aux = Aux(we, ws, s, R, v, r_p, r_s, throttle, T_e, T_L, T_L0, F_road, F_av, cap,
                   cap_signed, tau_b, we - R * ws, sd, a, F_req, F_s, force_up, force_down,
-                  tau_demand, dslip)
+                  tau_demand, dslip, F_t, N_t, margin, u - v)
         return dy, aux

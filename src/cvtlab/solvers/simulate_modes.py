@@ -23,11 +23,13 @@ from cvtlab.solvers.simulate_state import (
     LOCK,
     LOW,
     N_STATES,
+    N_STATES_TYRE,
     SHEAVE_SPEED,
     SLIP,
     STATE_NAMES,
     STUCK,
     TRAVEL,
+    VEHICLE_SPEED,
     W_E,
     W_S,
     Mode,
@@ -38,7 +40,7 @@ class ModeLogic:
     """Mode decisions and event functions of :class:`SimulationModel` (a mixin)."""
 
     def initial_state(self, engine_speed=None, controller=0.0):
-        y = [0.0] * N_STATES
+        y = [0.0] * (N_STATES if self.tyre is None else N_STATES_TYRE)
         y[W_E] = self.idle_speed if engine_speed is None else float(engine_speed)
         y[TRAVEL] = self.fixed_travel if self.shift_model == "fixed" else self.low
         y[CONTROL] = controller
@@ -69,22 +71,43 @@ class ModeLogic:
             sheave = LOW
         if self.sheave_mass > 0.0 and sheave == FREE and y[SHEAVE_SPEED] != 0.0:
             direction = 1 if y[SHEAVE_SPEED] > 0.0 else -1
+        tyre = previous.tyre if previous is not None else 0
         mode = None
-        for _ in range(3):
+        for _ in range(4):
             belt, sign, held = self._belt_mode(t, y, sheave, direction, case, event, previous,
-                                               engaged)
-            mode = Mode(belt, sign, held, sheave, direction, case, engaged)
+                                               engaged, tyre)
+            mode = Mode(belt, sign, held, sheave, direction, case, engaged, tyre)
+            new_tyre = self._tyre_mode(t, y, mode, event, previous)
             new_sheave, direction = self._sheave_final(t, y, mode, event)
-            if new_sheave == sheave and direction == mode.direction:
+            if new_sheave == sheave and direction == mode.direction and new_tyre == tyre:
                 break
-            sheave = new_sheave
-            mode = Mode(belt, sign, held, sheave, direction, case, engaged)
+            sheave, tyre = new_sheave, new_tyre
+            mode = Mode(belt, sign, held, sheave, direction, case, engaged, tyre)
         if mode.belt != SLIP:
             geo = self.pieces.at(y[TRAVEL])
             y[W_E] = geo[1] / geo[0] * y[W_S]
         if mode.sheave != FREE or self.sheave_mass == 0.0:
             y[SHEAVE_SPEED] = 0.0
+        if self.tyre is not None and (not mode.tyre or event == "tyre_grip"):
+            y[VEHICLE_SPEED] = y[W_S] * self.rw_over_G  # gripping, or leaving zero slip
         return mode, y
+
+    def _tyre_mode(self, t, y, mode, event, previous):
+        """Grip (0) or spin (+-1) of a traction-limited tyre: a spinning tyre keeps spinning
+        until its slip speed crosses zero (event ``tyre_grip``); there, and while gripping, a
+        Karnopp stick test: it grips if the force gripping needs is within the peak traction
+        (after a ``tyre_spin`` event only with a clear margin, as the belt's ``unlock``)."""
+        if self.tyre is None or mode.held:
+            return 0
+        current = previous.tyre if previous is not None else 0
+        slip = y[W_S] * self.rw_over_G - y[VEHICLE_SPEED]
+        if current and event != "tyre_grip" and current * slip > 0.0:
+            return current
+        probe = self.evaluate(t, y, mode._replace(tyre=0))[1]
+        margin = 1e-6 * self.tyre.peak * probe.N_t if event == "tyre_spin" else 0.0
+        if probe.tyre_margin > margin:
+            return 0
+        return 1 if probe.F_t > 0.0 else -1
 
     def _sheave_candidate(self, y, previous, event):
         if self.shift_model == "fixed":
@@ -107,16 +130,17 @@ class ModeLogic:
             return STUCK
         return FREE
 
-    def _belt_mode(self, t, y, sheave, direction, case, event, previous, engaged=True):
+    def _belt_mode(self, t, y, sheave, direction, case, event, previous, engaged=True,
+                   tyre=0):
         ws = y[W_S]
         if not self.belt_slip:
-            if ws <= 0.0 and event != "release":
+            if ws <= 0.0 and event != "release" and not tyre:
                 probe = self.evaluate(t, y, Mode(LOCK, 1, True, sheave, direction, case,
                                                  engaged))[1]
                 if probe.R * probe.T_e - probe.T_L0 <= 0.0:
                     return LOCK, 1, True
             return LOCK, 1, False
-        if ws <= 0.0 and y[W_E] > 0.0 and event != "release":
+        if ws <= 0.0 and y[W_E] > 0.0 and event != "release" and not tyre:
             probe = self.evaluate(t, y, Mode(SLIP, 1, True, sheave, direction, case, engaged))[1]
             if probe.R * probe.cap - probe.T_L0 <= 0.0:
                 return SLIP, 1, True
@@ -128,7 +152,8 @@ class ModeLogic:
             return SLIP, previous.sign, False
         if event == "unlock" or event == "lock" or abs(slip) <= 1e-10 * max(
                 abs(y[W_E]), 1.0) or (previous is not None and previous.belt != SLIP):
-            probe = self.evaluate(t, y, Mode(LOCK, 1, False, sheave, direction, case, engaged))[1]
+            probe = self.evaluate(t, y, Mode(LOCK, 1, False, sheave, direction, case, engaged,
+                                             tyre))[1]
             # Karnopp stick test (after an unlock event only a clear margin keeps it locked:
             # the event located a torque crossing, or a jump of the demanded torque)
             margin = 1.0 - 1e-6 if event == "unlock" else 1.0
@@ -139,7 +164,7 @@ class ModeLogic:
                 # the sheave speed depends on the belt torque: slipping is consistent only if
                 # the slip then grows; else the belt stays at zero slip, torque-limited
                 slipping = self.evaluate(t, y, Mode(SLIP, sign, False, sheave, direction,
-                                                    case, engaged))[1]
+                                                    case, engaged, tyre))[1]
                 if sign * slipping.dslip <= 0.0:
                     return LIMIT, sign, False
             return SLIP, sign, False
@@ -193,6 +218,12 @@ class ModeLogic:
                 found.append(("slip_out", lambda aux, y: sign * aux.dslip, 1))
             elif self.belt_slip:
                 found.append(("unlock", lambda aux, y: aux.cap - abs(aux.tau_b), -1))
+        if self.tyre is not None and not mode.held:
+            if mode.tyre:
+                sigma = mode.tyre
+                found.append(("tyre_grip", lambda aux, y: sigma * aux.tyre_slip, -1))
+            else:
+                found.append(("tyre_spin", lambda aux, y: aux.tyre_margin, -1))
         if not mode.engaged:
             speed = self.engage_speed
             found.append(("engage", lambda aux, y: aux.we - speed, 1))
@@ -216,6 +247,7 @@ class ModeLogic:
 
     def check_finite(self, t, y, mode):
         if not all(math.isfinite(v) for v in y):
-            names = [n for n, v in zip(STATE_NAMES, y, strict=True) if not math.isfinite(v)]
+            names = [n for n, v in zip(STATE_NAMES[:len(y)], y, strict=True)
+                     if not math.isfinite(v)]
             raise SolverError(f"non-finite state ({', '.join(names)}) at t = {t:.6g} s in mode "
                               f"{mode}")

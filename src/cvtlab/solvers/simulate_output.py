@@ -23,12 +23,14 @@ from cvtlab.solvers.simulate_state import (
     E_ROAD,
     E_SHIFT,
     E_SLIP,
+    E_TYRE,
     FREE,
     HIGH,
     LOCK,
     LOW,
     SLIP,
     TRAVEL,
+    VEHICLE_SPEED,
     W_E,
     W_S,
 )
@@ -47,7 +49,8 @@ CRUISE_TOLERANCE = 0.02
 def _mode_label(mode):
     held = " held" if mode.held else ""
     sign = "" if mode.belt == LOCK else ("+" if mode.sign > 0 else "-")
-    return f"belt {mode.belt}{sign}{held}, sheave {mode.sheave}"
+    tyre = f", tyre spin{'+' if mode.tyre > 0 else '-'}" if mode.tyre else ""
+    return f"belt {mode.belt}{sign}{held}, sheave {mode.sheave}{tyre}"
 
 
 def aux_columns(model, segments, grid, states, index) -> dict:
@@ -56,7 +59,7 @@ def aux_columns(model, segments, grid, states, index) -> dict:
     point through the model's own right-hand side."""
     from cvtlab.solvers.simulate_columns import NAMES, segment_aux
 
-    cols = {n: np.empty(grid.size) for n in (*NAMES, "locked", "held")}
+    cols = {n: np.empty(grid.size) for n in (*NAMES, "locked", "held", "spinning")}
     for k in np.unique(index):
         sel = np.flatnonzero(index == k)
         mode = segments[k].mode
@@ -69,7 +72,24 @@ def aux_columns(model, segments, grid, states, index) -> dict:
             cols[name][sel] = found[name]
         cols["locked"][sel] = mode.belt != SLIP
         cols["held"][sel] = mode.held
+        cols["spinning"][sel] = mode.tyre != 0
     return cols
+
+
+def tyre_columns(cols, states, v) -> dict:
+    """The traction-limited tyre's columns: the tread's slip speed over the ground (wheel
+    rolling speed minus vehicle speed), the traction force it passes and the normal load
+    on the driven wheels, the spinning flag, its slip loss (power and energy)."""
+    slip = cols["tyre_slip"]
+    return {"tire_slip_speed_mps": slip,
+            "tire_traction_n": cols["F_t"],
+            "tire_normal_load_n": cols["N_t"],
+            "tire_traction_coefficient": cols["F_t"] / np.where(cols["N_t"] > 0.0, cols["N_t"],
+                                                                np.nan),
+            "tire_spinning": cols["spinning"].astype(int),
+            "wheel_surface_speed_mps": v + slip,
+            "tire_slip_loss_kw": cols["F_t"] * slip / 1e3,
+            "tire_slip_loss_j": states[E_TYRE]}
 
 
 def assemble(model, segments, transitions, output_step, last_event):
@@ -85,9 +105,12 @@ def assemble(model, segments, transitions, output_step, last_event):
     cvt = model.model
     jfw = cvt.at(cvt.flyweight_inertia, cols["s"])
     r_s = cvt.at(cvt.secondary_radius, cols["s"])
-    ke = 0.5 * ((model.J0 + jfw) * cols["we"]**2
-                + (model.Jv + model.belt_mass * r_s**2) * cols["ws"]**2)
     we, ws, R, v = cols["we"], cols["ws"], cols["R"], cols["v"]
+    if model.tyre is None:
+        ke = 0.5 * ((model.J0 + jfw) * we**2 + (model.Jv + model.belt_mass * r_s**2) * ws**2)
+    else:
+        ke = 0.5 * ((model.J0 + jfw) * we**2 + (model.J_rot + model.belt_mass * r_s**2)
+                    * ws**2 + model.vehicle_mass * v**2)
     slip_speed = cols["r_p"] * cols["slip"]
     slip_power = cols["tau_b"] * cols["slip"] * (1.0 - cols["locked"])
     eta = model.built.efficiency
@@ -123,6 +146,8 @@ def assemble(model, segments, transitions, output_step, last_event):
         "driveline_loss_j": states[E_DRIVELINE],
         "shift_work_j": states[E_SHIFT],
     }
+    if model.tyre is not None:
+        columns.update(tyre_columns(cols, states, v))
     # belt tensions: the pull T1 - T2 = tau_b / r_p exactly; their level and split from
     # creep theory at the secondary clamp (physics.cvt.CvtModel.belt_state)
     cvt = model.model
@@ -224,19 +249,24 @@ def _summary(model, segments, transitions, result, last_event):
     clamped = result["primary_capacity_nm"] > 0
     slip = np.abs(result["slip_speed_mps"]) * (result["belt_locked"] == 0)
     summary["max_slip_speed_mps"] = float(slip[clamped].max()) if clamped.any() else 0.0
-    ke0 = model.kinetic_energy(*_initial_speeds(model, segments), segments[0].sol(0.0)[TRAVEL])
+    y0 = segments[0].sol(0.0)
+    ke0 = model.kinetic_energy(*_initial_speeds(model, segments), y0[TRAVEL],
+                               float(y0[VEHICLE_SPEED]) if model.tyre is not None else None)
     we_f, ws_f = float(result["engine_speed_rpm"][-1] * RPM), float(
         result["secondary_speed_rpm"][-1] * RPM)
-    ke = model.kinetic_energy(we_f, ws_f, float(s[-1]))
+    ke = model.kinetic_energy(we_f, ws_f, float(s[-1]), float(v[-1]))
     engine = float(final_states[E_ENGINE])
     parts = {"slip_energy_j": float(final_states[E_SLIP]),
              "engine_work_j": engine, "kinetic_energy_j": ke - ke0,
              "road_work_j": float(final_states[E_ROAD]),
              "driveline_loss_j": float(final_states[E_DRIVELINE]),
              "shift_work_j": float(final_states[E_SHIFT])}
+    if model.tyre is not None:
+        parts["tire_slip_energy_j"] = float(final_states[E_TYRE])
     summary.update(parts)
     misfit = engine - parts["kinetic_energy_j"] - parts["road_work_j"] - parts[
-        "slip_energy_j"] - parts["driveline_loss_j"] - parts["shift_work_j"]
+        "slip_energy_j"] - parts["driveline_loss_j"] - parts["shift_work_j"] - parts.get(
+        "tire_slip_energy_j", 0.0)
     summary["energy_balance_residual"] = abs(misfit) / engine if engine > 0 else None
     summary["max_vehicle_speed_mps"] = float(v.max())
     summary["final_vehicle_speed_mps"] = float(v[-1])

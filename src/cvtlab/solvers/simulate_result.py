@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from cvtlab.results import Result
-from cvtlab.solvers.simulate_state import N_STATES
 
 
 class SimulationResult(Result):
@@ -42,7 +41,7 @@ class SimulationResult(Result):
         return getattr(self, "_setup", None)
 
     def states_at(self, times):
-        """Raw states (``N_STATES x len(times)``) from the dense solution (None if the
+        """Raw states (``n_states x len(times)``) from the dense solution (None if the
         segments were not kept)."""
         segments = getattr(self, "_segments", None)
         if segments is None:
@@ -51,11 +50,11 @@ class SimulationResult(Result):
 
 
 def dense_states(segments, times):
-    """States (N_STATES x len(times)) from the segments' dense solutions, and the
+    """States (n_states x len(times)) from the segments' dense solutions, and the
     segment index of each time."""
     starts = [seg.t0 for seg in segments]
     index = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
-    states = np.empty((N_STATES, times.size))
+    states = np.empty((np.size(segments[0].sol(segments[0].t0)), times.size))
     for k in np.unique(index):
         sel = index == k
         states[:, sel] = segments[k].sol(times[sel])
