@@ -13,8 +13,9 @@ torque: the ratio then moves as fast as the capacity allows; this keeps the stic
 consistent when the sheave speed depends on the belt torque, and is rare with the force model).
 
 Energy is booked in integrated states: engine work = kinetic energy + road-load work + belt
-slip loss + driveline loss + shift work (the flyweights' work on the sheave); the summary's
-``energy_balance_residual`` is the relative misfit (~1e-7 is typical).
+slip loss + driveline loss + shift work (the flyweights' work on the sheave) + the tyre slip
+loss (a traction-limited tyre, docs/tyre.md); the summary's ``energy_balance_residual`` is
+the relative misfit (~1e-7 is typical).
 
 The result is a :class:`SimulationResult` on a uniform output grid (default 10 ms) taken from
 the dense solution (:mod:`cvtlab.solvers.simulate_output`).
@@ -344,7 +345,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         engine_torque=None if mo.engine_torque is None else (
             "callable" if callable(mo.engine_torque) else float(mo.engine_torque)),
         wheel_radius_m=model.wheel_radius, reduction=model.reduction,
-        ratio_low=built.low_ratio, ratio_high=built.high_ratio, output_step_s=output_step)
+        ratio_low=built.low_ratio, ratio_high=built.high_ratio, output_step_s=output_step,
+        tire=None if built.vehicle.tire is None else dict(vars(built.vehicle.tire)))
     result.meta["statistics"] = result.statistics = {
         "rhs_evaluations": int(nfev), "segments": len(segments),
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,

@@ -9,7 +9,8 @@ States (``y``)
 is geared rigidly to it: ``v = omega_s r_w / G``); ``s`` primary sheave travel, m, between the
 ratio stops ``low_travel .. high_travel``; ``s_dot`` sheave speed, m/s (a state only with a
 moving-sheave mass); distance, m; five energy integrals, J (engine work, road-load work, belt
-slip loss, driveline loss, shift work); the integral of the cruise controller.
+slip loss, driveline loss, shift work); the integral of the cruise controller; with a
+traction-limited tyre also the vehicle speed, m/s, and the tyre slip loss, J.
 
 Inertias
 --------
@@ -56,6 +57,16 @@ or when slipping becomes consistent). The road-load torque on the secondary is
 ``eta`` enters as a torque loss, booked as the driveline loss ``(1/eta - 1) F_road v``.
 A vehicle at rest whose drive torque cannot beat the standstill load (grade) is *held*
 (brakes, static friction: it does not roll back) until ``R tau_b > T_load(0)``.
+
+Tyre: rigid or traction-limited
+-------------------------------
+By default the tyre is rigid (above). With ``vehicle.tire_friction``
+(:mod:`cvtlab.solvers.simulate_tyre`, docs/tyre.md) the tyres *grip* (the equations above;
+the event ``tyre_spin`` fires when ``F_need = m a_v + F_road`` exceeds ``mu_peak N``) or
+*spin* (``Mode.tyre = sign(u - v)``): two more states, the vehicle speed ``v`` and the tyre
+slip loss; the same belt equations with ``J_v -> J_rot`` (the rotating parts without the
+vehicle's mass) and ``T_load = (F_t + (1/eta - 1) F_road) r_w / G``, ``F_t = sigma mu_slip N``;
+``m v' = F_t - F_road(v)``; the event ``tyre_grip`` when the slip speed crosses zero.
 
 Shift dynamics (``shift_model``)
 --------------------------------

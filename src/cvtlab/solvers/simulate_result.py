@@ -19,7 +19,12 @@ class SimulationResult(Result):
     secondary x driveline efficiency), slip_loss_kw, engine_work_j, kinetic_energy_j,
     road_work_j, slip_loss_j, driveline_loss_j, shift_work_j, belt_pull_n (T1 - T2 =
     belt torque / r_p), belt_tight_tension_n, belt_slack_tension_n (their level and split
-    from creep theory at the secondary clamp, :meth:`CvtModel.belt_state`).
+    from creep theory at the secondary clamp, :meth:`CvtModel.belt_state`). With a
+    traction-limited tyre (``vehicle.tire_friction``, docs/tyre.md) also tire_slip_speed_mps
+    (tread minus vehicle speed), tire_traction_n, tire_normal_load_n,
+    tire_traction_coefficient, tire_spinning (0/1), wheel_surface_speed_mps,
+    tire_slip_loss_kw and tire_slip_loss_j; vehicle_speed_mps is then the vehicle's own speed
+    and wheel_speed_rpm the axle's.
 
     ``summary``: see :func:`simulate`. ``meta``: options, solver statistics and the list of
     mode ``transitions`` (time, event, mode).

@@ -75,6 +75,17 @@ PARAMETERS = {p.key: p for p in (
               "shape of the governor's torque cut over its band"),
     Parameter("secondary.torsion_hole_pitch", "angle", 2 * DEG, 40 * DEG, "deg", False,
               "torsion pretension per hole (a Gaged secondary's pitch is not published)"),
+    Parameter("vehicle.tire_friction", "dimensionless", 0.2, 1.5, "", False,
+              "peak traction coefficient of the driven tyres on the surface (J. Y. Wong, "
+              "Theory of Ground Vehicles, table 1.3: dry earth road 0.68, gravel 0.6, dry "
+              "asphalt 0.8-0.9): when the wheels break loose at the grab"),
+    Parameter("vehicle.tire_slip_friction", "dimensionless", 0.1, 1.5, "", False,
+              "traction coefficient of the spinning tyres, at most tire_friction (bound it "
+              "below the peak when both are fitted; Wong: dry earth 0.65, gravel 0.55)"),
+    Parameter("vehicle.driven_load_share", "dimensionless", 0.3, 1.0, "", False,
+              "static share of the weight on the driven (rear) wheels"),
+    Parameter("vehicle.cg_height", "length", 0.1, 1.0, "in", False,
+              "centre-of-mass height: load transfer onto the rear driven wheels"),
 )}
 #: Entries of a list of tables (``primary.ramp[2].angle``): any index, these bounds.
 ENTRY_PARAMETERS = {p.key: p for p in (
@@ -127,6 +138,8 @@ def value_of(setup, key: str) -> float:
         from cvtlab.solvers.simulate_model import SHEAVE_DAMPING
 
         return SHEAVE_DAMPING
+    if value is None and key == "vehicle.tire_slip_friction":
+        value = setup.vehicle.tire_friction  # a spinning tyre's default: the peak
     if value is None:
         raise SetupError("the setup has no value here to start from; set one first (--set "
                          f"{key}=...)", key=key)
