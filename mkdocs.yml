@@ -83,6 +83,7 @@ nav:
       - Altitude and air temperature: altitude.md
   - The model:
       - Physics: physics.md
+      - The tyre at the launch: tyre.md
       - The thesis in cvtlab: thesis.md
       - Validation: validation.md
       - Architecture: architecture.md

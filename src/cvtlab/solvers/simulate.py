@@ -13,8 +13,9 @@ torque: the ratio then moves as fast as the capacity allows; this keeps the stic
 consistent when the sheave speed depends on the belt torque, and is rare with the force model).
 
 Energy is booked in integrated states: engine work = kinetic energy + road-load work + belt
-slip loss + driveline loss + shift work (the flyweights' work on the sheave); the summary's
-``energy_balance_residual`` is the relative misfit (~1e-7 is typical).
+slip loss + driveline loss + shift work (the flyweights' work on the sheave) + the tyre slip
+loss (a traction-limited tyre, docs/tyre.md); the summary's ``energy_balance_residual`` is
+the relative misfit (~1e-7 is typical).
 
 The result is a :class:`SimulationResult` on a uniform output grid (default 10 ms) taken from
 the dense solution (:mod:`cvtlab.solvers.simulate_output`).
@@ -38,8 +39,9 @@ MAX_SEGMENTS = 20000
 #: Largest number of points on the output grid; longer runs get a coarser grid.
 MAX_OUTPUT_POINTS = 100_001
 #: Absolute tolerances at ``rtol = 1e-6`` per state (scaled with rtol): rad/s, rad/s, m, m/s,
-#: m, J x 5, controller integral (m).
-BASE_ATOL = (1e-4, 1e-4, 1e-9, 1e-6, 1e-5, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-5)
+#: m, J x 5, controller integral (m); with a traction-limited tyre also vehicle speed (m/s)
+#: and tyre slip loss (J).
+BASE_ATOL = (1e-4, 1e-4, 1e-9, 1e-6, 1e-5, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-5, 1e-6, 1e-3)
 #: A distance step without a duration lasts at least this long, s.
 MIN_DISTANCE_DURATION = 120.0
 
@@ -53,7 +55,8 @@ class SolverOptions:
     rtol : float
         Relative tolerance of the integrator.
     atol : float or sequence, optional
-        Absolute tolerances; default :data:`BASE_ATOL` x rtol / 1e-6.
+        Absolute tolerances, one per state (11; 13 with a traction-limited tyre); default
+        :data:`BASE_ATOL` x rtol / 1e-6.
     method : str, optional
         solve_ivp method; default RK45 (Radau with a moving-sheave mass, LSODA for the stiff
         quasi-static sheave).
@@ -146,13 +149,15 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
             raise SolverError(f"the integrator ({method}) failed at t = {sol.t[-1]:.6g} s "
                               f"(segment from {t:.6g} s, mode {current}): {sol.message}")
         t_new = float(sol.t[-1])
-        segments.append(_Segment(t, t_new, sol.sol, current))
         y_new = sol.y[:, -1].tolist()
-        model.check_finite(t_new, y_new, current)
         event = None
         if sol.status == 1:
             fired = [(float(te[0]), i) for i, te in enumerate(sol.t_events) if te.size]
-            event = kinds[min(fired)[1]]
+            k = min(fired)[1]
+            event = kinds[k]
+            t_new, y_new = past_event(functions[k], sol.sol, t_new, y_new)
+        segments.append(_Segment(t, t_new, sol.sol, current))
+        model.check_finite(t_new, y_new, current)
         stalls = stalls + 1 if t_new - t <= 1e-12 * max(1.0, t) else 0
         if stalls > 50:
             raise SolverError(f"the hybrid model chatters at t = {t_new:.9g} s: 50 mode "
@@ -166,6 +171,31 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
         mode, y = model.decide(t, y_new, current, event)
         if event is not None or mode != current:
             transitions.append((t, event or "input", mode))
+
+
+def past_event(event, dense, t_event, y_event):
+    """The event time moved to where the event function has crossed (as CVODE's root finding
+    returns the right end of its last bracket).
+
+    Brent's method returns a root to within a few ulp on either side of it. Where the event
+    function jumps (the mode's right-hand side is discontinuous, e.g. the lag model's
+    equilibrium travel moving to another root of the force balance), the state on the near
+    side still has the old dynamics: the mode decision would keep the old mode and the event
+    would fire again at once, without progress. Stepping forward by a few ulp (doubling, at
+    most 1e-9 s) to the far side lets the decision see the dynamics after the event."""
+    direction = event.direction
+    if direction * event(t_event, y_event) >= 0.0:
+        return t_event, y_event
+    step = 4.0 * abs(math.nextafter(t_event, math.inf) - t_event)
+    limit = t_event + 1e-9 * max(1.0, abs(t_event))
+    t = t_event + step
+    while t <= limit:
+        y = np.asarray(dense(t), float).tolist()
+        if direction * event(t, y) >= 0.0:
+            return t, y
+        step *= 2.0
+        t = t_event + step
+    return t_event, y_event
 
 
 def _event(g, direction, t0, evaluate):
@@ -292,7 +322,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         output_step = duration / MAX_OUTPUT_POINTS  # long runs: memory stays bounded
     model = SimulationModel(built, experiment, pieces=options.pieces)
     rtol = options.rtol
-    atol = options.atol if options.atol is not None else [a * rtol / 1e-6 for a in BASE_ATOL]
+    atol = options.atol if options.atol is not None else [
+        a * rtol / 1e-6 for a in BASE_ATOL[:model.n_states]]
     method = options.method or _default_method(model)
     y0 = model.initial_state(experiment.initial_engine_speed)
     build = _time.perf_counter()
@@ -314,7 +345,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         engine_torque=None if mo.engine_torque is None else (
             "callable" if callable(mo.engine_torque) else float(mo.engine_torque)),
         wheel_radius_m=model.wheel_radius, reduction=model.reduction,
-        ratio_low=built.low_ratio, ratio_high=built.high_ratio, output_step_s=output_step)
+        ratio_low=built.low_ratio, ratio_high=built.high_ratio, output_step_s=output_step,
+        tire=None if built.vehicle.tire is None else dict(vars(built.vehicle.tire)))
     result.meta["statistics"] = result.statistics = {
         "rhs_evaluations": int(nfev), "segments": len(segments),
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from cvtlab.results import Result
-from cvtlab.solvers.simulate_state import N_STATES
 
 
 class SimulationResult(Result):
@@ -20,7 +19,12 @@ class SimulationResult(Result):
     secondary x driveline efficiency), slip_loss_kw, engine_work_j, kinetic_energy_j,
     road_work_j, slip_loss_j, driveline_loss_j, shift_work_j, belt_pull_n (T1 - T2 =
     belt torque / r_p), belt_tight_tension_n, belt_slack_tension_n (their level and split
-    from creep theory at the secondary clamp, :meth:`CvtModel.belt_state`).
+    from creep theory at the secondary clamp, :meth:`CvtModel.belt_state`). With a
+    traction-limited tyre (``vehicle.tire_friction``, docs/tyre.md) also tire_slip_speed_mps
+    (tread minus vehicle speed), tire_traction_n, tire_normal_load_n,
+    tire_traction_coefficient, tire_spinning (0/1), wheel_surface_speed_mps,
+    tire_slip_loss_kw and tire_slip_loss_j; vehicle_speed_mps is then the vehicle's own speed
+    and wheel_speed_rpm the axle's.
 
     ``summary``: see :func:`simulate`. ``meta``: options, solver statistics and the list of
     mode ``transitions`` (time, event, mode).
@@ -42,7 +46,7 @@ class SimulationResult(Result):
         return getattr(self, "_setup", None)
 
     def states_at(self, times):
-        """Raw states (``N_STATES x len(times)``) from the dense solution (None if the
+        """Raw states (``n_states x len(times)``) from the dense solution (None if the
         segments were not kept)."""
         segments = getattr(self, "_segments", None)
         if segments is None:
@@ -51,11 +55,11 @@ class SimulationResult(Result):
 
 
 def dense_states(segments, times):
-    """States (N_STATES x len(times)) from the segments' dense solutions, and the
+    """States (n_states x len(times)) from the segments' dense solutions, and the
     segment index of each time."""
     starts = [seg.t0 for seg in segments]
     index = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
-    states = np.empty((N_STATES, times.size))
+    states = np.empty((np.size(segments[0].sol(segments[0].t0)), times.size))
     for k in np.unique(index):
         sel = index == k
         states[:, sel] = segments[k].sol(times[sel])

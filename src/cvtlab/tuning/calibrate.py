@@ -470,9 +470,9 @@ def calibrated_setup(result, *, date=None):
 
 
 def _rounded(result) -> dict:
-    """The fitted values rounded to a hundredth of their standard error (in display units; four
-    significant digits when the error is unknown): what the data support, and a setup file
-    a person can read. The shift is far inside the error."""
+    """The fitted values rounded to a hundredth of their standard error or to five significant
+    digits, whichever is finer (in display units): a setup file a person can read, with a
+    shift far inside the error."""
     from cvtlab.tuning.parameters import parameter as parameter_of
     from cvtlab.units import to_si
 
@@ -481,11 +481,13 @@ def _rounded(result) -> dict:
         p = parameter_of(key)
         value, error = float(result["fitted"][k]), float(result["std_error"][k])
         shown = p.display(value)
+        # at least five significant digits: a model can be sharper in one parameter than its
+        # error suggests (the GX9 ramp's corner sits on a ratio-bin edge)
+        digits = max(0, 4 - math.floor(math.log10(abs(shown)))) if shown else 6
         if np.isfinite(error) and error > 0:
             step = abs(p.display(value + error) - shown) / 100
-            digits = max(0, -math.floor(math.log10(step))) if step > 0 else 6
-        else:
-            digits = max(0, 3 - math.floor(math.log10(abs(shown)))) if shown else 6
+            if step > 0:
+                digits = max(digits, -math.floor(math.log10(step)))
         rounded = round(shown, digits)
         out[key] = to_si(f"{rounded!r} {p.unit}", p.dimension) if p.unit else rounded
     return out
