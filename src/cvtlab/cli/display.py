@@ -18,8 +18,14 @@ def _speed(value):
     return f"{value:.2f} m/s ({value / MPH:.1f} mph)"
 
 
-def _format(key: str, value) -> str | None:
-    """A summary value as text in the unit its key names; None when there is nothing."""
+def format_value(key: str, value) -> str | None:
+    """A summary value as text in the unit its key names; None when there is nothing.
+
+    Examples
+    --------
+    >>> format_value("held_shift_speed_rpm", 2979.4), format_value("top_vehicle_speed_mps", 17.2)
+    ('2979 rpm', '17.20 m/s (38.5 mph)')
+    """
     if value is None or isinstance(value, bool) and not value and key != "target_reached":
         return None
     if isinstance(value, bool):
@@ -146,7 +152,7 @@ def print_summary(console, title: str, summary: dict, groups, bands=None) -> Non
     if bands is not None:
         table.add_column("+- 1 s.e. (calibration)", justify="right")
     for name, rows in groups:
-        shown = [(key, label, _format(key, summary.get(key))) for key, label in rows]
+        shown = [(key, label, format_value(key, summary.get(key))) for key, label in rows]
         shown = [(key, label, text) for key, label, text in shown if text is not None]
         if not shown:
             continue
@@ -155,7 +161,7 @@ def print_summary(console, title: str, summary: dict, groups, bands=None) -> Non
             extra = []
             if bands is not None:
                 band = bands.get(key)
-                extra = [(_format(key, band.standard_error) or "") if band is not None
+                extra = [(format_value(key, band.standard_error) or "") if band is not None
                          else ""]
             table.add_row(f"  {label}", text, *extra)
     console.print(table)

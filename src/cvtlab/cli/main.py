@@ -31,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
         log_commands,
         metrics_commands,
         parts_commands,
+        report_commands,
         sim_commands,
         tune_commands,
         tuning_commands,
@@ -40,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cvtlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for module in (commands, curve_commands, sim_commands, metrics_commands, tune_commands,
-                   tuning_commands, log_commands, parts_commands):
+                   tuning_commands, log_commands, parts_commands, report_commands):
         module.register(sub)
     return parser
 
