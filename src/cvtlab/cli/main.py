@@ -26,6 +26,7 @@ def build_parser() -> argparse.ArgumentParser:
     ``set_defaults(func=handler)``."""
     from cvtlab import __version__
     from cvtlab.cli import (
+        app_commands,
         commands,
         curve_commands,
         log_commands,
@@ -41,7 +42,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cvtlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for module in (commands, curve_commands, sim_commands, metrics_commands, tune_commands,
-                   tuning_commands, log_commands, parts_commands, report_commands):
+                   tuning_commands, log_commands, parts_commands, report_commands,
+                   app_commands):
         module.register(sub)
     return parser
 
