@@ -175,13 +175,18 @@ def test_cancel_stops_a_job_at_the_next_step():
 # -- logs ---------------------------------------------------------------------------------
 
 def test_log_upload_is_measured_and_laid_over_the_model(context, store):
-    options = logs.log_options(window="28503,33963")
+    setup = state.current_setup(store)
     items, text, kind = logs.add_uploads(context.uploads, [data_url(LOG.read_bytes())],
-                                         [LOG.name], options)
+                                         [LOG.name], logs.log_options(), setup)
     assert kind == "ok" and [i.name for i in items] == [LOG.name]
-    rows, overlay, traces = logs.logs_view(state.current_setup(store), items)
+    assert "idle 1980 rpm from the setup" in text
+    assert items[0].options.idle_rpm == pytest.approx(1980.0)
+    rows, overlay, traces = logs.logs_view(setup, items)
     measured = dict((row[0], row[2]) for row in rows)
+    # what cvtlab log-metrics measures with the tunes.csv (README): launch 2670, held 2970
     assert measured["held shift speed (median in band)"] == "2970 rpm"
+    assert measured["launch speed (wheels start to turn)"] == "2670 rpm"
+    assert items[0].run.meta["time_zero_rule"].startswith("launch")
     names = [trace.name for trace in overlay.data]
     assert names == ["quasi-static shift curve", "model (same launch)", f"measured {LOG.name}"]
     assert len(traces.data) == 4

@@ -72,7 +72,7 @@ def simulation_figure(result, *, shift_curve=None, overlays=(), labels=(), title
 
     meta, summary = result.meta, result.summary
     time = result["time_s"]
-    figure = make_subplots(rows=2, cols=2, vertical_spacing=0.14, horizontal_spacing=0.1,
+    figure = make_subplots(rows=2, cols=2, vertical_spacing=0.14, horizontal_spacing=0.16,
                            specs=[[{}, {"secondary_y": True}], [{"secondary_y": True}, {}]],
                            subplot_titles=("RPM vs time", "speed and distance", "ratio vs time",
                                            "engine rpm vs speed over the shift curve"))
@@ -215,10 +215,12 @@ def pulley_figure(setup, result):
                        showlegend=False)
     figure.frames = [go.Frame(name=f"t{k}", traces=list(range(moving, moving + 3)),
                               data=traces(int(i))) for k, i in enumerate(indices)]
-    figure.update_layout(**{**LAYOUT, "height": 380}, title="the belt on the pulleys",
-                         **_playback_controls(indices, time))
-    figure.update_xaxes(title="mm", scaleanchor="y", scaleratio=1, showgrid=False)
-    figure.update_yaxes(showgrid=False, zeroline=False)
+    figure.update_layout(**{**LAYOUT, "height": 420}, title="the belt on the pulleys",
+                         showlegend=False, **_playback_controls(indices, time))
+    span = (-rims[0] * 1.4e3, (distance + rims[1] * 1.4) * 1e3)
+    figure.update_xaxes(title="mm", range=span, scaleanchor="y", scaleratio=1, showgrid=False)
+    figure.update_yaxes(showgrid=False, zeroline=False, range=[-max(rims) * 1.4e3,
+                                                                max(rims) * 1.3e3])
     return figure
 
 

@@ -88,7 +88,7 @@ def layout(context, store):
         dcc.Loading(html.Div(id="compare-message"), type="dot"),
         html.Div(id="compare-tables"),
         dcc.Graph(id="compare-curves", figure=placeholder_figure("press Compare")),
-        dcc.Graph(id="compare-runs", style={"display": "none"}),
+        dcc.Graph(id="compare-runs", figure=placeholder_figure("launches of A and B")),
     ])
 
 
@@ -116,7 +116,7 @@ def register(app, context) -> None:
                 options, choice)
 
     @app.callback(Output("compare-tables", "children"), Output("compare-curves", "figure"),
-                  Output("compare-runs", "figure"), Output("compare-runs", "style"),
+                  Output("compare-runs", "figure"),
                   Output("compare-message", "children", allow_duplicate=True),
                   Input("compare-run", "n_clicks"), State("compare-source", "value"),
                   State("compare-changes", "value"), State("compare-b-upload", "data"),
@@ -130,13 +130,13 @@ def register(app, context) -> None:
             b = setup_b(a, source, changes, upload)
             rows, fields, curves, runs = compare(a, b)
         except CvtError as exc:
-            return no_update, no_update, no_update, no_update, message(str(exc), "error")
+            return no_update, no_update, no_update, message(str(exc), "error")
         tables = [html.H3("predictions"),
                   table(("metric", "A", "B", "B - A"), rows, id="compare-deltas"),
                   html.H3("changed fields"),
                   table(("field", "A", "B", "change"), fields, id="compare-fields")
                   if fields else message("B has the same fields as A", "info")]
-        return tables, curves, runs, {}, message("compared", "ok")
+        return tables, curves, runs, message("compared", "ok")
 
 
 __all__ = ["NAME", "PATH", "SAME_AS_A", "UPLOADED", "compare", "delta_rows", "layout", "register",

@@ -69,10 +69,24 @@ def log_options(engine=None, wheel=None, window=None, idle=None, mapping=None,
                       mapping=_pairs(mapping, "CSV mapping"), units=_pairs(units, "CSV units"))
 
 
-def add_uploads(uploads, contents_list, names, options: LogOptions):
+def add_uploads(uploads, contents_list, names, options: LogOptions, setup=None):
     """Read every uploaded file; ``(new items, message, kind)``. One bad file refuses the
-    whole batch (nothing is added)."""
+    whole batch (nothing is added).
+
+    A Terps log read without an idle speed takes the setup's ``engine.idle_speed`` (the log
+    is of the same vehicle): the drop-out floor and the launch (time 0) are found from it,
+    as ``cvtlab log-metrics`` finds them from a ``tunes.csv``. Without a setup, the reader
+    falls back to the file's most frequent reading.
+    """
+    import dataclasses
+
+    from cvtlab.constants import RPM
+
     read, notes = [], []
+    if setup is not None and options.idle_rpm is None and not options.mapping:
+        options = dataclasses.replace(options, idle_rpm=setup.engine.idle_speed / RPM)
+        notes.append(f"idle {options.idle_rpm:.0f} rpm from the setup's engine.idle_speed "
+                     "(give another under 'How to read an upload')")
     for contents, name in zip(contents_list or [], names or [], strict=False):
         try:
             content = decode_upload(contents, name)
@@ -183,7 +197,7 @@ def layout(context, store):
         html.Div(id="log-list"),
         html.Div(id="log-metrics"),
         dcc.Graph(id="log-overlay-graph"),
-        dcc.Graph(id="log-time-graph", style={"display": "none"}),
+        dcc.Graph(id="log-time-graph"),
     ])
 
 
@@ -200,9 +214,9 @@ def register(app, context) -> None:
                   State("log-wheel", "value"), State("log-window", "value"),
                   State("log-idle", "value"), State("log-mapping", "value"),
                   State("log-units", "value"), State(LOGS_STORE, "data"),
-                  prevent_initial_call=True)
+                  State(SETUP_STORE, "data"), prevent_initial_call=True)
     def on_logs(contents, _bundled, _clear, names, bundled, engine, wheel, window, idle,
-                mapping, units, loaded):
+                mapping, units, loaded, store):
         require(contents, _bundled, _clear)
         trigger = ctx.triggered_id
         if trigger == "clear-logs":
@@ -214,7 +228,8 @@ def register(app, context) -> None:
                 options = log_options(engine, wheel, window, idle, mapping, units)
             except CvtError as exc:
                 return no_update, message(f"{exc}\nno log was added", "error")
-            items, text, kind = add_uploads(context.uploads, contents, names, options)
+            items, text, kind = add_uploads(context.uploads, contents, names, options,
+                                            current_setup(store))
         if not items:
             return no_update, message(text, kind)
         loaded = (loaded or []) + [{"token": i.token, "name": i.name} for i in items]
@@ -222,22 +237,22 @@ def register(app, context) -> None:
 
     @app.callback(Output("log-list", "children"), Output("log-metrics", "children"),
                   Output("log-overlay-graph", "figure"), Output("log-time-graph", "figure"),
-                  Output("log-time-graph", "style"), Input(LOGS_STORE, "data"),
-                  State(SETUP_STORE, "data"))
+                  Input(LOGS_STORE, "data"), State(SETUP_STORE, "data"))
     def on_view(loaded, store):
         items = [context.uploads.get(item["token"]) for item in loaded or []]
         items = [item for item in items if item is not None]
         if not items:
             empty = placeholder_figure("upload a log, or add a bundled one")
-            return message("no log loaded yet", "info"), None, empty, {}, {"display": "none"}
+            return (message("no log loaded yet", "info"), None, empty,
+                    placeholder_figure("engine and wheel rpm against time"))
         try:
             rows, overlay, traces = logs_view(current_setup(store), items)
         except CvtError as exc:
-            return no_update, message(str(exc), "error"), no_update, no_update, no_update
+            return no_update, message(str(exc), "error"), no_update, no_update
         names = "loaded: " + ", ".join(item.name for item in items)
         metrics = table(("metric", "model", *(item.name for item in items)), rows,
                         id="log-metrics-table")
-        return message(names, "info"), metrics, overlay, traces, {}
+        return message(names, "info"), metrics, overlay, traces
 
 
 __all__ = ["LOGS_SHOWN", "METRICS", "NAME", "PATH", "add_bundled", "add_uploads",
