@@ -218,6 +218,16 @@ def test_a_bundled_log_is_read_with_its_tunes_row(context):
 
 # -- compare ------------------------------------------------------------------------------
 
+def test_tune_sheet_download_carries_the_loaded_logs(context, store):
+    pytest.importorskip("matplotlib")
+    items, _, _ = logs.add_bundled(context.uploads, LOG.name)
+    text, name = setup_page.sheet_html(store, [{"token": items[0].token, "name": LOG.name}],
+                                       context.uploads)
+    assert name == "baja-gx9-ch440-tune-sheet.html"
+    assert text.startswith("<!DOCTYPE html>") and f"measured {LOG.name}" in text
+    assert "<script" not in text
+
+
 def test_compare_a_against_b(store):
     a = state.current_setup(store)
     b = compare.setup_b(a, compare.SAME_AS_A, "secondary.helix_angle=34 deg\n\n")

@@ -135,6 +135,8 @@ def test_setup_page_shows_every_field_and_an_error_beside_a_bad_one(browser, ser
     browser.find_element(By.ID, "apply-fields").click()
     error = visible(browser, ".field-error")
     assert "expected mass" in error.text
+    browser.execute_script("arguments[0].scrollIntoView({block: 'center'})", error)
+    browser.save_screenshot(str(IMAGES / "app-setup-error.png"))
     assert "nothing was changed" in visible(browser, "#setup-message .message.error").text
 
 

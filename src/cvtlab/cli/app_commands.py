@@ -11,6 +11,7 @@ from cvtlab.cli.terminal import console
 from cvtlab.errors import CvtError
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
+DEFAULT_SETUP = "baja-gx9-ch440"
 
 
 def _check_port(text: str) -> int:
@@ -31,8 +32,8 @@ def run_app(args) -> int:
         raise CvtError(f"the web app needs {' and '.join(missing)}: pip install 'cvtlab[app]'")
     from cvtlab.app import create_app
 
-    setup = load(args.setup, args.overrides) if args.setup else None
-    app = create_app(setup, label=args.setup, db=args.db)
+    spec = args.setup or DEFAULT_SETUP
+    app = create_app(load(spec, args.overrides), label=spec, db=args.db)
     if args.host not in LOOPBACK:
         console.print(f"[bold yellow]warning:[/] listening on {args.host}: anyone who can "
                       "reach this machine can use the app (it has no login)")
