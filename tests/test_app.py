@@ -131,6 +131,13 @@ def test_other_sliders_change_the_curve_as_tuners_expect(store):
     assert held(more.held_text) > base
 
 
+def test_a_surprising_answer_is_a_warning_in_the_page(store):
+    view = curve.curve_view(state.current_setup(store), {"spring_preload": 20.0})
+    *_, shown = curve.curve_outputs(view)
+    assert "warning: the clutch engages at" in shown.children and "below the 1980 rpm idle" \
+        in shown.children
+
+
 def test_a_slider_value_the_setup_cannot_take_is_a_message(store):
     view = curve.curve_view(state.current_setup(store), {"spring_preload": 200.0})
     assert view.curve is None and "primary.spring_installed_length" in view.error

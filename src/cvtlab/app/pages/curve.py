@@ -166,8 +166,10 @@ def curve_outputs(view: CurveView) -> tuple:
                         s.get("top_speed_engine_rpm"))], id_prefix="curve")
     text = ("what-if: " + ", ".join(view.overrides)) if view.overrides else \
         "the stored setup (move a slider for a what-if)"
+    notes = view.curve.meta.get("warnings") or []
+    text += "".join(f"\nwarning: {note}" for note in notes)
     return (shift_curve_figure(view.curve), force_map_figure(view.force_map), view.held_text,
-            shown, message(text, "info"))
+            shown, message(text, "error" if notes else "info"))
 
 
 def _slider_row(spec: SliderSpec):

@@ -100,7 +100,9 @@ def poll_outputs(context, job_id):
         figure, pulleys = job.results["figures"]
         rows = summary_rows(result.summary, SIMULATION_GROUPS)
         text = f"done: {status['label']} ({result.summary.get('wall_time_s', 0):.2f} s to solve)"
-        return (*progress, message(text, "ok"), True, figure, pulleys,
+        notes = result.meta.get("warnings") or []
+        text += "".join(f"\nwarning: {note}" for note in notes)
+        return (*progress, message(text, "info" if notes else "ok"), True, figure, pulleys,
                 table(("result", "value"), rows, id="run-summary"))
     if state in (FAILED, CANCELLED):
         kind = "error" if state == FAILED else "info"
