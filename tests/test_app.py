@@ -127,8 +127,11 @@ def test_other_sliders_change_the_curve_as_tuners_expect(store):
     heavier = held(curve.curve_view(setup, {"flyweight_mass": 160.0}).held_text)
     stiffer = held(curve.curve_view(setup, {"spring_rate": 80.0}).held_text)
     assert heavier < base < stiffer  # heavier weights shift at lower rpm, a stiffer spring higher
-    more = curve.curve_view(setup, {"torsion_preload": 84.0})
+    assert setup.secondary.torsion_preload_hole == 6  # the slider moves the hole
+    more = curve.curve_view(setup, {"torsion_preload": 8.0})
+    assert more.overrides == ["secondary.torsion_preload_hole=8"]
     assert held(more.held_text) > base
+    assert curve.readout(curve.slider_specs(setup)[-1], 8.0) == "hole 8"
 
 
 def test_a_surprising_answer_is_a_warning_in_the_page(store):
@@ -194,8 +197,13 @@ def test_log_upload_is_measured_and_laid_over_the_model(context, store):
     assert measured["held shift speed (median in band)"] == "2970 rpm"
     assert measured["launch speed (wheels start to turn)"] == "2670 rpm"
     assert items[0].run.meta["time_zero_rule"].startswith("launch")
-    names = [trace.name for trace in overlay.data]
+    names = [trace.name for trace in overlay.data if trace.showlegend is not False]
     assert names == ["quasi-static shift curve", "model (same launch)", f"measured {LOG.name}"]
+    from cvtlab.metrics import run_metrics
+
+    bins = [t for t in overlay.data if t.name == f"measured {LOG.name}: bin medians"][0]
+    shape = run_metrics(items[0].run, reduction=setup.driveline.reduction)
+    assert bins.y[1] == pytest.approx(shape["ratio_bin_2.5_2_engine_speed_rpm"])
     assert len(traces.data) == 4
 
 

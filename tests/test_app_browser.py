@@ -174,7 +174,7 @@ def test_a_log_upload_draws_its_overlay_and_a_bad_one_says_why(browser, server, 
     upload(browser, "log-upload", LOG)
     table = visible(browser, "#log-metrics-table")
     assert LOG.name in table.text and "held shift" in table.text
-    wait(browser, lambda b: plot_lines(b, "log-overlay-graph") == 3)
+    wait(browser, lambda b: plot_lines(b, "log-overlay-graph") == 5)  # curve, 2 x (line, bins)
     screenshot(browser, "logs")
     bad = tmp_path / "bad.log"
     bad.write_text("this is not a logger file\n1,2,3\n", encoding="utf-8")

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import re
 import sys
-import types
 
 import pytest
 
@@ -15,12 +14,12 @@ from cvtlab.cli.main import main
 from cvtlab.examples import example_logs
 from cvtlab.report import build_sheet, sheet_html, write_sheet
 from cvtlab.report.sheet import prediction_bands, setup_field_changes
-from cvtlab.report.tune import gx9_hole, secondary_spring_parts, tune_rows
+from cvtlab.report.tune import field_text, tune_rows
 
 pytest.importorskip("matplotlib")
 
 LOG = example_logs() / "8-6-24-tune1-2.log"
-TUNE4 = ["secondary.helix_angle=28 deg", "secondary.torsion_preload=36 deg"]
+TUNE4 = ["secondary.helix_angle=28 deg", "secondary.torsion_preload_hole=4"]
 
 
 @pytest.fixture(scope="module")
@@ -45,19 +44,23 @@ def test_tune_rows_read_like_a_tuner_writes_them(baja):
     assert rows["primary spring"].value == "orange, 60 lbf/in"
     assert "gaged-orange" in rows["primary spring"].note
     assert rows["secondary helix"].value == "38 deg"
-    assert rows["secondary torsion preload"].value == "60 deg (hole 6)"
+    twist = field_text(baja, "secondary.torsion_preload")
+    assert rows["secondary torsion preload"].value == f"hole 6 ({twist} twist)"
+    pitch = field_text(baja, "secondary.torsion_hole_pitch")
+    assert rows["secondary torsion preload"].note == f"(hole - 3.5) x {pitch}; pitch calibrated"
     assert rows["primary dead zone"].note == "calibrated"
     assert rows["belt length"].note == "estimated"
 
 
-def test_no_colour_or_hole_without_a_matching_catalogue_part(baja):
+def test_no_colour_without_a_matching_catalogue_part_no_hole_without_one(baja):
     thesis = _rows(tune_rows(cvtlab.example("thesis-arctic-cat-2004")))
     spring = thesis["primary spring"]
     assert spring.value == "160 lbf/in" and spring.note == "estimated"
-    assert "hole" not in thesis["secondary torsion preload"].value
-    off_hole = cvtlab.override_setup(baja, ["secondary.torsion_preload=50 deg"])
-    assert gx9_hole(off_hole, secondary_spring_parts(off_hole)) is None
-    assert gx9_hole(cvtlab.override_setup(baja, TUNE4), secondary_spring_parts(baja)) == 5
+    assert thesis["secondary torsion preload"].value == "120 deg"
+    twisted = _rows(tune_rows(cvtlab.override_setup(baja, ["secondary.torsion_preload=50 deg"])))
+    assert twisted["secondary torsion preload"].value == "50 deg"  # a twist replaces the hole
+    hole4 = _rows(tune_rows(cvtlab.override_setup(baja, TUNE4)))
+    assert hole4["secondary torsion preload"].value.startswith("hole 4 (")
     softer = _rows(tune_rows(cvtlab.override_setup(baja, ["primary.spring_rate=61 lbf/in"])))
     assert softer["primary spring"].value == "61 lbf/in"
 
@@ -82,32 +85,34 @@ def test_predictions_are_the_facade_summaries(baja, full_sheet):
     assert "30 s" in predicted.tables[1].title
 
 
-def test_no_bands_without_the_bands_module(baja, full_sheet, monkeypatch):
-    monkeypatch.setitem(sys.modules, "cvtlab.tuning.bands", None)  # import fails
-    bands, line = prediction_bands(baja)
-    assert bands is None and "not available" in line
+def test_bands_from_the_calibration_covariance(baja, full_sheet):
+    import dataclasses
+
+    from cvtlab.cli.display import format_value as shown
+
     predicted = next(s for s in full_sheet.sections if s.title == "Predicted")
-    assert predicted.tables[0].columns == ("prediction", "value")
+    assert predicted.tables[0].columns == ("prediction", "value", "± 1 s.e. (calibration)")
+    assert "covariance of" in predicted.paragraphs[0]
+    band = cvtlab.prediction_bands(baja)["held_shift_speed_rpm"]
+    held = {row[0]: row for row in predicted.tables[0].rows}["held shift speed"]
+    assert held[1:] == (shown("held_shift_speed_rpm", band.value),
+                        "± " + shown("held_shift_speed_rpm", band.standard_error))
+    launch = {row[0]: row for row in predicted.tables[1].rows}
+    assert launch["0 - 10 m/s (22 mph)"][2].startswith("± ")
+    no_covariance = dataclasses.replace(baja, calibration={"method": "by hand"})
+    assert prediction_bands(no_covariance) == (None, prediction_bands(no_covariance)[1])
+    assert "has no covariance" in prediction_bands(no_covariance)[1]
+
+
+def test_no_bands_without_a_calibration_or_the_bands_module(baja, monkeypatch):
     bands, line = prediction_bands(cvtlab.example("thesis-arctic-cat-2004"))
     assert bands is None and "no [calibration] record" in line
-
-
-def test_bands_from_the_bands_module_when_it_is_there(baja, monkeypatch):
-    """The adapter's contract with ``cvtlab.tuning.bands`` (built elsewhere): a module with
-    ``prediction_bands(setup)`` returning ``(low, high)`` or a standard deviation per key."""
-    module = types.ModuleType("cvtlab.tuning.bands")
-    module.prediction_bands = lambda setup: {"held_shift_speed_rpm": (2950.0, 3010.0),
-                                             "top_vehicle_speed_mps": 0.25}
-    monkeypatch.setitem(sys.modules, "cvtlab.tuning.bands", module)
+    sheet = build_sheet(cvtlab.example("peer-reference-b"))
+    predicted = next(s for s in sheet.sections if s.title == "Predicted")
+    assert predicted.tables[0].columns == ("prediction", "value")
+    monkeypatch.setitem(sys.modules, "cvtlab.tuning.bands", None)  # the import fails
     bands, line = prediction_bands(baja)
-    assert bands["held_shift_speed_rpm"] == (2950.0, 3010.0) and "covariance" in line
-    from cvtlab.report.sheet import CURVE_PREDICTIONS, prediction_rows
-
-    rows = {row[0]: row for row in prediction_rows(cvtlab.shift_curve(baja).summary,
-                                           CURVE_PREDICTIONS, bands)}
-    assert rows["held shift speed"][2] == "2950 rpm to 3010 rpm"
-    assert rows["top speed"][2] == "± 0.25 m/s (0.6 mph)"
-    assert rows["clutch engages"][2] == ""
+    assert bands is None and "not available" in line
 
 
 def test_logs_are_measured_like_the_run(full_sheet):
@@ -131,7 +136,7 @@ def test_calibration_record_and_its_absence(full_sheet):
 def test_changes_from_the_previous_tune(baja, full_sheet):
     changes = next(s for s in full_sheet.sections if s.title.startswith("Changes"))
     fields = {row[0]: row[1:] for row in changes.tables[0].rows}
-    assert fields == {"secondary.torsion_preload": ("36 deg", "60 deg", "+24 deg"),
+    assert fields == {"secondary.torsion_preload_hole": ("4", "6", "+2"),
                       "secondary.helix_angle": ("28 deg", "38 deg", "+10 deg")}
     predictions = {row[0]: row for row in changes.tables[1].rows}
     assert predictions["held shift speed"][3].startswith("-")  # steeper helix: lower rpm

@@ -15,7 +15,7 @@ import numpy as np
 
 from cvtlab.app.figures_curve import LAYOUT
 from cvtlab.constants import MPH, RPM
-from cvtlab.metrics import RATIO_FLOOR_RPM, SMOOTH_S, moving_median
+from cvtlab.metrics import RATIO_FLOOR_RPM
 from cvtlab.plotting.simulate import OVERLAY_PAIRS
 
 #: Moments in a playback.
@@ -224,39 +224,48 @@ def pulley_figure(setup, result):
     return figure
 
 
-def apparent_ratio(run, reduction: float) -> np.ndarray:
-    """Engine speed / (wheel speed x reduction), smoothed and taken only where the wheel
-    turns at :data:`cvtlab.metrics.RATIO_FLOOR_RPM` or more: the ratio as
-    :func:`cvtlab.metrics.run_metrics` defines it, for a log and a simulation alike."""
-    time = np.asarray(run["time_s"], float)
-    step = float(np.median(np.diff(time))) if time.size > 1 else 0.01
-    half = int(round(SMOOTH_S / (2.0 * step)))
-    engine = moving_median(np.asarray(run["engine_speed_rpm"], float), half)
-    wheel = moving_median(np.asarray(run["wheel_speed_rpm"], float), half)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(wheel >= RATIO_FLOOR_RPM, engine / (wheel * reduction), np.nan)
+def ratio_bin_points(run, reduction: float):
+    """Bin centres and median engine rpm of each CVT-ratio bin of a run (the shift-shape
+    metric of :func:`cvtlab.metrics.run_metrics`; NaN where a bin has too few samples)."""
+    from cvtlab.metrics import RATIO_BIN_EDGES, ratio_bin_keys, run_metrics
+
+    metrics = run_metrics(run, reduction=reduction)
+    centres = [(a + b) / 2 for a, b in zip(RATIO_BIN_EDGES[:-1], RATIO_BIN_EDGES[1:],
+                                          strict=True)]
+    return np.array(centres), np.array([metrics[key] for key in ratio_bin_keys()], float)
 
 
 def log_overlay_figure(logs, labels, model, reduction: float, *, shift_curve=None):
     """Engine rpm against the CVT ratio: each log and the model run at the same conditions,
-    both ratios from engine and wheel speed (:func:`apparent_ratio`); the quasi-static
-    curve as a reference. The x axis runs from low to high ratio, as a launch does."""
+    both traced the same way (:func:`cvtlab.plotting.ratio.ratio_trace`: engine / (wheel x
+    reduction) while the wheels turn, smoothed as the metrics are) with the median of each
+    ratio bin marked; the quasi-static curve as a reference. The x axis runs from low to high
+    ratio, as a launch does."""
     import plotly.graph_objects as go
+
+    from cvtlab.plotting.ratio import ratio_trace
 
     figure = go.Figure()
     if shift_curve is not None:
         figure.add_scatter(x=shift_curve["cvt_ratio"], y=shift_curve["engine_speed_rpm"],
                            mode="lines", name="quasi-static shift curve",
                            line=dict(color="black", width=4), opacity=0.3)
-    figure.add_scatter(x=apparent_ratio(model, reduction), y=model["engine_speed_rpm"],
-                       mode="lines", name="model (same launch)",
-                       line=dict(color="blue", dash="dot", width=2.5))
-    for k, (log, label) in enumerate(zip(logs, labels, strict=True)):
-        color = OVERLAY_PAIRS[k % len(OVERLAY_PAIRS)][0]
-        figure.add_scatter(x=apparent_ratio(log, reduction), y=log["engine_speed_rpm"],
-                           mode="lines", name=f"measured {label}", line=dict(color=color,
-                                                                             width=1.2))
-    figure.update_layout(**LAYOUT, title="engine rpm against CVT ratio: logs and the model")
+    runs = [(model, "model (same launch)", "blue")] + [
+        (log, f"measured {label}", OVERLAY_PAIRS[k % len(OVERLAY_PAIRS)][0])
+        for k, (log, label) in enumerate(zip(logs, labels, strict=True))]
+    for run, name, color in runs:
+        ratio, engine = ratio_trace(run, reduction)
+        model_line = run is model
+        figure.add_scatter(x=ratio, y=engine, mode="lines", name=name, legendgroup=name,
+                           line=dict(color=color, width=2.5 if model_line else 1.2,
+                                     dash="dot" if model_line else "solid"))
+        centres, medians = ratio_bin_points(run, reduction)
+        figure.add_scatter(x=centres, y=medians, mode="markers", name=f"{name}: bin medians",
+                           legendgroup=name, showlegend=False,
+                           marker=dict(color=color, size=9, symbol="diamond",
+                                       line=dict(color="white", width=1)))
+    figure.update_layout(**LAYOUT, title="engine rpm against CVT ratio: logs and the model "
+                                         "(diamonds: median of each ratio bin)")
     figure.update_xaxes(title="CVT ratio, engine / (wheel x reduction) (low to high)",
                         autorange="reversed")
     figure.update_yaxes(title="engine speed (rpm)")
@@ -285,5 +294,5 @@ def log_time_figure(logs, labels, model):
     return figure
 
 
-__all__ = ["PLAYBACK_FRAMES", "apparent_ratio", "belt_outline", "log_overlay_figure",
-           "log_time_figure", "pulley_figure", "simulation_figure"]
+__all__ = ["PLAYBACK_FRAMES", "belt_outline", "log_overlay_figure", "log_time_figure",
+           "pulley_figure", "ratio_bin_points", "simulation_figure"]

@@ -6,16 +6,16 @@ simulation (:func:`cvtlab.metrics.run_metrics`), and gathers the tune, the predi
 calibration record and the changes into :class:`Sheet`: titled sections of text tables and
 matplotlib figures. No physics here: the public facade and the existing plots only.
 
-Prediction bands come from ``cvtlab.tuning.bands`` when that module is importable and the
-setup is calibrated (:func:`prediction_bands`); otherwise the sheet shows the values alone
-and says why. No band is made up here.
+Prediction bands come from the calibration's covariance (:func:`cvtlab.prediction_bands`,
+:mod:`cvtlab.tuning.bands`) when the setup's ``[calibration]`` record carries one
+(:func:`prediction_bands`); otherwise the sheet shows the values alone and says why. No band
+is made up here.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import datetime as dt
-import importlib
 import math
 from pathlib import Path
 
@@ -46,7 +46,8 @@ LAUNCH_PREDICTIONS = (
 )
 #: Launch metrics of logs and runs shown side by side (:func:`cvtlab.metrics.run_metrics`).
 LOG_METRICS = ("launch_speed_rpm", "move_time_s", "held_shift_speed_rpm",
-               "time_to_300_wheel_rpm_s", "lowest_ratio", "max_engine_speed_rpm")
+               "held_shift_1_3_speed_rpm", "time_to_300_wheel_rpm_s", "lowest_ratio",
+               "max_engine_speed_rpm")
 #: Setup keys a field diff leaves out: provenance text, not the tune.
 _PROVENANCE = ("source", "note", "estimated", "description")
 
@@ -92,40 +93,45 @@ class Sheet:
 
 
 def prediction_bands(setup) -> tuple[dict | None, str]:
-    """Bands of the predictions from ``cvtlab.tuning.bands``, and a line saying where they
-    come from (or why there are none).
+    """One-standard-error bands of the predictions, from the calibration, and a line saying
+    where they come from (or why there are none).
 
-    The module is used when it can be imported, has a public ``prediction_bands(setup)``
-    and the setup carries a ``[calibration]`` record; it returns a mapping of summary key to
-    ``(low, high)`` in the key's unit, or to a standard deviation.
+    With a ``[calibration]`` record that carries its covariance (parameters, standard errors,
+    correlation: ``cvtlab calibrate`` writes them), :func:`cvtlab.prediction_bands` carries
+    it to the shift curve's and the launch's summary metrics (first-order propagation,
+    ``2 n + 1`` runs of each for ``n`` fitted parameters). Otherwise: no bands.
 
     Returns
     -------
     (dict or None, str)
+        ``{"curve": {key: Band}, "launch": {key: Band}}`` and the line.
     """
     if not setup.calibration:
         return None, ("no prediction bands: the setup has no [calibration] record (bands "
                       "come from a calibration's covariance)")
     try:
-        module = importlib.import_module("cvtlab.tuning.bands")
+        from cvtlab.tuning.bands import calibration_covariance
     except ImportError:
         return None, "no prediction bands: cvtlab.tuning.bands is not available in this install"
-    function = getattr(module, "prediction_bands", None)
-    if not callable(function):
-        return None, "no prediction bands: cvtlab.tuning.bands has no prediction_bands(setup)"
-    return dict(function(setup)), "bands: cvtlab.tuning.bands (calibration covariance)"
+    covariance = calibration_covariance(setup)
+    if covariance is None:
+        return None, ("no prediction bands: the [calibration] record has no covariance "
+                      "(parameters, standard_errors, correlation); calibrate again to add it")
+    import cvtlab
+
+    bands = {"curve": cvtlab.prediction_bands(setup),
+             "launch": cvtlab.prediction_bands(setup, "launch")}
+    return bands, (f"bands: one standard error from the calibration's covariance of "
+                   f"{len(covariance.keys)} fitted parameters ({', '.join(covariance.keys)}), "
+                   "carried by first-order propagation (cvtlab.prediction_bands): how far the "
+                   "calibration alone leaves each prediction uncertain, not the model's error")
 
 
 def _band_text(key: str, band) -> str:
     if band is None:
         return ""
-    if isinstance(band, int | float):
-        low, high = None, float(band)
-        spread = format_value(key, high)
-        return f"± {spread}" if spread else ""
-    low, high = (float(b) for b in band)
-    shown = [format_value(key, low), format_value(key, high)]
-    return " to ".join(shown) if all(shown) else ""
+    spread = format_value(key, band.standard_error)
+    return f"± {spread}" if spread else ""
 
 
 def prediction_rows(summary, keys, bands) -> list[tuple[str, ...]]:
@@ -151,9 +157,12 @@ def _tune_section(setup) -> Section:
 
 def _predictions_section(setup, curve, launch) -> Section:
     bands, band_line = prediction_bands(setup)
-    columns = ("prediction", "value", "band") if bands is not None else ("prediction", "value")
-    curve_rows = prediction_rows(curve.summary, CURVE_PREDICTIONS, bands)
-    launch_rows = prediction_rows(launch.summary, LAUNCH_PREDICTIONS, bands)
+    columns = (("prediction", "value", "± 1 s.e. (calibration)") if bands is not None
+               else ("prediction", "value"))
+    curve_rows = prediction_rows(curve.summary, CURVE_PREDICTIONS,
+                                 None if bands is None else bands["curve"])
+    launch_rows = prediction_rows(launch.summary, LAUNCH_PREDICTIONS,
+                                  None if bands is None else bands["launch"])
     return Section("Predicted", paragraphs=[band_line], tables=[
         Table("shift curve (quasi-static, full throttle)", columns, tuple(curve_rows),
               numeric=(1, 2)),

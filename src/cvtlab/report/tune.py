@@ -1,10 +1,11 @@
 """The tune as tuners write it: weights in grams per arm, spring colour and rate, helix angle,
 preload hole, belt and gearing, each value in the unit of its setup field.
 
-What the setup holds is shown, nothing else: a spring colour or a preload hole appears only
-where a bundled catalogue part (:mod:`cvtlab.parts.catalogue`) has exactly the setup's
-printed value, and says which part it matched. A value the setup marks ``estimated`` or whose
-source says it was calibrated is flagged in the ``note`` column.
+What the setup holds is shown, nothing else: a spring colour appears only where a bundled
+catalogue part (:mod:`cvtlab.parts.catalogue`) has exactly the setup's printed value, and
+says which part it matched; the torsion preload is a pretension hole where the setup gives
+one (``secondary.torsion_preload_hole``), with the twist it makes. A value the setup marks
+``estimated`` or whose source says it was calibrated is flagged in the ``note`` column.
 
 >>> import cvtlab
 >>> rows = tune_rows(cvtlab.example("baja-gx9-ch440"))
@@ -26,10 +27,6 @@ from cvtlab.units import format_quantity
 
 #: A catalogue value matches a setup value when they agree to this relative tolerance.
 MATCH_TOLERANCE = 1e-3
-#: Gaged GX9 secondary: hole n of the torsion spring is (0.5 + (n - 4)) x 24 deg of preload
-#: (the Terps Racing tunes, :func:`cvtlab.io.logs.read_tunes`).
-GX9_HOLE_STEP_DEG = 24.0
-GX9_HOLE_OFFSET = 3.5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,13 +115,26 @@ def secondary_spring_parts(setup) -> list:
     return found
 
 
-def gx9_hole(setup, parts) -> int | None:
-    """The preload hole of a Gaged GX9 torsion spring, when the setup's spring is a GX9 part
-    and its preload is one of the holes; else None."""
-    if not any("gx9" in part.family.lower() for part in parts):
-        return None
-    hole = math.degrees(setup.secondary.torsion_preload) / GX9_HOLE_STEP_DEG + GX9_HOLE_OFFSET
-    return int(round(hole)) if abs(hole - round(hole)) < 1e-6 else None
+def preload_text(setup) -> tuple[str, str]:
+    """The torsion preload as a tuner names it, and a note: the hole and the twist it makes
+    where the setup gives a hole, else the twist.
+
+    Examples
+    --------
+    >>> import cvtlab
+    >>> text, note = preload_text(cvtlab.example("baja-gx9-ch440"))
+    >>> text.startswith("hole 6 (")
+    True
+    """
+    secondary = setup.secondary
+    twist = field_text(setup, "secondary.torsion_preload")
+    if secondary.torsion_preload_hole is None:
+        return twist, field_note(setup, "secondary.torsion_preload")
+    pitch = field_text(setup, "secondary.torsion_hole_pitch")
+    zero = field_text(setup, "secondary.torsion_hole_zero")
+    notes = [n for n in (field_note(setup, "secondary.torsion_hole_pitch"),) if n]
+    return (f"hole {secondary.torsion_preload_hole} ({twist} twist)",
+            f"(hole - {zero}) x {pitch}" + (f"; pitch {notes[0]}" if notes else ""))
 
 
 def _designations(parts) -> str:
@@ -186,8 +196,7 @@ def _helix_text(setup) -> str:
 def _secondary_rows(setup) -> list[TuneRow]:
     parts = secondary_spring_parts(setup)
     colour = _designations(parts)
-    hole = gx9_hole(setup, parts)
-    preload = field_text(setup, "secondary.torsion_preload")
+    preload, preload_note = preload_text(setup)
     rows = [TuneRow("secondary", "helix", _helix_text(setup),
                     field_note(setup, "secondary.helix_angle")),
             TuneRow("secondary", "helix ramp radius", field_text(setup, "secondary.helix_radius"),
@@ -196,10 +205,7 @@ def _secondary_rows(setup) -> list[TuneRow]:
                     (f"{colour}, " if colour else "")
                     + f"{field_text(setup, 'secondary.torsion_rate')} torsion, "
                     f"{field_text(setup, 'secondary.spring_rate')} axial", _matched(parts)),
-            TuneRow("secondary", "torsion preload",
-                    f"{preload} (hole {hole})" if hole is not None else preload,
-                    "GX9 holes: (0.5 + (n - 4)) x 24 deg" if hole is not None else
-                    field_note(setup, "secondary.torsion_preload"))]
+            TuneRow("secondary", "torsion preload", preload, preload_note)]
     if setup.secondary.helix_friction is not None:
         rows.append(TuneRow("secondary", "helix friction",
                             field_text(setup, "secondary.helix_friction"),
@@ -246,5 +252,5 @@ def tune_rows(setup) -> list[TuneRow]:
     return _primary_rows(setup) + _secondary_rows(setup) + _other_rows(setup)
 
 
-__all__ = ["TuneRow", "field_note", "field_text", "gx9_hole", "primary_spring_parts",
+__all__ = ["TuneRow", "field_note", "field_text", "preload_text", "primary_spring_parts",
            "secondary_spring_parts", "tune_rows"]

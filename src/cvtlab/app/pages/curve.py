@@ -1,5 +1,6 @@
 """The shift-curve page: sliders for flyweight mass, primary spring rate and preload, helix
-angle and torsion preload; the shift curve, the force map and the held rpm follow them.
+angle and torsion preload (its pretension hole, where the setup gives one); the shift curve,
+the force map and the held rpm follow them.
 
 A slider move is a what-if: the sliders become ``--set`` overrides of the stored setup
 (:func:`slider_overrides`, only those that differ from it) and the curve is solved again
@@ -63,12 +64,25 @@ def slider_specs(setup) -> list[SliderSpec]:
         helix, note = _deg(secondary.helix_angle), ""
     else:
         helix, note = _deg(secondary.helix_segments[0][0]), "replaces the multi-angle helix"
-    torsion = _deg(secondary.torsion_preload)
-    specs += [SliderSpec("helix_angle", "helix angle", "deg", helix, max(10.0, helix - 14.0),
-                         min(70.0, helix + 14.0), 0.5, note=note),
-              SliderSpec("torsion_preload", "torsion spring preload", "deg", torsion, 0.0,
-                         max(2.0 * torsion, 120.0), 1.0)]
+    specs.append(SliderSpec("helix_angle", "helix angle", "deg", helix, max(10.0, helix - 14.0),
+                            min(70.0, helix + 14.0), 0.5, note=note))
+    hole = secondary.torsion_preload_hole
+    if hole is not None:
+        specs.append(SliderSpec("torsion_preload", "torsion pretension hole", "hole",
+                                float(hole), float(max(0, hole - 4)), float(hole + 4), 1.0,
+                                note=f"{_deg(secondary.torsion_hole_pitch):.3g} deg per hole"))
+    else:
+        torsion = _deg(secondary.torsion_preload)
+        specs.append(SliderSpec("torsion_preload", "torsion spring preload", "deg", torsion,
+                                0.0, max(2.0 * torsion, 120.0), 1.0))
     return specs
+
+
+def readout(spec: SliderSpec, value) -> str:
+    """A slider's value as shown beside it (``"134 g"``, ``"hole 6"``)."""
+    if value is None:
+        return ""
+    return f"hole {value:g}" if spec.unit == "hole" else f"{value:g} {spec.unit}"
 
 
 def _differs(a: float, b: float) -> bool:
@@ -108,9 +122,10 @@ def slider_overrides(setup, values: dict) -> list[str]:
     helix = values.get("helix_angle")
     if helix is not None and _differs(helix, specs["helix_angle"].value):
         overrides.append(f"secondary.helix_angle={helix:g} deg")
-    torsion = values.get("torsion_preload")
-    if torsion is not None and _differs(torsion, specs["torsion_preload"].value):
-        overrides.append(f"secondary.torsion_preload={torsion:g} deg")
+    torsion, spec = values.get("torsion_preload"), specs["torsion_preload"]
+    if torsion is not None and _differs(torsion, spec.value):
+        overrides.append(f"secondary.torsion_preload_hole={int(round(torsion))}"
+                         if spec.unit == "hole" else f"secondary.torsion_preload={torsion:g} deg")
     return overrides
 
 
@@ -184,7 +199,7 @@ def _slider_row(spec: SliderSpec):
                    value=spec.value, marks=marks, disabled=spec.disabled,
                    tooltip={"placement": "bottom", "always_visible": False},
                    updatemode="mouseup", allow_direct_input=False),
-        html.Span(f"{spec.value:g} {spec.unit}", className="value",
+        html.Span(readout(spec, spec.value), className="value",
                   id=f"slider-{spec.name}-value")], className="slider-row")
 
 
@@ -193,7 +208,7 @@ def layout(context, store):
 
     setup = current_setup(store)
     view = curve_view(setup, {})
-    figure, forces, held, shown, _ = curve_outputs(view)
+    figure, forces, held, shown, note = curve_outputs(view)
     return html.Div([
         html.H2("Shift curve and force map"),
         html.Div([html.Span("held shift speed: ", style={"fontSize": "1.2em"}),
@@ -204,7 +219,7 @@ def layout(context, store):
         html.Div([html.Button("Keep these values in the setup", id="keep-sliders"),
                   html.Button("Download the curve (CSV)", id="download-curve-button"),
                   dcc.Download(id="download-curve")], className="row"),
-        html.Div(id="curve-message"),
+        html.Div(note, id="curve-message"),
         dcc.Graph(id="curve-graph", figure=figure),
         dcc.Graph(id="force-graph", figure=forces),
     ])
@@ -230,10 +245,16 @@ def register(app, context) -> None:
         return curve_outputs(curve_view(current_setup(store), dict(zip(SLIDER_NAMES, values,
                                                                        strict=True))))
 
-    for name, unit in zip(SLIDER_NAMES, ("g", "lbf/in", "lbf", "deg", "deg"), strict=True):
+    def show_value(name):
+        def on_value(value, store):
+            specs = {spec.name: spec for spec in slider_specs(current_setup(store))}
+            return readout(specs[name], value)
+        return on_value
+
+    for name in SLIDER_NAMES:
         app.callback(Output(f"slider-{name}-value", "children"),
-                     Input(f"slider-{name}", "value"), prevent_initial_call=True)(
-            lambda value, unit=unit: f"{value:g} {unit}" if value is not None else "")
+                     Input(f"slider-{name}", "value"), State(SETUP_STORE, "data"),
+                     prevent_initial_call=True)(show_value(name))
 
     @app.callback(Output(SETUP_STORE, "data", allow_duplicate=True),
                   Output("curve-message", "children", allow_duplicate=True),
@@ -264,4 +285,4 @@ def register(app, context) -> None:
 
 
 __all__ = ["CurveView", "NAME", "PATH", "SLIDER_NAMES", "SliderSpec", "curve_outputs",
-           "curve_view", "layout", "register", "slider_overrides", "slider_specs"]
+           "curve_view", "layout", "readout", "register", "slider_overrides", "slider_specs"]

@@ -19,8 +19,9 @@ PATH, NAME = "/logs", "Logs"
 #: Logs shown at once.
 LOGS_SHOWN = 8
 #: Metrics of a log and of the model, side by side (:func:`cvtlab.metrics.run_metrics`).
-METRICS = ("launch_speed_rpm", "move_time_s", "held_shift_speed_rpm", "time_to_200_wheel_rpm_s",
-           "time_to_300_wheel_rpm_s", "lowest_ratio", "max_engine_speed_rpm")
+METRICS = ("launch_speed_rpm", "move_time_s", "held_shift_speed_rpm", "held_shift_1_3_speed_rpm",
+           "time_to_200_wheel_rpm_s", "time_to_300_wheel_rpm_s", "lowest_ratio",
+           "max_engine_speed_rpm")
 
 
 def _pairs(text: str | None, option: str) -> dict | None:
