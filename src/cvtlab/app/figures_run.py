@@ -266,8 +266,11 @@ def log_overlay_figure(logs, labels, model, reduction: float, *, shift_curve=Non
                                        line=dict(color="white", width=1)))
     figure.update_layout(**LAYOUT, title="engine rpm against CVT ratio: logs and the model "
                                          "(diamonds: median of each ratio bin)")
-    figure.update_xaxes(title="CVT ratio, engine / (wheel x reduction) (low to high)",
-                        autorange="reversed")
+    low = (shift_curve.meta.get("ratio_low") if shift_curve is not None else None)
+    high = (shift_curve.meta.get("ratio_high") if shift_curve is not None else None)
+    axis = dict(range=[1.3 * low, 0.85 * high]) if low and high else dict(autorange="reversed")
+    figure.update_xaxes(title="CVT ratio, engine / (wheel x reduction) (low to high; the belt "
+                              "slips beyond low)", **axis)
     figure.update_yaxes(title="engine speed (rpm)")
     return figure
 

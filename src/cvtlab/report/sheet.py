@@ -225,10 +225,13 @@ def _calibration_section(setup) -> Section:
             continue
         items = value if isinstance(value, list) else [value]
         rows += [(key if k == 0 else "", item) for k, item in enumerate(items)]
+    covariance = (f" Its covariance ({len(record['parameters'])} parameters, with their "
+                  "standard errors and correlation) gives the bands of the predictions."
+                  if record.get("parameters") and record.get("correlation") else "")
     return Section("Calibration", paragraphs=[
         f"Calibrated ({record.get('date', 'date not recorded')}); {estimated} values are "
-        "still marked estimated."], tables=[Table("the [calibration] record", ("", "value"),
-                                                  tuple(rows))])
+        f"still marked estimated.{covariance}"],
+        tables=[Table("the [calibration] record", ("", "value"), tuple(rows))])
 
 
 def _is_tune_key(key: str) -> bool:
