@@ -79,6 +79,8 @@ nav:
       - The ten-step procedure: procedure.md
       - Calibrate to your vehicle: calibration.md
       - The tuner's logbook: logbook.md
+      - The web app: app.md
+      - The tune sheet: report.md
       - Parts and mass properties: parts.md
       - Altitude and air temperature: altitude.md
   - The model:

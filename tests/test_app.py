@@ -288,25 +288,49 @@ def test_logbook_page_stores_the_setup_logs_and_run(tmp_path, store):
 
 # -- the app ------------------------------------------------------------------------------
 
-def test_tune_page_only_when_the_tuning_api_exists(monkeypatch):
+def test_tune_page_is_there_with_the_tuning_api_and_checks_targets_first():
+    from cvtlab.app.pages import tune
+    from cvtlab.app.server import page_modules
+
+    assert tune.available() and page_modules()[-1] is tune
+    assert tune.tune_arguments("held_shift=3100 rpm\n\n", "", "gx9", 2) == {
+        "targets": ["held_shift=3100 rpm"], "parts": "gx9", "verify": 2}
+    with pytest.raises(SetupError, match="held_shiftt"):
+        tune.tune_arguments("held_shiftt=3100 rpm")
+    with pytest.raises(SetupError, match="at least one target"):
+        tune.tune_arguments("  \n")
+
+
+def test_tune_page_without_the_tuning_api_is_not_registered(monkeypatch):
     from cvtlab import api
     from cvtlab.app.pages import tune
     from cvtlab.app.server import page_modules
-    from cvtlab.results import Result
 
-    if not hasattr(api, "tune"):
-        assert not tune.available() and tune not in page_modules()
-    monkeypatch.setattr(api, "tune", lambda setup: Result(
-        {"trial": [1, 2]}, {"best_held_shift_speed_rpm": 3001.0}, {}), raising=False)
-    monkeypatch.setattr(api, "sensitivity", lambda setup: Result({}, {}, {}), raising=False)
-    assert tune.available() and page_modules()[-1] is tune
-    context = AppContext(initial=state.stored(cvtlab.example("baja-gx9-ch440")))
-    job_id, _ = tune.start(context, context.initial, "tune")
+    monkeypatch.delattr(api, "sensitivity")
+    assert not tune.available() and tune not in page_modules()
+
+
+def test_tune_and_sensitivity_jobs_give_tables_and_a_tune_to_keep(store):
+    from cvtlab.app.pages import tune
+
+    context = AppContext(initial=store)
+    job_id, _ = tune.start(context, store, "tune",
+                           tune.tune_arguments("held_shift=3100 rpm", parts="gx9", verify=1))
     job = context.jobs.get(job_id)
-    assert job.wait(10) and job.state == DONE
+    assert job.wait(120) and job.state == DONE, job.message
     view = tune.result_view(job.results["tune"])
-    assert view["summary"] == [("best_held_shift_speed_rpm", "3001 rpm")]
-    assert view["names"] == ["trial"] and view["setup"] is None
+    assert view["names"][0] == "rank" and "targets_met" in view["names"]
+    assert dict(view["summary"])["chosen targets met"] == "yes"
+    assert view["setup"] is not None and view["setup"] != state.current_setup(store)
+    job_id, _ = tune.start(context, store, "sensitivity", {"time_domain": False,
+                                                           "bands": False})
+    job = context.jobs.get(job_id)
+    assert job.wait(120) and job.state == DONE, job.message
+    view = tune.result_view(job.results["sensitivity"])
+    rows = {row[0]: row for row in view["rows"]}
+    held = view["names"].index("d_held_shift_speed_rpm")
+    assert float(rows["primary.flyweight_mass"][held]) < 0  # heavier weights: lower rpm
+    assert view["setup"] is None
 
 
 def test_the_server_refuses_oversized_requests_and_serves_its_scripts(store):

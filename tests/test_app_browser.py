@@ -109,8 +109,10 @@ def open_page(browser, server, path):
 def screenshot(browser, name):
     """The whole page as ``docs/images/app-NAME.png``."""
     IMAGES.mkdir(parents=True, exist_ok=True)
-    height = browser.execute_script("return document.documentElement.scrollHeight")
-    browser.set_window_size(1400, min(max(int(height), 800), 2600))
+    height = browser.execute_script(
+        "return Math.max(document.body.scrollHeight, document.documentElement.scrollHeight)")
+    # the window's height includes the browser's own frame: leave room for it
+    browser.set_window_size(1400, min(max(int(height) + 150, 800), 2800))
     browser.save_screenshot(str(IMAGES / f"app-{name}.png"))
     browser.set_window_size(1400, 1000)
 
@@ -208,3 +210,17 @@ def test_the_logbook_page_adds_and_lists_an_entry(browser, server):
     except TimeoutException:
         pytest.fail("the new entry is not listed")
     screenshot(browser, "logbook")
+
+
+def test_the_tune_page_runs_a_sensitivity_table(browser, server):
+    from cvtlab.app.pages import tune
+
+    if not tune.available():
+        pytest.skip("cvtlab.api has no tune and sensitivity: the app has no tune page")
+    open_page(browser, server, "/tune")
+    visible(browser, "#tune-sensitivity").click()
+    table = visible(browser, "#tune-table")
+    assert "primary.flyweight_mass" in table.text and "per g on each arm" in table.text
+    wait(browser, lambda b: b.execute_script(
+        "return document.documentElement.scrollHeight") > 800)  # the table laid out
+    screenshot(browser, "tune")
