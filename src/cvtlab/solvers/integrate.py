@@ -74,7 +74,10 @@ class DenseSolution:
     """The solution between the steps: Shampine's quartic interpolant on each step.
 
     Called with a float it returns a float array of the states; with an array of times,
-    an (n_states, n_times) array (as :class:`scipy.integrate.OdeSolution`)."""
+    an (n_states, n_times) array (as :class:`scipy.integrate.OdeSolution`). The
+    coefficients ``Q = K^T P`` and the interpolant are summed term by term in a fixed order
+    (no BLAS call, whose summation order depends on the library), so the compiled twin in
+    :mod:`cvtlab.solvers.compiled_integrate` reproduces them bit for bit."""
 
     def __init__(self):
         self.ends: list[float] = []
@@ -82,14 +85,16 @@ class DenseSolution:
 
     def add(self, t_old, t_new, y_old, K):
         h = t_new - t_old
-        Q = np.asarray(K).T @ P
+        K = np.asarray(K)
+        Q = K[0][:, None] * P[0]
+        for m in range(1, 7):
+            Q = Q + K[m][:, None] * P[m]
         self.steps.append((t_old, h, np.asarray(y_old, float), Q))
         self.ends.append(t_new)
 
     def _at(self, k, t):
         t_old, h, y_old, Q = self.steps[k]
-        x = (t - t_old) / h
-        return y_old + h * (Q @ np.array([x, x * x, x**3, x**4]))
+        return interpolate(t_old, h, y_old, Q, (t - t_old) / h)
 
     def __call__(self, t):
         if np.ndim(t) == 0:
@@ -103,9 +108,15 @@ class DenseSolution:
             sel = index == k
             t_old, h, y_old, Q = self.steps[k]
             x = (times[sel] - t_old) / h
-            powers = np.vstack((x, x * x, x**3, x**4))
-            out[:, sel] = y_old[:, None] + h * (Q @ powers)
+            out[:, sel] = interpolate(t_old, h, y_old[:, None], Q[:, :, None], x)
         return out
+
+
+def interpolate(t_old, h, y_old, Q, x):
+    """Shampine's interpolant ``y_old + h (Q_1 x + Q_2 x^2 + Q_3 x^3 + Q_4 x^4)`` at the
+    step fraction ``x`` (a float, or an array with ``y_old``, ``Q`` broadcast against it)."""
+    x2 = x * x
+    return y_old + h * (Q[:, 0] * x + Q[:, 1] * x2 + Q[:, 2] * (x2 * x) + Q[:, 3] * (x2 * x2))
 
 
 class Solution:

@@ -65,6 +65,13 @@ class SolverOptions:
         :data:`MAX_OUTPUT_POINTS` steps, so memory stays bounded).
     pieces : {"fast", "model"}
         The scalar fast path, or the CvtModel's vectorised methods (reference, ~20x slower).
+    compiled : {"auto", "reference", "compiled"}
+        ``"auto"``: the compiled path (:mod:`cvtlab.solvers.simulate_compiled`: the same
+        right-hand side and DOPRI5 as numba kernels) where it covers the run and numba is
+        installed, else the reference path; ``"reference"``: always the Python path;
+        ``"compiled"``: the compiled path, or a SetupError saying why it cannot. The
+        result's ``statistics["path"]`` says which ran (and ``meta["compiled_reason"]``
+        why not the compiled one).
     """
 
     rtol: float = 1e-6
@@ -72,6 +79,7 @@ class SolverOptions:
     method: str | None = None
     output_step: float = 0.01
     pieces: str = "fast"
+    compiled: str = "auto"
 
     def __post_init__(self):
         if not (isinstance(self.rtol, int | float) and math.isfinite(self.rtol)
@@ -81,6 +89,9 @@ class SolverOptions:
         object.__setattr__(self, "output_step", condition("output_step", self.output_step))
         if self.pieces not in ("fast", "model"):
             raise SetupError("expected 'fast' or 'model'", key="pieces", value=self.pieces)
+        if self.compiled not in ("auto", "reference", "compiled"):
+            raise SetupError("expected 'auto', 'reference' or 'compiled'", key="compiled",
+                             value=self.compiled)
         if self.method not in (None, "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"):
             raise SetupError("expected a solve_ivp method (RK45, RK23, DOP853, Radau, BDF, "
                              "LSODA)", key="method", value=self.method)
@@ -93,33 +104,28 @@ class _Segment:
         self.t0, self.t1, self.sol, self.mode = t0, t1, sol, mode
 
 
-def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
-    """Segment loop: integrate a mode until a terminal event or an input breakpoint.
+def reference_segment(model, *, stop_distance, rtol, atol, method):
+    """The segment solver of the reference path: ``solve(t, t_end, y, mode)`` integrates
+    ``mode`` with :meth:`SimulationModel.evaluate` until a terminal event or ``t_end``,
+    returning ``(t_new, y_new, event, dense, nfev)`` (``event`` the kind that fired, or
+    None; ``(t_new, y_new)`` on its far side, :func:`past_event`).
 
     RK45 runs on :func:`cvtlab.solvers.integrate.dopri5` (SciPy's algorithm on plain
     floats); the other methods on :func:`scipy.integrate.solve_ivp`."""
     if method == "RK45":
         from cvtlab.solvers.integrate import dopri5
 
-        def solve(fun, span, y, events):
+        def run(fun, span, y, events):
             return dopri5(fun, span[0], span[1], y, rtol=rtol, atol=atol, events=events)
     else:
         from scipy.integrate import solve_ivp
 
-        def solve(fun, span, y, events):
+        def run(fun, span, y, events):
             return solve_ivp(fun, span, np.asarray(y, float), method=method,
                              events=events or None, dense_output=True, rtol=rtol,
                              atol=atol)
-    t = 0.0
-    mode, y = model.decide(0.0, y0, None, None)
-    transitions = [(0.0, "start", mode)]
-    segments = []
-    breakpoints = [b for b in model.breakpoints if b < duration] + [float(duration)]
-    stalls = 0
-    nfev = 0
-    while True:
-        t_end = next(b for b in breakpoints if b > t * (1 + 1e-14) + 1e-14)
-        current = mode
+
+    def solve(t, t_end, y, current):
         cache = [None, None, None]
 
         def evaluate(tt, yy, current=current, cache=cache):
@@ -143,8 +149,7 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
         for kind, g, direction in model.events(current, stop_distance):
             kinds.append(kind)
             functions.append(_event(g, direction, t, evaluate))
-        sol = solve(fun, (t, t_end), y, functions)
-        nfev += sol.nfev
+        sol = run(fun, (t, t_end), y, functions)
         if sol.status == -1:
             raise SolverError(f"the integrator ({method}) failed at t = {sol.t[-1]:.6g} s "
                               f"(segment from {t:.6g} s, mode {current}): {sol.message}")
@@ -156,7 +161,29 @@ def _integrate(model, y0, duration, *, stop_distance, rtol, atol, method):
             k = min(fired)[1]
             event = kinds[k]
             t_new, y_new = past_event(functions[k], sol.sol, t_new, y_new)
-        segments.append(_Segment(t, t_new, sol.sol, current))
+        return t_new, y_new, event, sol.sol, sol.nfev
+
+    return solve
+
+
+def hybrid_loop(model, y0, duration, solve):
+    """Segment loop: integrate a mode with ``solve`` (:func:`reference_segment`, or the
+    compiled path's) until a terminal event or an input breakpoint, decide the mode again
+    (:meth:`SimulationModel.decide`) and go on; stops at ``duration`` or the ``distance``
+    event. Returns the segments, the mode transitions, the RHS count and the last event."""
+    t = 0.0
+    mode, y = model.decide(0.0, y0, None, None)
+    transitions = [(0.0, "start", mode)]
+    segments = []
+    breakpoints = [b for b in model.breakpoints if b < duration] + [float(duration)]
+    stalls = 0
+    nfev = 0
+    while True:
+        t_end = next(b for b in breakpoints if b > t * (1 + 1e-14) + 1e-14)
+        current = mode
+        t_new, y_new, event, dense, count = solve(t, t_end, y, current)
+        nfev += count
+        segments.append(_Segment(t, t_new, dense, current))
         model.check_finite(t_new, y_new, current)
         stalls = stalls + 1 if t_new - t <= 1e-12 * max(1.0, t) else 0
         if stalls > 50:
@@ -257,12 +284,27 @@ def _resolved(built, experiment):
     return dataclasses.replace(experiment, steps=tuple(steps))
 
 
-def _default_method(model):
+def _default_method(built):
     """RK45 for the (non-stiff) overdamped, lag and fixed sheaves; Radau for a moving-sheave
     mass (fast mode c / m); LSODA for the stiff quasi-static sheave."""
-    if model.sheave_mass > 0:
+    shift_model = built.options.shift_model
+    if shift_model in ("force", "quasi_static") and built.sheave_mass > 0:
         return "Radau"
-    return "LSODA" if model.shift_model == "quasi_static" else "RK45"
+    return "LSODA" if shift_model == "quasi_static" else "RK45"
+
+
+def _path(built, options, method):
+    """``(compiled, reason)``: whether the compiled path runs, and why not where it does
+    not (:class:`SolverOptions` ``compiled``)."""
+    if options.compiled == "reference":
+        return False, "compiled='reference'"
+    from cvtlab.solvers.simulate_compiled import unsupported
+
+    reason = unsupported(built, method, options.pieces)
+    if reason is not None and options.compiled == "compiled":
+        raise SetupError(f"the compiled path cannot run this: {reason}", key="compiled",
+                         value="compiled")
+    return reason is None, reason
 
 
 def simulate(built, experiment, options: SolverOptions | None = None) -> SimulationResult:
@@ -320,16 +362,23 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
     output_step = options.output_step
     if duration / output_step > MAX_OUTPUT_POINTS:
         output_step = duration / MAX_OUTPUT_POINTS  # long runs: memory stays bounded
-    model = SimulationModel(built, experiment, pieces=options.pieces)
+    method = options.method or _default_method(built)
+    compiled, reason = _path(built, options, method)
+    if compiled:
+        from cvtlab.solvers.simulate_compiled import CompiledModel, compiled_segment
+
+        model = CompiledModel(built, experiment, pieces=options.pieces)
+    else:
+        model = SimulationModel(built, experiment, pieces=options.pieces)
     rtol = options.rtol
     atol = options.atol if options.atol is not None else [
         a * rtol / 1e-6 for a in BASE_ATOL[:model.n_states]]
-    method = options.method or _default_method(model)
     y0 = model.initial_state(experiment.initial_engine_speed)
+    segment = (compiled_segment if compiled else reference_segment)(
+        model, stop_distance=experiment.until_distance, rtol=rtol, atol=atol,
+        **({} if compiled else {"method": method}))
     build = _time.perf_counter()
-    segments, transitions, nfev, last_event = _integrate(
-        model, y0, duration, stop_distance=experiment.until_distance, rtol=rtol, atol=atol,
-        method=method)
+    segments, transitions, nfev, last_event = hybrid_loop(model, y0, duration, segment)
     integrated = _time.perf_counter()
     result = assemble(model, segments, transitions, output_step, last_event)
     mo = built.options
@@ -338,7 +387,7 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         experiment=_experiment_record(experiment), shift_model=mo.shift_model,
         sheave_damping_n_s_per_m=model.damping, shift_time_constant_s=mo.shift_time_constant,
         sheave_mass_kg=model.sheave_mass, belt_slip=mo.belt_slip, method=method, rtol=rtol,
-        pieces=options.pieces, duration_s=float(duration),
+        pieces=options.pieces, compiled_reason=reason, duration_s=float(duration),
         stop_distance_m=experiment.until_distance, grade_rad=model.cases[0].grade
         if model.cases[0].grade is not None else built.vehicle.grade,
         extra_mass_kg=experiment.extra_mass, extra_inertia_kg_m2=experiment.extra_inertia,
@@ -348,6 +397,7 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         ratio_low=built.low_ratio, ratio_high=built.high_ratio, output_step_s=output_step,
         tire=None if built.vehicle.tire is None else dict(vars(built.vehicle.tire)))
     result.meta["statistics"] = result.statistics = {
+        "path": "compiled" if compiled else "reference",
         "rhs_evaluations": int(nfev), "segments": len(segments),
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,
         "integration_time_s": integrated - build,

@@ -1,0 +1,283 @@
+"""The compiled path of the time-domain simulation: what it covers, its loader, its driver.
+
+The reference path (:func:`cvtlab.solvers.simulate.reference_segment`) evaluates the
+right-hand side in Python (:meth:`SimulationModel.evaluate`) and steps with
+:func:`cvtlab.solvers.integrate.dopri5`; ~600 calls of a 30 s launch cost ~20 ms, almost all
+of it interpreter overhead. The compiled path runs the same right-hand side and the same
+DOPRI5 (tableau, error norm, step-size control, event location) as numba kernels
+(:mod:`cvtlab.solvers.compiled_rhs`, :mod:`cvtlab.solvers.compiled_integrate`), one call per
+hybrid-mode segment; the hybrid loop and the mode decisions stay the reference's own
+(:func:`cvtlab.solvers.simulate.hybrid_loop`, :class:`~cvtlab.solvers.simulate_modes.
+ModeLogic`), with the compiled right-hand side behind :meth:`CompiledModel.evaluate`. The
+two paths take the same steps and agree to rounding (``tests/test_compiled.py``).
+
+numba is the optional ``fast`` extra: it is imported by :func:`load` only, the first time
+the compiled path runs in a process; the kernels compile on first use and are cached on
+disk (``cache=True``), so a later process loads them. ``SolverOptions(compiled=...)``
+chooses: ``"auto"`` the compiled path where :func:`unsupported` finds nothing against it and
+numba is installed, ``"reference"`` always Python, ``"compiled"`` the compiled path or a
+:class:`~cvtlab.errors.SetupError` saying why not.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+
+import numpy as np
+
+from cvtlab.errors import SetupError, SolverError
+from cvtlab.parts.driveline import ROLLING_SMOOTHING
+from cvtlab.solvers.integrate import interpolate
+from cvtlab.solvers.simulate_model import IDLE_BAND, IDLE_THROTTLE, SimulationModel
+from cvtlab.solvers.simulate_state import (
+    FIXED,
+    FREE,
+    HIGH,
+    LIMIT,
+    LOCK,
+    LOW,
+    SLIP,
+    STUCK,
+    Aux,
+)
+
+_BELT = {SLIP: 0, LOCK: 1, LIMIT: 2}
+_SHEAVE = {FREE: 0, LOW: 1, HIGH: 2, STUCK: 3, FIXED: 4}
+#: The loaded kernels (None until :func:`load`), and what loading them cost, s.
+_KERNELS = {}
+
+
+def available() -> bool:
+    """Whether numba is installed (without importing it)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def load():
+    """The compiled kernels ``(compiled_rhs, compiled_integrate)``: numba imported, the
+    kernels compiled or loaded from the disk cache on first call (its cost is
+    :func:`load_time`).
+
+    Raises
+    ------
+    SetupError
+        numba is not installed (``pip install "cvtlab[fast]"``).
+    """
+    if "modules" in _KERNELS:
+        return _KERNELS["modules"]
+    if not available():
+        raise SetupError("the compiled path needs numba (pip install \"cvtlab[fast]\")",
+                         key="compiled", value="compiled")
+    start = time.perf_counter()
+    from cvtlab.solvers import compiled_integrate, compiled_rhs
+
+    _KERNELS["modules"] = (compiled_rhs, compiled_integrate)
+    _KERNELS["import_s"] = time.perf_counter() - start
+    return _KERNELS["modules"]
+
+
+def load_time() -> float | None:
+    """Seconds the first :func:`load` took (numba's import and the kernels' modules; the
+    compilation or cache load of each kernel happens at its first call), None before it."""
+    return _KERNELS.get("import_s")
+
+
+def unsupported(built, method: str, pieces: str) -> str | None:
+    """Why the compiled path cannot run the model ``built`` with ``method`` and ``pieces``
+    (None: it can): the configurations it does not cover run on the reference path."""
+    if pieces != "fast":
+        return "pieces='model' is the modular reference path"
+    if method != "RK45":
+        return (f"the compiled path integrates with RK45 (DOPRI5); {method} runs on SciPy "
+                f"(the default for a moving-sheave mass is Radau, for the quasi-static "
+                f"sheave LSODA: give method='RK45' to compile it)")
+    if built.options.shift_model == "lag":
+        return "the lag shift model (a root search per call) is not compiled"
+    if callable(built.options.engine_torque):
+        return "an engine torque given as a Python callable is not compiled"
+    if not available():
+        return "numba is not installed (pip install \"cvtlab[fast]\")"
+    return None
+
+
+def mode_vector(mode) -> np.ndarray:
+    """The hybrid mode as the kernels' integer vector."""
+    belt, sign, held, sheave, direction, case, engaged, tyre = mode
+    return np.array([_BELT[belt], sign, int(held), _SHEAVE[sheave], direction, case,
+                     int(engaged), tyre], dtype=np.int64)
+
+
+def pack(model: SimulationModel) -> tuple:
+    """The model's parameters and tables as the kernels' arrays (the layout of
+    :mod:`cvtlab.solvers.compiled_rhs`), from its :class:`FastPieces` and its own fields:
+    the very numbers the reference path computes with."""
+    rhs = load()[0]
+    P = model.pieces
+    par = np.zeros(rhs.N_PAR)
+    helix = P._helix
+    fields = {
+        rhs.LOW: P._low, rhs.HIGH: P._high, rhs.LAST: P._last, rhs.LAST_WIDTH: P._last_width,
+        rhs.SCALE: P._scale, rhs.TAN_P: P._tan_p, rhs.TAN_S: P._tan_s,
+        rhs.MU_P: P._mu_eff_p, rhs.MU_S: P._mu_eff_s, rhs.M_PER_LENGTH: P._m_per_length,
+        rhs.R_H: P._r_h, rhs.SHARE: P._share, rhs.KAPPA: P._kappa, rhs.PHI0: P._phi0,
+        rhs.K_S: P._k_s, rhs.F0_S: P._f0_s, rhs.RHO: P._rho,
+        rhs.SHEAVE_FRICTION: P._sheave_friction, rhs.CREEP: P.thrust_model != "uniform",
+        rhs.HELIX_SINGLE: helix.single, rhs.DEN_UP: P._den[1], rhs.DEN_DOWN: P._den[-1],
+        rhs.DEN_ZERO: P._den[0], rhs.TQ_TOP: P._tq_top, rhs.TQ_SCALE: P._tq_scale,
+        rhs.TQ_LAST: P._tq_last, rhs.TRACK: P._track, rhs.AERO: P._aero,
+        rhs.RW_OVER_G: model.rw_over_G, rhs.LOAD_FACTOR: model.load_factor, rhs.J0: model.J0,
+        rhs.JV: model.Jv, rhs.J_ROT: model.J_rot, rhs.VEHICLE_MASS: model.vehicle_mass,
+        rhs.LOSS_SHARE: model.loss_share, rhs.BELT_MASS: model.belt_mass,
+        rhs.K_CAP: model.k_cap, rhs.BELT_SLIP: model.belt_slip,
+        rhs.HYSTERESIS: model.hysteresis, rhs.IDLE_SPEED: model.idle_speed,
+        rhs.IDLE_CONTROL: model.idle_control, rhs.HAS_MOTOR: model.engine_override is not None,
+        rhs.MOTOR: getattr(model, "_constant_torque", 0.0), rhs.DAMPING: model.damping,
+        rhs.SHEAVE_MASS: model.sheave_mass, rhs.TYRE: model.tyre is not None,
+        rhs.N_STATES: model.n_states, rhs.ROLLING_SMOOTHING: ROLLING_SMOOTHING,
+        rhs.IDLE_BAND: IDLE_BAND, rhs.IDLE_THROTTLE: IDLE_THROTTLE}
+    tyre = model.tyre
+    if tyre is not None:
+        fields.update({rhs.TYRE_PEAK: tyre.peak, rhs.TYRE_SLIDE: tyre.slide,
+                       rhs.TYRE_TRANSFER: tyre.transfer, rhs.TYRE_MASS: tyre.mass,
+                       rhs.TYRE_DEN_UP: tyre._denominator[1],
+                       rhs.TYRE_DEN_DOWN: tyre._denominator[-1]})
+    for index, value in fields.items():
+        par[index] = float(value)
+    travel = np.array(P._t)
+    values, slopes = np.array(P._values), np.array(P._slopes)
+    helix_table = np.array([helix.x0, helix.a0, helix.slope, helix.cot0, helix.c0])
+    engine = np.zeros((3, len(P._tq_grid)))
+    engine[0], engine[1] = P._tq_grid, P._tq
+    engine[2, :-1] = P._tq_slope
+    cases = np.zeros((len(P._cases), 4))
+    cases[:, :2] = P._cases
+    if tyre is not None:
+        cases[:, 2:] = tyre._cases
+    steps = np.zeros((len(model.steps), 8))
+    rows = []
+    for k, (start, step) in enumerate(zip(model.schedule, model.steps, strict=True)):
+        steps[k, rhs.STEP_START] = start
+        if step.hold_speed is not None:
+            steps[k, rhs.STEP_KIND] = 2.0
+            (steps[k, rhs.STEP_KP], steps[k, rhs.STEP_KI]), steps[k, rhs.STEP_SPEED] = \
+                step.cruise_gains, step.hold_speed
+        elif isinstance(step.throttle, tuple):
+            steps[k, rhs.STEP_KIND] = 1.0
+            steps[k, rhs.STEP_ROW], steps[k, rhs.STEP_ROWS] = len(rows), len(step.throttle)
+            rows += step.throttle
+        else:
+            steps[k, rhs.STEP_THROTTLE] = step.throttle
+    table = np.array(rows, float).T.copy() if rows else np.zeros((2, 1))
+    return (par, travel, values, slopes, helix_table, engine, cases, steps, table)
+
+
+class CompiledModel(SimulationModel):
+    """:class:`SimulationModel` whose :meth:`evaluate` is the compiled right-hand side (the
+    mode decisions, events and parameters are the reference's own)."""
+
+    def __init__(self, built, experiment, *, pieces="fast"):
+        super().__init__(built, experiment, pieces=pieces)
+        self.data = pack(self)
+        self._modes = {}
+
+    def mode_vector(self, mode) -> np.ndarray:
+        found = self._modes.get(mode)
+        if found is None:
+            found = self._modes[mode] = mode_vector(mode)
+        return found
+
+    def evaluate(self, t, y, mode):
+        """Derivatives (array) and :data:`Aux` at ``(t, y)`` in ``mode``, compiled."""
+        rhs = _KERNELS["modules"][0]
+        try:
+            dy, aux = rhs.evaluate_one(float(t), np.asarray(y, float), self.mode_vector(mode),
+                                       self.data)
+        except (ArithmeticError, ValueError) as exc:
+            raise SolverError(f"the right-hand side failed at t = {t:.6g} s in mode "
+                              f"{mode}: {exc}") from exc
+        return dy, Aux(*aux.tolist())
+
+
+class StepsDense:
+    """The dense solution of a compiled segment (its steps as arrays); called like
+    :class:`cvtlab.solvers.integrate.DenseSolution`: a float gives the states, an array of
+    times an (n_states, n_times) array."""
+
+    def __init__(self, ends, t_olds, hs, y_olds, Qs):
+        self.ends, self.t_olds, self.hs, self.y_olds, self.Qs = ends, t_olds, hs, y_olds, Qs
+
+    def __call__(self, t):
+        times = np.atleast_1d(np.asarray(t, float))
+        k = np.minimum(np.searchsorted(self.ends, times, side="left"), self.ends.size - 1)
+        h = self.hs[k]
+        x = (times - self.t_olds[k]) / h
+        Q = self.Qs[k].transpose(1, 2, 0)  # (n_states, 4, n_times)
+        out = interpolate(self.t_olds[k], h, self.y_olds[k].T, Q, x)
+        return out[:, 0] if np.ndim(t) == 0 else out
+
+
+def event_table(model, mode, stop_distance):
+    """The kinds of the events of ``mode`` (:meth:`SimulationModel.events`, the one list of
+    which events a mode has) and their codes, parameters and directions for the kernel."""
+    from cvtlab.solvers.compiled_integrate import EVENT_CODES
+
+    kinds, codes, params, directions = [], [], [], []
+    for kind, _, direction in model.events(mode, stop_distance):
+        key = kind
+        param = 0.0
+        if kind == "release":
+            key = "release_slip" if mode.belt == SLIP else "release_lock"
+        elif kind == "distance":
+            param = stop_distance
+        elif kind in ("lock", "relock", "slip_out"):
+            param = mode.sign
+        elif kind == "tyre_grip":
+            param = mode.tyre
+        elif kind == "engage":
+            param = model.engage_speed
+        elif kind == "low_stop":
+            param = model.low
+        elif kind == "high_stop":
+            param = model.high
+        elif kind == "reverse":
+            param = mode.direction
+        kinds.append(kind)
+        codes.append(EVENT_CODES[key])
+        params.append(param)
+        directions.append(direction)
+    return (kinds, np.array(codes, dtype=np.int64), np.array(params, float),
+            np.array(directions, float))
+
+
+def compiled_segment(model: CompiledModel, *, stop_distance, rtol, atol):
+    """The segment solver of the compiled path (the interface of
+    :func:`cvtlab.solvers.simulate.reference_segment`)."""
+    integrate = load()[1]
+    atol = np.asarray(atol, float) * np.ones(model.n_states)
+    tables = {}
+
+    def solve(t, t_end, y, current):
+        found = tables.get(current)
+        if found is None:
+            found = tables[current] = event_table(model, current, stop_distance)
+        kinds, codes, params, directions = found
+        try:
+            (status, t_new, y_new, k, nfev, ends, t_olds, hs, y_olds, Qs,
+             detail) = integrate.segment(float(t), float(t_end), np.asarray(y, float),
+                                         model.mode_vector(current), model.data, rtol, atol,
+                                         codes, params, directions)
+        except (ArithmeticError, ValueError) as exc:
+            raise SolverError(f"the right-hand side failed in the segment from {t:.6g} s in "
+                              f"mode {current}: {exc}") from exc
+        if status == integrate.STEP_TOO_SMALL:
+            raise SolverError(f"the integrator (RK45, compiled) failed at t = {t_new:.6g} s "
+                              f"(segment from {t:.6g} s, mode {current}): the step size fell "
+                              f"below {detail:.3g} s at t = {t_new:.9g} s")
+        if status == integrate.NO_ROOT:
+            raise SolverError(f"the event {kinds[k]!r} could not be located in the step "
+                              f"ending at {detail:.9g} s (mode {current})")
+        event = kinds[k] if status == integrate.EVENT else None
+        return float(t_new), y_new.tolist(), event, StepsDense(ends, t_olds, hs, y_olds,
+                                                               Qs), int(nfev)
+
+    return solve
