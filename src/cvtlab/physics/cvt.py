@@ -207,13 +207,18 @@ class CvtModel:
         by_secondary = belt_closure.solve_tensions(f_s, torque / r_p, th_s,
                                                    self.secondary_half_angle,
                                                    self.belt_friction, tc)
-        by_primary = _tensions_from_primary(np.maximum(available, 0.0), torque / r_p, th_p,
-                                            self.primary_half_angle, self.belt_friction, tc)
         use_primary = (np.zeros(s.shape, bool) if tension_from is None
                        else np.broadcast_to(np.asarray(tension_from) == "primary", s.shape))
-        t1 = np.where(use_primary, by_primary.tight_tension, by_secondary.tight_tension)
-        t2 = np.where(use_primary, by_primary.slack_tension, by_secondary.slack_tension)
-        alpha = np.where(use_primary, by_primary.active_arc, by_secondary.active_arc)
+        if use_primary.any():  # (its bisection costs more than the rest: only where asked)
+            by_primary = _tensions_from_primary(np.maximum(available, 0.0), torque / r_p,
+                                                th_p, self.primary_half_angle,
+                                                self.belt_friction, tc)
+            t1 = np.where(use_primary, by_primary.tight_tension, by_secondary.tight_tension)
+            t2 = np.where(use_primary, by_primary.slack_tension, by_secondary.slack_tension)
+            alpha = np.where(use_primary, by_primary.active_arc, by_secondary.active_arc)
+        else:
+            t1, t2 = by_secondary.tight_tension, by_secondary.slack_tension
+            alpha = by_secondary.active_arc
         if self.thrust_model == "uniform":
             required = uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
                                               self.secondary_half_angle)

@@ -106,7 +106,7 @@ def dense_at(t_old, h, y_old, Q, t, out):
 
 
 @njit(cache=True)
-def _step_of(ends, count, t):
+def step_of(ends, count, t):
     """The step holding ``t`` (``searchsorted(ends, t, "left")``, clipped)."""
     lo, hi = 0, count
     while lo < hi:
@@ -333,7 +333,7 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
                         best, fired = root, k
             if fired >= 0:
                 y_event = np.empty(n)
-                step = _step_of(ends, count, best)
+                step = step_of(ends, count, best)
                 dense_at(t_olds[step], hs[step], y_olds[step], Qs[step], best, y_event)
                 t_far = _past_event(fired, best, y_event, t0, ends, count, t_olds, hs,
                                     y_olds, Qs, mode, data, codes, params, directions,
@@ -367,7 +367,7 @@ def _past_event(k, t_event, y_event, t0, ends, count, t_olds, hs, y_olds, Qs, mo
     t = t_event + step
     y = np.empty(y_event.size)
     while t <= limit:
-        j = _step_of(ends, count, t)
+        j = step_of(ends, count, t)
         dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
         if t == t0:
             value = 1.0 if direction < 0 else -1.0

@@ -128,7 +128,7 @@ def secondary_clamp(secondary_torque, direction, geo, par, helix):
 
 
 @njit(cache=True)
-def _creep_solve(S, D, theta, mu_eff):
+def creep_solve(S, D, theta, mu_eff):
     """Creep closure at one sheave (``simulate_pieces._creep_solve``): (T2 - Tc, T1 - T2,
     alpha), the safeguarded Halley iteration of :func:`cvtlab.physics.belt.solve_tensions`."""
     Th = mu_eff * theta
@@ -173,7 +173,7 @@ def required(torque, omega, direction, geo, par, helix):
     if par[CREEP] == 0.0:
         return f_s * par[TAN_S] / th_s * th_p / par[TAN_P] + friction
     tc = par[M_PER_LENGTH] * (omega * r_p) ** 2
-    u, diff, alpha = _creep_solve(2.0 * par[TAN_S] * f_s, tau / r_p, th_s, par[MU_S])
+    u, diff, alpha = creep_solve(2.0 * par[TAN_S] * f_s, tau / r_p, th_s, par[MU_S])
     t2 = tc + u
     t1 = t2 + diff
     return ((t1 - tc) * (th_p - min(alpha, th_p)) + (t1 - t2) / par[MU_P]) / (

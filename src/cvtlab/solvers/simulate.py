@@ -380,7 +380,13 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
     build = _time.perf_counter()
     segments, transitions, nfev, last_event = hybrid_loop(model, y0, duration, segment)
     integrated = _time.perf_counter()
-    result = assemble(model, segments, transitions, output_step, last_event)
+    if compiled:
+        from cvtlab.solvers.simulate_compiled import compiled_columns
+
+        columns = compiled_columns
+    else:
+        columns = None
+    result = assemble(model, segments, transitions, output_step, last_event, columns)
     mo = built.options
     result.meta.update(
         name=experiment.name, setup=built.name, solver="simulate",

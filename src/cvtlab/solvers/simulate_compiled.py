@@ -29,6 +29,7 @@ import numpy as np
 from cvtlab.errors import SetupError, SolverError
 from cvtlab.parts.driveline import ROLLING_SMOOTHING
 from cvtlab.solvers.integrate import interpolate
+from cvtlab.solvers.simulate_columns import NAMES as COLUMN_NAMES
 from cvtlab.solvers.simulate_model import IDLE_BAND, IDLE_THROTTLE, SimulationModel
 from cvtlab.solvers.simulate_state import (
     FIXED,
@@ -54,7 +55,8 @@ def available() -> bool:
 
 
 def load():
-    """The compiled kernels ``(compiled_rhs, compiled_integrate)``: numba imported, the
+    """The compiled kernels ``(compiled_rhs, compiled_integrate, compiled_output)``: numba
+    imported, the
     kernels compiled or loaded from the disk cache on first call (its cost is
     :func:`load_time`).
 
@@ -69,9 +71,9 @@ def load():
         raise SetupError("the compiled path needs numba (pip install \"cvtlab[fast]\")",
                          key="compiled", value="compiled")
     start = time.perf_counter()
-    from cvtlab.solvers import compiled_integrate, compiled_rhs
+    from cvtlab.solvers import compiled_integrate, compiled_output, compiled_rhs
 
-    _KERNELS["modules"] = (compiled_rhs, compiled_integrate)
+    _KERNELS["modules"] = (compiled_rhs, compiled_integrate, compiled_output)
     _KERNELS["import_s"] = time.perf_counter() - start
     return _KERNELS["modules"]
 
@@ -112,47 +114,42 @@ def pack(model: SimulationModel) -> tuple:
     :mod:`cvtlab.solvers.compiled_rhs`), from its :class:`FastPieces` and its own fields:
     the very numbers the reference path computes with."""
     rhs = load()[0]
-    P = model.pieces
+    pieces = model.pieces.export()
+    motor = model.engine_override
     par = np.zeros(rhs.N_PAR)
-    helix = P._helix
     fields = {
-        rhs.LOW: P._low, rhs.HIGH: P._high, rhs.LAST: P._last, rhs.LAST_WIDTH: P._last_width,
-        rhs.SCALE: P._scale, rhs.TAN_P: P._tan_p, rhs.TAN_S: P._tan_s,
-        rhs.MU_P: P._mu_eff_p, rhs.MU_S: P._mu_eff_s, rhs.M_PER_LENGTH: P._m_per_length,
-        rhs.R_H: P._r_h, rhs.SHARE: P._share, rhs.KAPPA: P._kappa, rhs.PHI0: P._phi0,
-        rhs.K_S: P._k_s, rhs.F0_S: P._f0_s, rhs.RHO: P._rho,
-        rhs.SHEAVE_FRICTION: P._sheave_friction, rhs.CREEP: P.thrust_model != "uniform",
-        rhs.HELIX_SINGLE: helix.single, rhs.DEN_UP: P._den[1], rhs.DEN_DOWN: P._den[-1],
-        rhs.DEN_ZERO: P._den[0], rhs.TQ_TOP: P._tq_top, rhs.TQ_SCALE: P._tq_scale,
-        rhs.TQ_LAST: P._tq_last, rhs.TRACK: P._track, rhs.AERO: P._aero,
+        rhs.LOW: "low", rhs.HIGH: "high", rhs.LAST: "last", rhs.LAST_WIDTH: "last_width",
+        rhs.SCALE: "scale", rhs.TAN_P: "tan_p", rhs.TAN_S: "tan_s", rhs.MU_P: "mu_eff_p",
+        rhs.MU_S: "mu_eff_s", rhs.M_PER_LENGTH: "mass_per_length", rhs.R_H: "helix_radius",
+        rhs.SHARE: "torque_share", rhs.KAPPA: "torsion_rate", rhs.PHI0: "torsion_preload",
+        rhs.K_S: "spring_rate", rhs.F0_S: "spring_preload", rhs.RHO: "rho",
+        rhs.SHEAVE_FRICTION: "sheave_friction", rhs.CREEP: "creep",
+        rhs.HELIX_SINGLE: "helix_single", rhs.DEN_UP: "den_up", rhs.DEN_DOWN: "den_down",
+        rhs.DEN_ZERO: "den_zero", rhs.TQ_TOP: "torque_top", rhs.TQ_SCALE: "torque_scale",
+        rhs.TQ_LAST: "torque_last", rhs.TRACK: "track", rhs.AERO: "aero"}
+    for index, name in fields.items():
+        par[index] = float(pieces[name])
+    own = {
         rhs.RW_OVER_G: model.rw_over_G, rhs.LOAD_FACTOR: model.load_factor, rhs.J0: model.J0,
         rhs.JV: model.Jv, rhs.J_ROT: model.J_rot, rhs.VEHICLE_MASS: model.vehicle_mass,
         rhs.LOSS_SHARE: model.loss_share, rhs.BELT_MASS: model.belt_mass,
         rhs.K_CAP: model.k_cap, rhs.BELT_SLIP: model.belt_slip,
         rhs.HYSTERESIS: model.hysteresis, rhs.IDLE_SPEED: model.idle_speed,
-        rhs.IDLE_CONTROL: model.idle_control, rhs.HAS_MOTOR: model.engine_override is not None,
-        rhs.MOTOR: getattr(model, "_constant_torque", 0.0), rhs.DAMPING: model.damping,
+        rhs.IDLE_CONTROL: model.idle_control, rhs.HAS_MOTOR: motor is not None,
+        rhs.MOTOR: 0.0 if motor is None else float(motor), rhs.DAMPING: model.damping,
         rhs.SHEAVE_MASS: model.sheave_mass, rhs.TYRE: model.tyre is not None,
         rhs.N_STATES: model.n_states, rhs.ROLLING_SMOOTHING: ROLLING_SMOOTHING,
         rhs.IDLE_BAND: IDLE_BAND, rhs.IDLE_THROTTLE: IDLE_THROTTLE}
-    tyre = model.tyre
-    if tyre is not None:
-        fields.update({rhs.TYRE_PEAK: tyre.peak, rhs.TYRE_SLIDE: tyre.slide,
-                       rhs.TYRE_TRANSFER: tyre.transfer, rhs.TYRE_MASS: tyre.mass,
-                       rhs.TYRE_DEN_UP: tyre._denominator[1],
-                       rhs.TYRE_DEN_DOWN: tyre._denominator[-1]})
-    for index, value in fields.items():
+    cases = np.zeros((len(model.cases), 4))
+    cases[:, :2] = pieces["cases"]
+    if model.tyre is not None:
+        tyre = model.tyre.export()
+        own.update({rhs.TYRE_PEAK: tyre["peak"], rhs.TYRE_SLIDE: tyre["slide"],
+                    rhs.TYRE_TRANSFER: tyre["transfer"], rhs.TYRE_MASS: tyre["mass"],
+                    rhs.TYRE_DEN_UP: tyre["den_up"], rhs.TYRE_DEN_DOWN: tyre["den_down"]})
+        cases[:, 2:] = tyre["cases"]
+    for index, value in own.items():
         par[index] = float(value)
-    travel = np.array(P._t)
-    values, slopes = np.array(P._values), np.array(P._slopes)
-    helix_table = np.array([helix.x0, helix.a0, helix.slope, helix.cot0, helix.c0])
-    engine = np.zeros((3, len(P._tq_grid)))
-    engine[0], engine[1] = P._tq_grid, P._tq
-    engine[2, :-1] = P._tq_slope
-    cases = np.zeros((len(P._cases), 4))
-    cases[:, :2] = P._cases
-    if tyre is not None:
-        cases[:, 2:] = tyre._cases
     steps = np.zeros((len(model.steps), 8))
     rows = []
     for k, (start, step) in enumerate(zip(model.schedule, model.steps, strict=True)):
@@ -168,7 +165,8 @@ def pack(model: SimulationModel) -> tuple:
         else:
             steps[k, rhs.STEP_THROTTLE] = step.throttle
     table = np.array(rows, float).T.copy() if rows else np.zeros((2, 1))
-    return (par, travel, values, slopes, helix_table, engine, cases, steps, table)
+    return (par, pieces["travel"], pieces["tables"], pieces["slopes"], pieces["helix"],
+            pieces["engine"], cases, steps, table)
 
 
 class CompiledModel(SimulationModel):
@@ -207,13 +205,15 @@ class StepsDense:
         self.ends, self.t_olds, self.hs, self.y_olds, self.Qs = ends, t_olds, hs, y_olds, Qs
 
     def __call__(self, t):
+        if np.ndim(t) == 0:
+            return _KERNELS["modules"][2].dense_value(self.ends, self.t_olds, self.hs,
+                                                      self.y_olds, self.Qs, float(t))
         times = np.atleast_1d(np.asarray(t, float))
         k = np.minimum(np.searchsorted(self.ends, times, side="left"), self.ends.size - 1)
         h = self.hs[k]
         x = (times - self.t_olds[k]) / h
         Q = self.Qs[k].transpose(1, 2, 0)  # (n_states, 4, n_times)
-        out = interpolate(self.t_olds[k], h, self.y_olds[k].T, Q, x)
-        return out[:, 0] if np.ndim(t) == 0 else out
+        return interpolate(self.t_olds[k], h, self.y_olds[k].T, Q, x)
 
 
 def event_table(model, mode, stop_distance):
@@ -281,3 +281,27 @@ def compiled_segment(model: CompiledModel, *, stop_distance, rtol, atol):
                                                                Qs), int(nfev)
 
     return solve
+
+
+_AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
+
+
+def compiled_columns(model: CompiledModel, segments, grid):
+    """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
+    ``(states, cols, tight, slack)`` on ``grid`` in one kernel call."""
+    output = load()[2]
+    starts = [seg.t0 for seg in segments]
+    index = np.clip(np.searchsorted(starts, grid, side="right") - 1, 0, len(segments) - 1)
+    dense = [seg.sol for seg in segments]
+    offsets = np.zeros(len(dense) + 1, dtype=np.int64)
+    offsets[1:] = np.cumsum([d.ends.size for d in dense])
+    arrays = [np.concatenate([getattr(d, name) for d in dense])
+              for name in ("ends", "t_olds", "hs", "y_olds", "Qs")]
+    modes = np.array([model.mode_vector(seg.mode) for seg in segments])
+    states, aux, tensions = output.grid_columns(grid, index, offsets, *arrays, modes,
+                                                model.data)
+    cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
+    flags = np.array([(seg.mode.belt != SLIP, seg.mode.held, seg.mode.tyre != 0)
+                      for seg in segments], float)[index]
+    cols["locked"], cols["held"], cols["spinning"] = flags.T
+    return states, cols, tensions[0], tensions[1]

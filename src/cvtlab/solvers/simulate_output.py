@@ -92,16 +92,26 @@ def tyre_columns(cols, states, v) -> dict:
             "tire_slip_loss_j": states[E_TYRE]}
 
 
-def assemble(model, segments, transitions, output_step, last_event):
+def reference_columns(model, segments, grid):
+    """``(states, cols, tight, slack)`` on the output ``grid``: the dense states, the
+    auxiliary values (:func:`aux_columns`) and the belt's tight and slack tensions (creep
+    theory at the secondary clamp, :meth:`CvtModel.belt_state`)."""
+    states, index = dense_states(segments, grid)
+    cols = aux_columns(model, segments, grid, states, index)
+    tensions = model.model.belt_state(np.abs(cols["tau_b"]), cols["we"], cols["s"])
+    return states, cols, tensions.tight_tension, tensions.slack_tension
+
+
+def assemble(model, segments, transitions, output_step, last_event, columns=None):
     """The :class:`SimulationResult` of an integrated run: the output grid's columns from
-    the dense solution and the summary."""
+    the dense solution (``columns(model, segments, grid)``, default
+    :func:`reference_columns`; the compiled path has its own) and the summary."""
 
     t_final = segments[-1].t1
     grid = np.arange(0.0, t_final + 1e-12, output_step)
     if t_final - grid[-1] > 1e-9 * max(1.0, t_final):
         grid = np.append(grid, t_final)
-    states, index = dense_states(segments, grid)
-    cols = aux_columns(model, segments, grid, states, index)
+    states, cols, tight, slack = (columns or reference_columns)(model, segments, grid)
     cvt = model.model
     jfw = cvt.at(cvt.flyweight_inertia, cols["s"])
     r_s = cvt.at(cvt.secondary_radius, cols["s"])
@@ -150,11 +160,8 @@ def assemble(model, segments, transitions, output_step, last_event):
         columns.update(tyre_columns(cols, states, v))
     # belt tensions: the pull T1 - T2 = tau_b / r_p exactly; their level and split from
     # creep theory at the secondary clamp (physics.cvt.CvtModel.belt_state)
-    cvt = model.model
-    pull = cols["tau_b"] / cols["r_p"]
-    tensions = cvt.belt_state(np.abs(cols["tau_b"]), we, cols["s"])
-    columns.update(belt_pull_n=pull, belt_tight_tension_n=tensions.tight_tension,
-                   belt_slack_tension_n=tensions.slack_tension)
+    columns.update(belt_pull_n=cols["tau_b"] / cols["r_p"], belt_tight_tension_n=tight,
+                   belt_slack_tension_n=slack)
     result = SimulationResult(columns)
     result.summary.update(_summary(model, segments, transitions, result, last_event))
     result.summary.update(step_summaries(model, result, last_event))

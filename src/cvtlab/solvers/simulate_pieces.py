@@ -125,6 +125,7 @@ class FastPieces:
         self._scale = (travel.size - 1) / (self._high - self._low)
         self._values = [tuple(col) for col in tables.T.tolist()]
         self._slopes = [tuple(col) for col in slopes.T.tolist()]
+        self._arrays = (travel, np.ascontiguousarray(tables.T), np.ascontiguousarray(slopes.T))
         self.thrust_model = model.thrust_model
         self._tan_p, self._tan_s = math.tan(model.primary_half_angle), math.tan(
             model.secondary_half_angle)
@@ -144,7 +145,9 @@ class FastPieces:
         engine = built.engine
         grid, torque = np.asarray(engine.speeds, float), np.asarray(engine.torques, float)
         self._tq = torque.tolist()
-        self._tq_slope = (np.diff(torque) / np.diff(grid)).tolist()
+        slope = np.diff(torque) / np.diff(grid)
+        self._tq_slope = slope.tolist()
+        self._engine = np.vstack((grid, torque, np.append(slope, 0.0)))
         self._tq_grid = grid.tolist()
         self._tq_top = float(grid[-1])
         self._tq_scale = (grid.size - 1) / self._tq_top
@@ -153,6 +156,30 @@ class FastPieces:
         self._track = vehicle.track_speed_drag
         self._aero = vehicle.drag_term
         self._cases = [vehicle.load_terms(case) for case in cases]
+
+    def export(self) -> dict:
+        """What the pieces evaluate with, as plain numbers and float arrays (for the compiled
+        path, :func:`cvtlab.solvers.simulate_compiled.pack`): the travel grid and its
+        ``tables`` (n x 8: the columns of :meth:`at`) and ``slopes`` ((n - 1) x 8), the helix
+        pieces (rows x0, angle, slope, cot, cumulative cot integral), the engine table (rows
+        speed, torque, slope), the load terms per case (rolling, constant) and the scalars."""
+        helix = self._helix
+        return {
+            "travel": self._arrays[0], "tables": self._arrays[1],
+            "slopes": self._arrays[2], "low": self._low, "high": self._high,
+            "last": self._last, "last_width": self._last_width, "scale": self._scale,
+            "tan_p": self._tan_p, "tan_s": self._tan_s, "mu_eff_p": self._mu_eff_p,
+            "mu_eff_s": self._mu_eff_s, "mass_per_length": self._m_per_length,
+            "helix_radius": self._r_h, "torque_share": self._share,
+            "torsion_rate": self._kappa, "torsion_preload": self._phi0,
+            "spring_rate": self._k_s, "spring_preload": self._f0_s, "rho": self._rho,
+            "sheave_friction": self._sheave_friction, "creep": self.thrust_model != "uniform",
+            "helix_single": helix.single, "den_up": self._den[1], "den_down": self._den[-1],
+            "den_zero": self._den[0],
+            "helix": np.array([helix.x0, helix.a0, helix.slope, helix.cot0, helix.c0]),
+            "engine": self._engine, "torque_top": self._tq_top, "torque_scale": self._tq_scale,
+            "torque_last": self._tq_last, "track": self._track, "aero": self._aero,
+            "cases": np.array(self._cases, float).reshape(-1, 2)}
 
     def at(self, s):
         """Geometry tuple at travel ``s`` (see the class docstring)."""

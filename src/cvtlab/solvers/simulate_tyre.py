@@ -41,6 +41,14 @@ class ScalarTyre:
                                 upright))
         self._denominator = {1: 1.0 - self.slide * k, -1: 1.0 + self.slide * k}
 
+    def export(self) -> dict:
+        """The law's numbers (for the compiled path): the frictions, the load transfer, the
+        mass, the sliding denominators per sign and per case (static driven load, upright
+        weight)."""
+        return {"peak": self.peak, "slide": self.slide, "transfer": self.transfer,
+                "mass": self.mass, "den_up": self._denominator[1],
+                "den_down": self._denominator[-1], "cases": [list(c) for c in self._cases]}
+
     def normal_load(self, case, acceleration):
         """Normal load (N) on the driven wheels at vehicle ``acceleration`` (m/s^2)."""
         base, upright = self._cases[case]
