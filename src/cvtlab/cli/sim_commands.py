@@ -138,11 +138,16 @@ _OPTION_OF = {"speed": "speed", "distance": "distance", "duration": "duration",
 def run_scenario_for(setup, args):
     """Run the experiment the options describe on ``setup``; an error about one of the
     run's quantities names its option and shows the value as it was typed."""
+    from cvtlab import SolverOptions
     from cvtlab.api import simulate
 
     experiment, options = experiment_from_options(args)
+    # one run in a fresh process: the compiled kernels' load (numba's import, the cache)
+    # costs ~0.5 s against the ~20 ms it saves, so the command runs the reference path
+    # unless asked (docs/benchmarks.md)
+    solver = SolverOptions(compiled=getattr(args, "compiled", "reference"))
     try:
-        return simulate(setup, experiment, model_options=options)
+        return simulate(setup, experiment, model_options=options, solver_options=solver)
     except SetupError as exc:
         attribute = _OPTION_OF.get(exc.key or "")
         typed = getattr(args, attribute, None) if attribute else None
@@ -271,5 +276,10 @@ def register(sub) -> None:
                         "calibration: 2n + 1 runs for n fitted parameters")
     p.add_argument("--compare-log", action="append", default=[], metavar="LOG",
                    help="overlay a logged run and compare its metrics (repeatable)")
+    p.add_argument("--compiled", choices=("reference", "auto", "compiled"),
+                   default="reference",
+                   help="the time-domain path: reference (Python; the default, fastest for one "
+                        "run in a fresh process), auto (the numba kernels where they cover "
+                        "the run), compiled (the kernels, or an error)")
     add_log_options(p)
     p.set_defaults(func=run_simulate)

@@ -1,14 +1,13 @@
-"""The compiled output of a time-domain run: states, auxiliary values and belt tensions on
-the output grid (numba; the optional ``fast`` extra).
+"""The compiled output of a time-domain run: auxiliary values and belt tensions on the
+output grid (numba; the optional ``fast`` extra).
 
 The twin of the reference's output assembly for the compiled path
-(:func:`cvtlab.solvers.simulate_output.reference_columns`): the dense states from each
-segment's steps (the interpolant of :func:`cvtlab.solvers.integrate.interpolate`, term by
-term), the auxiliary values from the compiled right-hand side
+(:func:`cvtlab.solvers.simulate_output.reference_columns`): the auxiliary values from the compiled right-hand side
 (:func:`cvtlab.solvers.compiled_rhs.evaluate`, the scalar twin of the vectorised
 :func:`cvtlab.solvers.simulate_columns.segment_aux`), and the belt's tight and slack
 tensions from creep theory at the secondary clamp (:meth:`CvtModel.belt_state`'s
-``solve_tensions``, by the same safeguarded Halley iteration), all in one pass over the grid.
+``solve_tensions``, by the same safeguarded Halley iteration), in one pass over the grid;
+and a segment's states at one time (for the summary's root searches).
 
 Only :mod:`cvtlab.solvers.simulate_compiled` imports this module (it imports numba).
 """
@@ -35,22 +34,17 @@ from cvtlab.solvers.compiled_rhs import (
 
 
 @njit(cache=True)
-def grid_columns(grid, index, offsets, ends, t_olds, hs, y_olds, Qs, modes, data):
-    """States (n_states x m), auxiliary values (N_AUX x m) and the belt's (tight, slack)
-    tensions (2 x m) at the ``m`` times of ``grid``; ``index`` the segment of each time,
-    segment ``k``'s steps are rows ``offsets[k]:offsets[k + 1]`` of the step arrays and its
-    mode ``modes[k]``."""
+def grid_columns(grid, index, states, modes, data):
+    """Auxiliary values (N_AUX x m) and the belt's (tight, slack) tensions (2 x m) at the
+    ``m`` times of ``grid`` with ``states`` (n_states x m) there; ``index`` the segment of
+    each time, segment ``k`` in mode ``modes[k]``."""
     par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
-    m, n = grid.size, y_olds.shape[1]
-    states, aux, tensions = np.empty((n, m)), np.empty((N_AUX, m)), np.empty((2, m))
+    m, n = grid.size, states.shape[0]
+    aux, tensions = np.empty((N_AUX, m)), np.empty((2, m))
     y, dy, a = np.empty(n), np.empty(n), np.empty(N_AUX)
     for p in range(m):
-        k, t = index[p], grid[p]
-        lo, hi = offsets[k], offsets[k + 1]
-        j = lo + step_of(ends[lo:hi], hi - lo, t)
-        dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
-        states[:, p] = y
-        evaluate(t, y, modes[k], data, dy, a)
+        y[:] = states[:, p]
+        evaluate(grid[p], y, modes[index[p]], data, dy, a)
         aux[:, p] = a
         # belt_state(|tau_b|, omega_e, s): the secondary clamp sets the tension level
         torque = abs(a[A_TAU])
@@ -62,7 +56,7 @@ def grid_columns(grid, index, offsets, ends, t_olds, hs, y_olds, Qs, modes, data
         u, diff, _ = creep_solve(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S])
         tensions[1, p] = tc + u
         tensions[0, p] = tensions[1, p] + diff
-    return states, aux, tensions
+    return aux, tensions
 
 
 @njit(cache=True)

@@ -294,17 +294,20 @@ def _default_method(built):
 
 
 def _path(built, options, method):
-    """``(compiled, reason)``: whether the compiled path runs, and why not where it does
-    not (:class:`SolverOptions` ``compiled``)."""
+    """``(path, reason)``: ``"compiled"`` (right-hand side, DOPRI5 and output compiled) or
+    ``"reference"``, and why the compiled path does not run where it does not
+    (:class:`SolverOptions` ``compiled``)."""
     if options.compiled == "reference":
-        return False, "compiled='reference'"
+        return "reference", "compiled='reference'"
     from cvtlab.solvers.simulate_compiled import unsupported
 
     reason = unsupported(built, method, options.pieces)
-    if reason is not None and options.compiled == "compiled":
+    if reason is None:
+        return "compiled", None
+    if options.compiled == "compiled":
         raise SetupError(f"the compiled path cannot run this: {reason}", key="compiled",
                          value="compiled")
-    return reason is None, reason
+    return "reference", reason
 
 
 def simulate(built, experiment, options: SolverOptions | None = None) -> SimulationResult:
@@ -363,29 +366,30 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
     if duration / output_step > MAX_OUTPUT_POINTS:
         output_step = duration / MAX_OUTPUT_POINTS  # long runs: memory stays bounded
     method = options.method or _default_method(built)
-    compiled, reason = _path(built, options, method)
-    if compiled:
-        from cvtlab.solvers.simulate_compiled import CompiledModel, compiled_segment
+    path, reason = _path(built, options, method)
+    columns = None
+    if path == "reference":
+        model = SimulationModel(built, experiment, pieces=options.pieces)
+    else:
+        from cvtlab.solvers.simulate_compiled import CompiledModel, compiled_columns
 
         model = CompiledModel(built, experiment, pieces=options.pieces)
-    else:
-        model = SimulationModel(built, experiment, pieces=options.pieces)
+        columns = compiled_columns
     rtol = options.rtol
     atol = options.atol if options.atol is not None else [
         a * rtol / 1e-6 for a in BASE_ATOL[:model.n_states]]
     y0 = model.initial_state(experiment.initial_engine_speed)
-    segment = (compiled_segment if compiled else reference_segment)(
-        model, stop_distance=experiment.until_distance, rtol=rtol, atol=atol,
-        **({} if compiled else {"method": method}))
+    if path == "compiled":
+        from cvtlab.solvers.simulate_compiled import compiled_segment
+
+        segment = compiled_segment(model, stop_distance=experiment.until_distance,
+                                   rtol=rtol, atol=atol)
+    else:
+        segment = reference_segment(model, stop_distance=experiment.until_distance,
+                                    rtol=rtol, atol=atol, method=method)
     build = _time.perf_counter()
     segments, transitions, nfev, last_event = hybrid_loop(model, y0, duration, segment)
     integrated = _time.perf_counter()
-    if compiled:
-        from cvtlab.solvers.simulate_compiled import compiled_columns
-
-        columns = compiled_columns
-    else:
-        columns = None
     result = assemble(model, segments, transitions, output_step, last_event, columns)
     mo = built.options
     result.meta.update(
@@ -403,7 +407,7 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         ratio_low=built.low_ratio, ratio_high=built.high_ratio, output_step_s=output_step,
         tire=None if built.vehicle.tire is None else dict(vars(built.vehicle.tire)))
     result.meta["statistics"] = result.statistics = {
-        "path": "compiled" if compiled else "reference",
+        "path": path,
         "rhs_evaluations": int(nfev), "segments": len(segments),
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,
         "integration_time_s": integrated - build,

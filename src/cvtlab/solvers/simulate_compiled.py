@@ -17,6 +17,13 @@ disk (``cache=True``), so a later process loads them. ``SolverOptions(compiled=.
 chooses: ``"auto"`` the compiled path where :func:`unsupported` finds nothing against it and
 numba is installed, ``"reference"`` always Python, ``"compiled"`` the compiled path or a
 :class:`~cvtlab.errors.SetupError` saying why not.
+
+The compiled path is RK45's (the default of the overdamped, lag and fixed sheaves): the
+right-hand side, the integrator and the output columns. The stiff methods (Radau, the
+default for a moving-sheave mass; LSODA for the quasi-static sheave) run on the reference
+path; with ``method="RK45"`` those models compile too. (The compiled right-hand side under
+SciPy's Radau was tried: numba's per-call dispatch, ~5 us with the packed tables, costs as
+much as the Python right-hand side it replaces, so it does not pay.)
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ from cvtlab.parts.driveline import ROLLING_SMOOTHING
 from cvtlab.solvers.integrate import interpolate
 from cvtlab.solvers.simulate_columns import NAMES as COLUMN_NAMES
 from cvtlab.solvers.simulate_model import IDLE_BAND, IDLE_THROTTLE, SimulationModel
+from cvtlab.solvers.simulate_result import dense_states
 from cvtlab.solvers.simulate_state import (
     FIXED,
     FREE,
@@ -87,12 +95,12 @@ def load_time() -> float | None:
 def unsupported(built, method: str, pieces: str) -> str | None:
     """Why the compiled path cannot run the model ``built`` with ``method`` and ``pieces``
     (None: it can): the configurations it does not cover run on the reference path."""
+    if method != "RK45":
+        return (f"the compiled path integrates with RK45 (its DOPRI5); {method} (the default "
+                f"for a moving-sheave mass is Radau, for the quasi-static sheave LSODA) runs "
+                f"on SciPy: give method='RK45' to compile it")
     if pieces != "fast":
         return "pieces='model' is the modular reference path"
-    if method != "RK45":
-        return (f"the compiled path integrates with RK45 (DOPRI5); {method} runs on SciPy "
-                f"(the default for a moving-sheave mass is Radau, for the quasi-static "
-                f"sheave LSODA: give method='RK45' to compile it)")
     if built.options.shift_model == "lag":
         return "the lag shift model (a root search per call) is not compiled"
     if callable(built.options.engine_torque):
@@ -288,18 +296,11 @@ _AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
 
 def compiled_columns(model: CompiledModel, segments, grid):
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
-    ``(states, cols, tight, slack)`` on ``grid`` in one kernel call."""
-    output = load()[2]
-    starts = [seg.t0 for seg in segments]
-    index = np.clip(np.searchsorted(starts, grid, side="right") - 1, 0, len(segments) - 1)
-    dense = [seg.sol for seg in segments]
-    offsets = np.zeros(len(dense) + 1, dtype=np.int64)
-    offsets[1:] = np.cumsum([d.ends.size for d in dense])
-    arrays = [np.concatenate([getattr(d, name) for d in dense])
-              for name in ("ends", "t_olds", "hs", "y_olds", "Qs")]
+    ``(states, cols, tight, slack)`` on ``grid``, the states from the segments' dense
+    output, the rest in one kernel call."""
+    states, index = dense_states(segments, grid)
     modes = np.array([model.mode_vector(seg.mode) for seg in segments])
-    states, aux, tensions = output.grid_columns(grid, index, offsets, *arrays, modes,
-                                                model.data)
+    aux, tensions = load()[2].grid_columns(grid, index, states, modes, model.data)
     cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
     flags = np.array([(seg.mode.belt != SLIP, seg.mode.held, seg.mode.tyre != 0)
                       for seg in segments], float)[index]
