@@ -2,7 +2,8 @@
 output grid (numba; the optional ``fast`` extra).
 
 The twin of the reference's output assembly for the compiled path
-(:func:`cvtlab.solvers.simulate_output.reference_columns`): the auxiliary values from the compiled right-hand side
+(:func:`cvtlab.solvers.simulate_output.reference_columns`): the auxiliary values from the
+compiled right-hand side
 (:func:`cvtlab.solvers.compiled_rhs.evaluate`, the scalar twin of the vectorised
 :func:`cvtlab.solvers.simulate_columns.segment_aux`), and the belt's tight and slack
 tensions from creep theory at the secondary clamp (:meth:`CvtModel.belt_state`'s

@@ -46,7 +46,7 @@ SHEAVE_FREE, SHEAVE_LOW, SHEAVE_HIGH, SHEAVE_STUCK, SHEAVE_FIXED = 0, 1, 2, 3, 4
  A_NT, A_MARGIN, A_TYRE_SLIP, N_AUX) = range(30)
 
 
-# ---- FastPieces -------------------------------------------------------------------------------
+# ---- FastPieces ----------------------------------------------------------------------------
 @njit(cache=True)
 def geometry(s, par, travel, values, slopes):
     """``FastPieces.at``: (r_p, r_s, theta_p, theta_s, x_s, C, F_spring, J_fw, r_p', r_s',
@@ -255,7 +255,7 @@ def throttle_at(t, v, integral, case, steps, table):
     return table[1, j] + f * (table[1, j + 1] - table[1, j]), 0.0
 
 
-# ---- the sheave's rate (overdamped) -------------------------------------------------------------
+# ---- the sheave's rate (overdamped) -------------------------------------------------------
 @njit(cache=True)
 def _rate_nonlinear(F_av, tau0, g, we, direction, geo, par, helix):
     """``c x = F_av - F_req(tau0 + g x)`` by a Newton step then two secant steps."""
@@ -294,7 +294,7 @@ def rate_overdamped(F_av, tau0, g, we, geo, par, helix):
     return 0.0, tau0
 
 
-# ---- the right-hand side ---------------------------------------------------------------------------
+# ---- the right-hand side ------------------------------------------------------------------
 @njit(cache=True)
 def evaluate(t, y, mode, data, dy, aux):
     """``SimulationModel.evaluate``: the derivatives into ``dy`` and the auxiliary values

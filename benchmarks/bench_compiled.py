@@ -1,0 +1,155 @@
+"""Time-domain launch speed: the compiled path against the reference (Python) path.
+
+Both sides are the same call with the same full output: ``simulate(model, launch 30 s)`` on
+a model built once (the integration, the 10 ms grid of every column, the summary), with
+``SolverOptions(compiled="compiled")`` against ``SolverOptions(compiled="reference")``. The
+first compiled call of the process is timed apart: it pays numba's import and the kernels'
+compilation or their load from the on-disk cache (``--cold`` runs it in a fresh interpreter
+as well). Then each side runs once untimed and the two alternate A B A B for ``--repeat``
+pairs in one process; the ratio is taken pair by pair and the medians (min-max) are quoted,
+for the whole call and for its parts (``statistics``: model build, integration, output).
+The two results are compared column by column (max |difference| / max |column|) with the
+same RHS count and mode sequence. Not a test.
+
+    python benchmarks/bench_compiled.py [--example baja-gx9-ch440 ...] [--repeat 20] [--cold]
+
+peer-reference-b (a moving-sheave mass) runs with method RK45 on both sides: its default,
+Radau, has no compiled twin.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+EXAMPLES = ("baja-gx9-ch440", "thesis-arctic-cat-2004", "peer-reference-b")
+PARTS = ("build_time_s", "integration_time_s", "output_time_s")
+COLD = """
+import time
+start = time.perf_counter()
+import cvtlab
+from cvtlab.experiments import Experiment
+from cvtlab.model import build_model
+from cvtlab.solvers.simulate import SolverOptions, simulate
+built = build_model(cvtlab.example({example!r}))
+ready = time.perf_counter()
+simulate(built, Experiment.launch("30 s"), SolverOptions(compiled={path!r}, method={method!r}))
+print(ready - start, time.perf_counter() - ready)
+"""
+
+
+def launcher(example: str):
+    """``launch(path)``: one 30 s launch with its full output on ``path``."""
+    import cvtlab
+    from cvtlab.experiments import Experiment
+    from cvtlab.model import build_model
+    from cvtlab.solvers.simulate import SolverOptions, simulate
+
+    built = build_model(cvtlab.example(example))
+    experiment = Experiment.launch("30 s")
+    method = "RK45" if example == "peer-reference-b" else None
+
+    def launch(path: str):
+        start = time.perf_counter()
+        result = simulate(built, experiment, SolverOptions(compiled=path, method=method))
+        return time.perf_counter() - start, result
+
+    return launch, method
+
+
+def agreement(a, b) -> tuple[float, str]:
+    """The worst column: max |a - b| / max |a| over every output column."""
+    worst, which = 0.0, ""
+    for name, column in a.columns.items():
+        x, y = np.asarray(column, float), np.asarray(b.columns[name], float)
+        finite = np.isfinite(x)
+        scale = float(np.max(np.abs(x[finite]), initial=0.0)) or 1.0
+        value = float(np.max(np.abs(x[finite] - y[finite]), initial=0.0)) / scale
+        if value >= worst:
+            worst, which = value, name
+    return worst, which
+
+
+def cold(example: str, path: str, method) -> tuple[float, float]:
+    """A fresh interpreter: (import + model build, the first simulate), s."""
+    out = subprocess.run([sys.executable, "-c", COLD.format(example=example, path=path,
+                                                            method=method)],
+                         check=True, capture_output=True, text=True, env=os.environ)
+    ready, first = (float(v) for v in out.stdout.split()[-2:])
+    return ready, first
+
+
+def compare(example: str, repeat: int, with_cold: bool) -> dict:
+    launch, method = launcher(example)
+    first, _ = launch("compiled")  # this process's first compiled call: import + cache/JIT
+    launch("reference")
+    launch("compiled")
+    pairs = []
+    for _ in range(repeat):
+        pairs.append((launch("compiled"), launch("reference")))
+    (_, c), (_, r) = pairs[-1]
+    same = ([(t["event"], t["mode"]) for t in c.meta["transitions"]]
+            == [(t["event"], t["mode"]) for t in r.meta["transitions"]])
+    out = {"first_s": first, "compiled_s": [p[0][0] for p in pairs],
+           "reference_s": [p[1][0] for p in pairs],
+           "ratios": [p[1][0] / p[0][0] for p in pairs],
+           "rhs": (c.statistics["rhs_evaluations"], r.statistics["rhs_evaluations"]),
+           "same_modes": same, "agreement": agreement(r, c)}
+    for part in PARTS:
+        out[part] = ([p[0][1].statistics[part] for p in pairs],
+                     [p[1][1].statistics[part] for p in pairs])
+    if with_cold:
+        out["cold"] = {path: cold(example, path, method) for path in ("reference", "compiled")}
+    return out
+
+
+def spread(values, scale=1e3, digits=2):
+    return (f"{statistics.median(values) * scale:.{digits}f} ({min(values) * scale:.{digits}f}"
+            f"-{max(values) * scale:.{digits}f})")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--example", action="append",
+                        help=f"bundled example (repeatable; default: {', '.join(EXAMPLES)})")
+    parser.add_argument("--repeat", type=int, default=20, help="A B pairs per example")
+    parser.add_argument("--cold", action="store_true",
+                        help="also the first call in a fresh interpreter, each path")
+    args = parser.parse_args()
+    console = Console() if sys.stdout.isatty() else Console(width=160)
+    console.print(f"load average: {os.getloadavg()[0]:.2f} (1 min) on {os.cpu_count()} cores")
+    table = Table(title=f"30 s launch, full output: compiled vs reference (one process, "
+                        f"{args.repeat} alternated pairs; ms, median (min-max))")
+    for column in ("example", "compiled", "reference", "ratio ref/compiled",
+                   "integration c / r", "output c / r", "build c / r", "first compiled call",
+                   "RHS c / r", "agreement"):
+        table.add_column(column)
+    colds = {}
+    for example in args.example or EXAMPLES:
+        r = compare(example, args.repeat, args.cold)
+        parts = [f"{spread(r[p][0])} / {spread(r[p][1])}" for p in PARTS]
+        worst, which = r["agreement"]
+        table.add_row(example, spread(r["compiled_s"]), spread(r["reference_s"]),
+                      f"{statistics.median(r['ratios']):.1f}x ({min(r['ratios']):.1f}-"
+                      f"{max(r['ratios']):.1f})", parts[1], parts[2], parts[0],
+                      f"{r['first_s']:.2f} s", f"{r['rhs'][0]} / {r['rhs'][1]}",
+                      f"{worst:.1e} ({which}); modes {'same' if r['same_modes'] else 'DIFFER'}")
+        if args.cold:
+            colds[example] = r["cold"]
+    console.print(table)
+    for example, found in colds.items():
+        console.print(f"{example}, fresh interpreter (import + build / first simulate, s): " +
+                      ", ".join(f"{path} {a:.2f} / {b:.2f}" for path, (a, b) in found.items()))
+    console.print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
