@@ -193,10 +193,34 @@ class EngineModel:
     power_peak: float
     power_band: tuple[float, float]
     inertia: float
+    #: the table's segment slopes when its speeds are evenly spaced (None otherwise): the
+    #: segment of a speed is then found by arithmetic instead of a binary search
+    slopes: np.ndarray | None = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        steps = np.diff(self.speeds)
+        even = steps.size > 0 and np.all(steps > 0) and \
+            np.ptp(steps) <= 1e-9 * (self.speeds[-1] - self.speeds[0]) / steps.size
+        object.__setattr__(self, "slopes", np.diff(self.torques) / steps if even else None)
 
     def torque(self, omega, throttle=1.0):
-        """Full-throttle torque x throttle (N m) at engine speed ``omega`` (rad/s)."""
-        return throttle * np.interp(omega, self.speeds, self.torques, right=0.0)
+        """Full-throttle torque x throttle (N m) at engine speed ``omega`` (rad/s).
+
+        Linear in the table, its first value below it and 0 above it, as
+        :func:`numpy.interp` with ``right=0``; on an evenly spaced table an array of speeds
+        finds its segments by index arithmetic (the same formula on the same segment, so
+        the same values to the last bit but where a speed sits on a node, within a
+        rounding).
+        """
+        if self.slopes is None or np.ndim(omega) == 0:
+            return throttle * np.interp(omega, self.speeds, self.torques, right=0.0)
+        speeds, last = self.speeds, self.speeds.size - 2
+        x = np.asarray(omega, dtype=float)
+        inside = np.clip(x, speeds[0], speeds[-1])
+        position = (inside - speeds[0]) * (last + 1) / (speeds[-1] - speeds[0])
+        k = np.fmin(np.fmax(position, 0.0), last).astype(np.intp)  # NaN -> 0, stays NaN
+        value = self.slopes[k] * (inside - speeds[k]) + self.torques[k]
+        return throttle * np.where(x > speeds[-1], 0.0, value)
 
 
 @dataclass(frozen=True)
