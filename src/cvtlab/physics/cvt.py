@@ -207,13 +207,18 @@ class CvtModel:
         by_secondary = belt_closure.solve_tensions(f_s, torque / r_p, th_s,
                                                    self.secondary_half_angle,
                                                    self.belt_friction, tc)
-        by_primary = _tensions_from_primary(np.maximum(available, 0.0), torque / r_p, th_p,
-                                            self.primary_half_angle, self.belt_friction, tc)
         use_primary = (np.zeros(s.shape, bool) if tension_from is None
                        else np.broadcast_to(np.asarray(tension_from) == "primary", s.shape))
-        t1 = np.where(use_primary, by_primary.tight_tension, by_secondary.tight_tension)
-        t2 = np.where(use_primary, by_primary.slack_tension, by_secondary.slack_tension)
-        alpha = np.where(use_primary, by_primary.active_arc, by_secondary.active_arc)
+        t1, t2, alpha = (np.array(np.broadcast_to(value, s.shape), dtype=float) for value in (
+            by_secondary.tight_tension, by_secondary.slack_tension, by_secondary.active_arc))
+        if np.any(use_primary):  # solved only where it is used: it bisects 60 times
+            k = use_primary
+            by_primary = _tensions_from_primary(np.maximum(available[k], 0.0),
+                                                torque[k] / r_p[k], th_p[k],
+                                                self.primary_half_angle, self.belt_friction,
+                                                tc[k])
+            t1[k], t2[k], alpha[k] = (by_primary.tight_tension, by_primary.slack_tension,
+                                      by_primary.active_arc)
         if self.thrust_model == "uniform":
             required = uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
                                               self.secondary_half_angle)
@@ -247,32 +252,35 @@ def _tensions_from_primary(primary_clamp, tension_difference, primary_wrap, half
 
     Closure (2) solved for T2: on the primary the idle arc carries T1, so
     2 tan(beta) F_p = (T1 - Tc)(theta_p - alpha) + dT/mu'. Mirror of closure (3) with
-    u' = T1 - Tc: (u' - dT) e^{mu' alpha} = u'... solved by bisection on alpha (vectorised,
-    60 halvings: exact to machine precision).
+    u' = T1 - Tc: (u' - dT) e^{mu' alpha} = u'... solved for alpha by the vectorised
+    bracketed root finder (:func:`cvtlab.solvers.roots.solve_bracketed`) to 4e-16 of
+    alpha, on the points that neither slip nor carry no load.
     """
+    from cvtlab.solvers.roots import solve_bracketed
+
     mu_eff = belt_closure.effective_friction(friction, half_angle)
-    S = 2.0 * math.tan(half_angle) * primary_clamp
+    S = 2.0 * math.tan(half_angle) * np.asarray(primary_clamp, dtype=float)
     D = np.asarray(tension_difference, dtype=float)
     theta = np.asarray(primary_wrap, dtype=float)
-    lo, hi = np.zeros(np.broadcast_shapes(S.shape, D.shape, theta.shape)), np.broadcast_to(
-        theta, np.broadcast_shapes(S.shape, D.shape, theta.shape)).copy()
-
-    def thrust(alpha):
-        # T1 - Tc = dT e^{x}/(e^{x}-1) with x = mu' alpha
-        x = mu_eff * alpha
-        with np.errstate(divide="ignore", invalid="ignore"):
-            upper = np.where(x > 0, D * np.exp(x) / np.expm1(x), np.inf)
-        return upper * (theta - alpha) + D / mu_eff
-
-    # thrust(alpha) falls from +inf at alpha -> 0 to dT/mu' at alpha = theta
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        too_high = thrust(mid) > S
-        lo = np.where(too_high, mid, lo)
-        hi = np.where(too_high, hi, mid)
-    alpha = np.where(D > 0, 0.5 * (lo + hi), 0.0)
+    S, D, theta = (np.broadcast_to(v, np.broadcast_shapes(S.shape, D.shape, theta.shape))
+                   for v in (S, D, theta))
     slips = S * mu_eff < D
-    alpha = np.where(slips, theta, alpha)
+    alpha = np.where(slips, theta, 0.0)
+    solve = (D > 0) & ~slips
+    if np.any(solve):
+        S_k, D_k, theta_k = S[solve], D[solve], theta[solve]
+
+        def excess(a, k):
+            # thrust minus S, with T1 - Tc = dT e^{x}/(e^{x}-1) at x = mu' alpha: falls from
+            # +inf at alpha -> 0 to dT/mu' - S <= 0 at alpha = theta
+            x = mu_eff * a
+            return (D_k[k] * np.exp(x) / np.expm1(x) * (theta_k[k] - a) + D_k[k] / mu_eff
+                    - S_k[k])
+
+        alpha[solve] = solve_bracketed(excess, np.zeros(S_k.shape), theta_k,
+                                       f_low=np.full(S_k.shape, np.inf),
+                                       f_high=D_k / mu_eff - S_k, xtol=4e-16,
+                                       indexed=True)
     x = mu_eff * alpha
     with np.errstate(divide="ignore", invalid="ignore"):
         u1 = np.where(x > 0, D * np.exp(x) / np.expm1(x), S / np.maximum(theta, 1e-300))

@@ -40,9 +40,10 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
     f_low, f_high : array_like, optional
         ``func`` at the brackets, if already known (of the full shape).
     xtol, atol : float
-        An element is done when its bracket is no wider than ``xtol |x| + atol``, or
-        ``func`` is exactly 0 at one end; the root returned is the end with the smaller
-        ``|func|``, so it lies within that width of a sign change.
+        An element is done when its bracket is no wider than ``xtol |x| + atol`` (``x`` its
+        newest point), or ``func`` is exactly 0 at one end; the root returned is the end
+        with the smaller ``|func|``, so it lies within that width of a sign change. Keep
+        ``xtol`` at least a few times the float epsilon (2.2e-16) where ``atol`` is 0.
     max_iter : int
         Iterations; every fourth one at least halves the bracket, so 200 reach 1e-15 of it.
     indexed : bool
@@ -81,14 +82,14 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
                           f"{f1[index]:.6g}, f({x2[index]:.6g}) = {f2[index]:.6g}")
     root = np.where(np.abs(f1) <= np.abs(f2), x1, x2)
     full[:] = root
-    tol = xtol * np.maximum(np.abs(x1), np.abs(x2)) + atol + 1e-300
+    tol = xtol * np.maximum(np.abs(x1), np.abs(x2)) + atol
     width = np.abs(x2 - x1)
     keep = (width > tol) & (f1 != 0) & (f2 != 0)
     index = every[keep]
     # the open elements: the newest point x1, the other end of the bracket x2, the point
-    # before x3 (outside the bracket), the function there, the tolerance, the width at the
-    # last check; compacted as elements converge
-    x1, x2, f1, f2, tol, reference = (v[keep] for v in (x1, x2, f1, f2, tol, width))
+    # before x3 (outside the bracket), the function there, the width at the last check;
+    # compacted as elements converge
+    x1, x2, f1, f2, reference = (v[keep] for v in (x1, x2, f1, f2, width))
     x3, f3 = x2, f2
     t = np.full(index.size, 0.5)
     for iteration in range(max_iter):
@@ -105,6 +106,7 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
         x2, f2 = np.where(same, x2, x1), np.where(same, f2, f1)
         x1, f1 = x, fx
         width = np.abs(x2 - x1)
+        tol = xtol * np.abs(x1) + atol
         stop = (width <= tol) | (fx == 0)
         if stop.any():
             done = index[stop]

@@ -36,6 +36,12 @@ from cvtlab.results import Result
 from cvtlab.solvers.roots import solve_bracketed
 
 PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
+#: Tolerances of the balances (relative, absolute): the primary travel at each shifting
+#: point, m, and the engine speed of a slipping launch, rad/s. A root lies within them of
+#: the exact balance of the tabulated model; at 1e-12 m of travel the sheave forces balance
+#: to ~1e-9 of the clamp (a tenth of a micrometre of travel would leave ~5e-8).
+TRAVEL_TOLERANCE = (0.0, 1e-12)
+SPEED_TOLERANCE = (1e-12, 1e-9)
 
 
 class ShiftCurve(Result):
@@ -100,14 +106,25 @@ class ShiftCurve(Result):
         return columns
 
 
+class _FullThrottle:
+    """The belt torque of ``accelerate`` mode: the engine's at the throttle, whatever the
+    vehicle speed and ratio. Its launch slip speed (:func:`_slip_speed`, the same at every
+    vehicle speed) is kept once found: every solve of one curve needs it."""
+
+    speed_independent = True  # depends on engine speed only
+
+    def __init__(self, drive: Drive, throttle: float):
+        self.drive, self.throttle = drive, throttle
+        self.launch_slip = None
+
+    def __call__(self, omega, v, ratio):
+        return np.maximum(self.drive.engine_torque(omega, self.throttle), 0.0)
+
+
 def _torque_demand(drive: Drive, mode: str, throttle: float):
     """Primary (belt) torque as a function of engine speed, vehicle speed and ratio."""
     if mode == "accelerate":
-        def full(omega, v, ratio):
-            return np.maximum(drive.engine_torque(omega, throttle), 0.0)
-
-        full.speed_independent = True  # depends on engine speed only
-        return full
+        return _FullThrottle(drive, throttle)
     if mode == "steady":
         return lambda omega, v, ratio: np.maximum(drive.load_torque(v), 0.0) / ratio
     raise SetupError("unknown load mode; expected 'accelerate' or 'steady'", key="mode",
@@ -129,8 +146,11 @@ def _slip_speed(model: CvtModel, drive: Drive, demand, v):
     result = np.where(g_lo >= 0, omega_lo, np.nan)  # no demand: holds at engagement
     ok = (g_hi >= 0) & (g_lo < 0)
     if np.any(ok):
-        result[ok] = solve_bracketed(lambda w: gap(w, v[ok]), omega_lo[ok], omega_hi[ok],
-                                     f_low=g_lo[ok], f_high=g_hi[ok])
+        speeds = v[ok]
+        relative, absolute = SPEED_TOLERANCE
+        result[ok] = solve_bracketed(lambda w, open_: gap(w, speeds[open_]), omega_lo[ok],
+                                     omega_hi[ok], f_low=g_lo[ok], f_high=g_hi[ok],
+                                     xtol=relative, atol=absolute, indexed=True)
     return result
 
 
@@ -245,7 +265,9 @@ def _solve_at_speeds(model, drive, demand, speeds, sign):
     omega = ratio_low * omega_s
     phase = np.full(speeds.shape, PHASES.index("low"))
     if getattr(demand, "speed_independent", False):
-        slip = np.full(speeds.shape, _slip_speed(model, drive, demand, speeds[:1])[0])
+        if demand.launch_slip is None:
+            demand.launch_slip = _slip_speed(model, drive, demand, speeds[:1])[0]
+        slip = np.full(speeds.shape, demand.launch_slip)
     else:
         slip = _slip_speed(model, drive, demand, speeds)
     slipping = ~(omega >= slip)
@@ -270,9 +292,18 @@ def _solve_at_speeds(model, drive, demand, speeds, sign):
         omega[top] = ratio_high * omega_s[top]
         inside = moving & ~top
         if np.any(inside):
-            roots = solve_bracketed(lambda s: g(s, inside), np.full(inside.sum(), s0),
-                                    np.full(inside.sum(), s1), f_low=g_low[inside],
-                                    f_high=g_high[~top[moving]])
+            points = np.flatnonzero(inside)
+            relative, absolute = TRAVEL_TOLERANCE
+
+            def g_open(s, open_):
+                ratio = model.ratio_at(s)
+                k = points[open_]
+                w = ratio * omega_s[k]
+                return model.residual(w, s, demand(w, speeds[k], ratio), sign)
+
+            roots = solve_bracketed(g_open, np.full(points.size, s0), np.full(points.size, s1),
+                                    f_low=g_low[inside], f_high=g_high[~top[moving]],
+                                    xtol=relative, atol=absolute, indexed=True)
             travel[inside] = roots
             omega[inside] = model.ratio_at(roots) * omega_s[inside]
             phase[inside] = PHASES.index("shift")
@@ -295,7 +326,7 @@ def _top_speed(model, drive, demand, throttle, sign, mode):
     longer hold the speed (steady)."""
     ratio_high = model.ratio_at(model.high_travel)
     v_limit = drive.vehicle_speed(drive.max_speed / ratio_high)
-    full = _torque_demand(drive, "accelerate", throttle if mode == "accelerate" else 1.0)
+    full = demand if mode == "accelerate" else _torque_demand(drive, "accelerate", 1.0)
     on_high = _top_speed_on_high_line(model, drive, full, sign, v_limit)
     if on_high is not None:
         return on_high
