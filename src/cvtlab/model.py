@@ -36,6 +36,10 @@ SHEAVE_DAMPING = 1500.0
 #: Points of the engine's full-throttle torque table (linear between them: the PCHIP curve
 #: to ~1e-6, ~20x faster to evaluate).
 TORQUE_TABLE_POINTS = 8001
+#: Up to this many speeds at once the torque table is searched (:func:`numpy.interp`); past
+#: it, index arithmetic on the evenly spaced table is faster (a binary search of scattered
+#: speeds misses the cache: ~6x at 10,000)
+SEARCH_SIZE = 256
 
 
 @dataclass(frozen=True)
@@ -207,20 +211,20 @@ class EngineModel:
         """Full-throttle torque x throttle (N m) at engine speed ``omega`` (rad/s).
 
         Linear in the table, its first value below it and 0 above it, as
-        :func:`numpy.interp` with ``right=0``; on an evenly spaced table an array of speeds
-        finds its segments by index arithmetic (the same formula on the same segment, so
-        the same values to the last bit but where a speed sits on a node, within a
-        rounding).
+        :func:`numpy.interp` with ``right=0``. On an evenly spaced table an array of more
+        than :data:`SEARCH_SIZE` speeds finds its segments by index arithmetic instead of
+        a binary search (the same formula on the same segment, so the same values to the
+        last bit but where a speed sits on a node, within a rounding there).
         """
-        if self.slopes is None or np.ndim(omega) == 0:
+        if self.slopes is None or np.size(omega) <= SEARCH_SIZE:
             return throttle * np.interp(omega, self.speeds, self.torques, right=0.0)
         speeds, last = self.speeds, self.speeds.size - 2
+        low, high = speeds[0], speeds[-1]
         x = np.asarray(omega, dtype=float)
-        inside = np.clip(x, speeds[0], speeds[-1])
-        position = (inside - speeds[0]) * (last + 1) / (speeds[-1] - speeds[0])
-        k = np.fmin(np.fmax(position, 0.0), last).astype(np.intp)  # NaN -> 0, stays NaN
-        value = self.slopes[k] * (inside - speeds[k]) + self.torques[k]
-        return throttle * np.where(x > speeds[-1], 0.0, value)
+        inside = np.minimum(np.maximum(x, low), high)  # NaN stays NaN
+        k = np.fmin((inside - low) * ((last + 1) / (high - low)), last).astype(np.intp)
+        value = self.slopes[k] * (inside - speeds[k]) + self.torques[k]  # NaN: k = last
+        return throttle * np.where(x > high, 0.0, value)
 
 
 @dataclass(frozen=True)

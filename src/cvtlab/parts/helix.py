@@ -239,20 +239,21 @@ def secondary_clamp_force(secondary_torque, travel, *, helix: HelixProfile, heli
     """
     _, (tau, x, r, mu, d) = _arrays(secondary_torque, travel, helix_radius,
                                          helix_friction, direction)
-    if np.any(r <= 0.0):
+    if (r <= 0.0).any():
         raise SetupError("helix radius must be positive (m)", key="secondary.helix_radius",
                          value=_first(r <= 0.0, r)[0])
-    if np.any(mu < 0.0):
+    if (mu < 0.0).any():
         raise SetupError("helix friction must be >= 0", key="secondary.helix_friction",
                          value=_first(mu < 0.0, mu)[0])
-    if not np.all((d == 1.0) | (d == -1.0) | (d == 0.0)):
+    if not (d.item() in (1.0, -1.0, 0.0) if d.ndim == 0 else
+            ((d == 1.0) | (d == -1.0) | (d == 0.0)).all()):
         raise SetupError("direction must be +1 (opening), -1 (closing) or 0", key="direction",
                          value=_first((d != 1.0) & (d != -1.0) & (d != 0.0), d)[0])
     theta = helix.angle(x)
     rho = np.arctan(mu)
     lead = theta - d * rho
     locked = (lead <= 0.0) | (lead >= np.pi / 2)
-    if np.any(locked):
+    if locked.any():
         t, m, dd, xx = _first(locked, theta, mu, d, x)
         raise SetupError(
             f"the helix self-locks: angle {t * _DEG:.4g} deg, friction {m:.4g} (friction "

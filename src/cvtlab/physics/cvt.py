@@ -82,9 +82,20 @@ class CvtModel:
     deadzone_coefficient: np.ndarray = field(default_factory=lambda: np.zeros(0))
     deadzone_spring: np.ndarray = field(default_factory=lambda: np.zeros(0))
     ratio: np.ndarray = field(init=False)
+    #: the tables the force balance reads, one row each (:meth:`tables_at`), and the slopes
+    #: of their segments (a last zero column for the high stop)
+    tables: np.ndarray = field(init=False, repr=False, compare=False)
+    slopes: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "ratio", self.secondary_radius / self.primary_radius)
+        tables = np.stack([self.primary_radius, self.secondary_radius, self.primary_wrap,
+                           self.secondary_wrap, self.secondary_travel,
+                           self.flyweight_coefficient, self.spring_force])
+        slopes = np.zeros(tables.shape)
+        slopes[:, :-1] = np.diff(tables, axis=1) / np.diff(self.travel)
+        object.__setattr__(self, "tables", tables)
+        object.__setattr__(self, "slopes", slopes)
 
     @property
     def low_travel(self) -> float:
@@ -98,12 +109,18 @@ class CvtModel:
         """A table over travel (one of this model's arrays) at travel ``s``, linear."""
         return np.interp(s, self.travel, table)
 
+    def tables_at(self, s):
+        """``(r_p, r_s, theta_p, theta_s, x_s, C, F_spring)`` at travel ``s``, one search for
+        all seven: bit for bit :meth:`at` of each (:func:`numpy.interp`'s formula on the
+        segment its search finds; the end values outside the stops)."""
+        x = np.maximum(np.asarray(s, dtype=float), self.travel[0])  # NaN stays NaN
+        j = np.searchsorted(self.travel, x, side="right") - 1
+        return self.slopes[:, j] * (x - self.travel[j]) + self.tables[:, j]
+
     def geometry_at(self, s):
         """(r_p, r_s, theta_p, theta_s, x_s, ratio) at primary travel ``s``."""
-        r_p = self.at(self.primary_radius, s)
-        r_s = self.at(self.secondary_radius, s)
-        return (r_p, r_s, self.at(self.primary_wrap, s), self.at(self.secondary_wrap, s),
-                self.at(self.secondary_travel, s), r_s / r_p)
+        r_p, r_s, th_p, th_s, x_s = self.tables_at(s)[:5]
+        return r_p, r_s, th_p, th_s, x_s, r_s / r_p
 
     def ratio_at(self, s):
         return self.at(self.secondary_radius, s) / self.at(self.primary_radius, s)
@@ -151,9 +168,19 @@ class CvtModel:
 
         Closure (3) then (2) of :mod:`cvtlab.physics.belt` (Euler/capstan creep).
         """
-        r_p, r_s, th_p, th_s, _, ratio = self.geometry_at(s)
+        return self._required(self.tables_at(s), primary_torque, omega, direction)
+
+    def _required(self, tables, primary_torque, omega, direction):
+        """:meth:`primary_required` on the rows of :meth:`tables_at`."""
+        r_p, r_s, th_p, th_s, x_s = tables[:5]
+        ratio = r_s / r_p
         torque = np.maximum(primary_torque, 0.0)
-        f_s = self.secondary_clamp(torque * ratio, s, direction)
+        f_s = secondary_clamp_force(
+            np.maximum(torque * ratio, 0.0), x_s, helix=self.helix,
+            helix_radius=self.helix_radius, torque_share=self.torque_share,
+            torsion_rate=self.torsion_rate, torsion_preload=self.torsion_preload,
+            spring_rate=self.secondary_spring_rate, spring_preload=self.secondary_spring_preload,
+            helix_friction=self.helix_friction, direction=direction)
         if self.thrust_model == "uniform":
             return uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
                                           self.secondary_half_angle)
@@ -177,8 +204,10 @@ class CvtModel:
     def residual(self, omega, s, primary_torque, direction=1.0):
         """Primary sheave force balance, N: available minus required (0 = equilibrium),
         :meth:`primary_available` - :meth:`sheave_force_required`."""
-        return (self.primary_available(omega, s)
-                - self.sheave_force_required(primary_torque, omega, s, direction))
+        tables = self.tables_at(s)
+        available = tables[5] * np.square(omega) - tables[6]  # primary_available
+        return available - (self._required(tables, primary_torque, omega, direction)
+                            + direction * self.sheave_friction)
 
     def primary_capacity(self, omega, s):
         """Torque (N m) the primary clamp can hold at gross slip: 2 mu r_p F / cos(beta)."""
@@ -200,10 +229,16 @@ class CvtModel:
         with no friction in it has no tension split of its own."""
         omega, s, torque = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
             omega, s, np.maximum(primary_torque, 0.0))))
-        r_p, r_s, th_p, th_s, _, ratio = self.geometry_at(s)
+        r_p, r_s, th_p, th_s, x_s, coefficient, spring = self.tables_at(s)
+        ratio = r_s / r_p
         tc = self.belt_mass_per_length * np.square(omega * r_p)
-        f_s = self.secondary_clamp(torque * ratio, s, direction)
-        available = self.primary_available(omega, s)
+        f_s = secondary_clamp_force(
+            np.maximum(torque * ratio, 0.0), x_s, helix=self.helix,
+            helix_radius=self.helix_radius, torque_share=self.torque_share,
+            torsion_rate=self.torsion_rate, torsion_preload=self.torsion_preload,
+            spring_rate=self.secondary_spring_rate, spring_preload=self.secondary_spring_preload,
+            helix_friction=self.helix_friction, direction=direction)
+        available = coefficient * np.square(omega) - spring  # primary_available
         by_secondary = belt_closure.solve_tensions(f_s, torque / r_p, th_s,
                                                    self.secondary_half_angle,
                                                    self.belt_friction, tc)

@@ -6,9 +6,10 @@ Engineering Software* 28, 1997): inverse quadratic interpolation through the las
 points where it is safe, bisection where it is not, and every step kept at least half the
 tolerance inside the bracket, so the bracket itself collapses onto the root instead of
 one end creeping towards it. A bisection is forced on any element whose bracket has not
-shrunk to a quarter in four steps, which bounds the worst case. Elements leave the
-working set as they converge, so later iterations cost only what is still open. Used
-where a Python loop of ``scipy.optimize.brentq`` calls would dominate the run time.
+shrunk to a quarter in four steps, which bounds the worst case. Converged elements leave
+the working set once they are a quarter of it (frozen at their root until then), so later
+iterations cost only what is still open. Used where a Python loop of
+``scipy.optimize.brentq`` calls would dominate the run time.
 
 >>> import numpy as np
 >>> roots = solve_bracketed(lambda x: x**2 - np.array([2.0, 3.0]), np.zeros(2), 2.0, xtol=1e-14)
@@ -92,6 +93,7 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
     x1, x2, f1, f2, reference = (v[keep] for v in (x1, x2, f1, f2, width))
     x3, f3 = x2, f2
     t = np.full(index.size, 0.5)
+    stop = np.zeros(index.size, bool)
     for iteration in range(max_iter):
         if index.size == 0:
             break
@@ -106,34 +108,46 @@ def solve_bracketed(func, low, high, *, f_low=None, f_high=None, xtol: float = 1
         x2, f2 = np.where(same, x2, x1), np.where(same, f2, f1)
         x1, f1 = x, fx
         width = np.abs(x2 - x1)
-        tol = xtol * np.abs(x1) + atol
+        tol = xtol * np.abs(x1) + atol if xtol else atol
         stop = (width <= tol) | (fx == 0)
-        if stop.any():
+        stopped = np.count_nonzero(stop)
+        if stopped and 4 * stopped >= index.size:
+            # record and drop the converged elements once they are a quarter of the open
+            # ones; until then they stay frozen at their newest point (t = 0 below), where
+            # they stop again with the same root
             done = index[stop]
             root[done] = np.where(np.abs(f1[stop]) < np.abs(f2[stop]), x1[stop], x2[stop])
             if not indexed:
                 full[done] = root[done]
             keep = np.flatnonzero(~stop)
-            index, x1, x2, x3, f1, f2, f3, tol, reference, width = (
-                v.take(keep) for v in (index, x1, x2, x3, f1, f2, f3, tol, reference, width))
+            index, x1, x2, x3, f1, f2, f3, reference, width, stop = (
+                v.take(keep) for v in (index, x1, x2, x3, f1, f2, f3, reference, width, stop))
+            if np.ndim(tol):
+                tol = tol.take(keep)
+            stopped = 0
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             # inverse quadratic interpolation through the three points where it stays
             # inside the bracket (Chandrupatla's test), else bisection
-            d12, d32, d31 = f1 - f2, f3 - f2, f3 - f1
+            d12, d32 = f1 - f2, f3 - f2
             xi = (x1 - x2) / (x3 - x2)
             phi = d12 / d32
             quadratic = (phi * phi < xi) & ((1.0 - phi) ** 2 < 1.0 - xi)
-            alpha = (x3 - x1) / (x2 - x1)
-            t = np.where(quadratic, f1 / d32 * (f3 / d12 + alpha * f2 / d31), 0.5)
+            t = np.where(quadratic, f1 / d32 * (f3 / d12 + (1.0 - 1.0 / xi) * f2 / (f3 - f1)),
+                         0.5)
             low_step = 0.5 * tol / width
         if iteration % 4 == 3:  # bound the worst case: a quarter per four steps, or bisect
             t[width > 0.25 * reference] = 0.5
             reference = width
         # at least half the tolerance from either end (NaN-proof: fmax and fmin drop it)
         t = np.fmin(np.fmax(t, low_step), 1.0 - low_step)
-    if index.size:
-        k = int(index[0])
-        raise SolverError(f"root not converged after {max_iter} iterations at element "
-                          f"{k}: bracket [{x1[0]:.17g}, {x2[0]:.17g}], "
-                          f"f = {f1[0]:.6g} .. {f2[0]:.6g}")
+        if stopped:
+            t[stop] = 0.0
+    if index.size:  # out of iterations: the frozen ones are done, any other is not
+        done = index[stop]
+        root[done] = np.where(np.abs(f1[stop]) < np.abs(f2[stop]), x1[stop], x2[stop])
+        if not stop.all():
+            k = int(np.flatnonzero(~stop)[0])
+            raise SolverError(f"root not converged after {max_iter} iterations at element "
+                              f"{int(index[k])}: bracket [{x1[k]:.17g}, {x2[k]:.17g}], "
+                              f"f = {f1[k]:.6g} .. {f2[k]:.6g}")
     return root.reshape(shape)

@@ -89,13 +89,15 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
                         spring_rate=None, spring_preload=None, helix_angle=None,
                         torsion_rate=None, torsion_preload=None, secondary_spring_rate=None,
                         secondary_spring_preload=None, throttle: float = 1.0,
-                        nodes: int = 81, chunk_size: int = CHUNK_SIZE) -> dict[str, np.ndarray]:
+                        nodes: int = 81, chunk_size: int = CHUNK_SIZE,
+                        held: bool = True) -> dict[str, np.ndarray]:
     """Shift-out, held and shift-end speeds for N tunes (parameter arrays of length N).
 
     Parameters not given keep the model's values. ``flyweight_mass_scale`` multiplies the
     flyweight mass (the coefficient C(s) is proportional to it); ``spring_preload`` is the
     primary spring force at travel 0 (N); ``helix_angle`` in rad (single-angle helices).
     ``chunk_size`` tunes are solved at a time (memory; the results do not depend on it).
+    ``held`` False leaves the held-shift speed and spread out (NaN): the shift's ends alone.
 
     Returns
     -------
@@ -130,7 +132,7 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
         rows = slice(first, min(first + chunk_size, count))
         found = _chunk_metrics(model, drive, throttle, nodes_at,
                                {key: column[rows] for key, column in columns.items()},
-                               linear_spring)
+                               linear_spring, held)
         for key in METRICS:
             out[key][rows] = found[key]
     return out
@@ -149,7 +151,7 @@ class _Nodes:
             model.travel[-1] - model.travel[0])
 
 
-def _chunk_metrics(model, drive, throttle, at, tune, linear_spring):
+def _chunk_metrics(model, drive, throttle, at, tune, linear_spring, held=True):
     """The metrics of one chunk of tunes (``tune``: rows x 1 columns of the parameters)."""
     s = at.travel
     scale = tune["flyweight_mass_scale"]
@@ -191,7 +193,10 @@ def _chunk_metrics(model, drive, throttle, at, tune, linear_spring):
     last = nodes - 1 - np.argmax(stable[:, ::-1], axis=1)
     rows = np.arange(count)
     any_found = stable.any(axis=1)
-    held, spread = _held_over_time(model, drive, throttle, omega, speed, ratio, stable)
+    if held:
+        held, spread = _held_over_time(model, drive, throttle, omega, speed, ratio, stable)
+    else:
+        held = spread = np.full(count, np.nan)
 
     def pick(values, index):
         return np.where(any_found, values[rows, index], np.nan)

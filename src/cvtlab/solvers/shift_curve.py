@@ -145,9 +145,12 @@ def _slip_speed(model: CvtModel, drive: Drive, demand, v):
     g_lo, g_hi = gap(omega_lo, v), gap(omega_hi, v)
     result = np.where(g_lo >= 0, omega_lo, np.nan)  # no demand: holds at engagement
     ok = (g_hi >= 0) & (g_lo < 0)
-    if np.any(ok):
+    relative, absolute = SPEED_TOLERANCE
+    if v.size == 1 and ok[0]:  # one speed (the launch at full throttle): scalar Brent
+        result[0] = brent(lambda w: float(gap(w, v)), omega_lo[0], omega_hi[0],
+                          xtol=absolute, rtol=relative)
+    elif np.any(ok):
         speeds = v[ok]
-        relative, absolute = SPEED_TOLERANCE
         result[ok] = solve_bracketed(lambda w, open_: gap(w, speeds[open_]), omega_lo[ok],
                                      omega_hi[ok], f_low=g_lo[ok], f_high=g_hi[ok],
                                      xtol=relative, atol=absolute, indexed=True)
@@ -453,7 +456,7 @@ def _refine_shift_ends(model, drive, throttle, curve):
     s = curve.summary
     if s["held_shift_speed_rpm"] is None:
         return
-    exact = shift_metrics_batch(model, drive, throttle=throttle, nodes=81)
+    exact = shift_metrics_batch(model, drive, throttle=throttle, nodes=81, held=False)
     lock_up = s["lock_up_vehicle_speed_mps"] or 0.0
     if np.isfinite(exact["shift_out_speed_rpm"][0]) and \
             exact["shift_out_vehicle_speed_mps"][0] >= lock_up:
