@@ -255,3 +255,36 @@ def test_sheave_friction_widens_the_hysteresis():
                     direction="down").summary
     assert up["held_shift_speed_rpm"] > base["held_shift_speed_rpm"] > \
         down["held_shift_speed_rpm"]
+
+
+@pytest.mark.parametrize("name", ["baja-gx9-ch440", "peer-reference-b",
+                                  "thesis-arctic-cat-2004"])
+def test_shift_travel_matches_a_tight_reference_solve(name):
+    """The primary travel at every shifting point is the balance to the stated tolerance
+    (1e-12 m, i.e. 1e-9 mm) of brentq at machine precision on the same force laws; where
+    the balance has a single sign change on the bracket the two find the same root."""
+    from scipy.optimize import brentq
+
+    from cvtlab.solvers.shift_curve import TRAVEL_TOLERANCE
+
+    setup = cvtlab.example(name)
+    curve = shift_curve(setup)
+    model, drive = cvt_model(setup), drive_for(setup)
+    shift = curve["phase"] == "shift"
+    s0, s1 = model.low_travel, model.high_travel
+    grid = np.linspace(s0, s1, 2001)
+    checked = 0
+    for v, found in zip(curve["vehicle_speed_mps"][shift], curve["primary_travel_mm"][shift],
+                        strict=True):
+        omega_s = float(drive.secondary_speed(v))
+
+        def balance(s, omega_s=omega_s):
+            omega = model.ratio_at(s) * omega_s
+            return model.residual(omega, s, np.maximum(drive.engine_torque(omega), 0.0))
+
+        if np.count_nonzero(np.diff(np.sign(balance(grid)))) != 1:
+            continue  # more than one balance on the travel: either is a root
+        reference = brentq(lambda s: float(balance(s)), s0, s1, xtol=1e-16, rtol=1e-15)
+        assert abs(found * 1e-3 - reference) <= TRAVEL_TOLERANCE[1] + 1e-15 * reference
+        checked += 1
+    assert checked >= 0.8 * shift.sum()
