@@ -1,9 +1,17 @@
-"""Shift-curve speed: cvtlab's vectorised solvers vs a naive per-point scipy root-find.
+"""Shift-curve speed: cvtlab's vectorised solvers vs a naive per-point scipy root-find and
+vs the same solvers at an earlier revision.
 
 Targets (issue: the shift curve from the clutch hardware): a 200-point curve well under
-20 ms; a batch of 1,000 setups under 2 s. Each is measured against a baseline that solves
-the same sheave force balance one point at a time with ``scipy.optimize.brentq``, in the
-same process, and the baseline's answers are checked against cvtlab's:
+20 ms; a batch of 1,000 setups under 2 s; and (issue "[2 of 5]") the curve in half the time
+of revision 76e02d8 (<= 5 ms where that took ~10 ms). Each is measured against a baseline
+that solves the same sheave force balance one point at a time with
+``scipy.optimize.brentq``, in the same process, and the baseline's answers are checked
+against cvtlab's:
+
+- curve against the earlier revision: ``shift_curve(setup)`` against that revision's
+  ``solve_shift_curve`` on the same model tables (its root finder, helix law, CVT model and
+  solvers read with ``git show``, :mod:`baseline`); alternated A B; agreement: the travel
+  and engine speed at every point of the curve.
 
 - curve: ``shift_curve(setup)`` (200 points, its full table of columns) against brentq on
   the primary travel at each of the curve's vehicle speeds past the launch (the belt
@@ -32,6 +40,8 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 from scipy.optimize import brentq
+
+from baseline import baseline_solvers
 
 
 def cvtlab_pieces(example: str):
@@ -68,6 +78,7 @@ def cvtlab_pieces(example: str):
 
     return {
         "curve": curve, "batch": batch, "balance": balance, "lowest_speed": lowest_speed,
+        "baseline": baseline_solvers(built), "full_curve": lambda: shift_curve(setup),
         "travel": (model.low_travel, model.high_travel), "max_speed": drive.max_speed,
         "ratio_at": lambda s: float(model.ratio_at(s)),
         "secondary_speed": lambda v: float(drive.secondary_speed(v)),
@@ -144,6 +155,8 @@ def main():
     parser.add_argument("--example", default="baja-gx9-ch440")
     parser.add_argument("--repeat", type=int, default=5, help="A B pairs for the curve")
     parser.add_argument("--batch-repeat", type=int, default=3, help="A B pairs for the batch")
+    parser.add_argument("--pairs", type=int, default=40,
+                        help="A B pairs for the curve against the earlier revision")
     args = parser.parse_args()
     cvt = cvtlab_pieces(args.example)
     rpm = 30 / math.pi
@@ -157,6 +170,13 @@ def main():
     naive_travel = naive_curve(cvt, speeds) * 1e3
     curve_gap = float(np.max(np.abs(naive_travel[shifting] - curve["primary_travel_mm"][
         locked][shifting]))) if shifting.any() else float("nan")
+
+    baseline = cvt["baseline"]
+    if baseline is not None:
+        t_new, t_old, r_old = alternate(cvt["full_curve"], baseline.curve, args.pairs)
+        ours, theirs = cvt["full_curve"](), baseline.curve()
+        old_gap = (float(np.max(np.abs(ours["primary_travel_mm"] - theirs["primary_travel_mm"]))),
+                   float(np.max(np.abs(ours["engine_speed_rpm"] - theirs["engine_speed_rpm"]))))
 
     rng = np.random.default_rng(2026)
     count, sample, nodes = 1000, 20, 41
@@ -180,12 +200,19 @@ def main():
 
     table = Table(title=f"shift-curve benchmark ({args.example}, one process, medians of "
                         f"alternated pairs)")
-    for column in ("case", "cvtlab", "naive brentq", "ratio (by pair)", "agreement", "target"):
+    for column in ("case", "cvtlab", "baseline", "ratio (by pair)", "agreement", "target"):
         table.add_column(column)
     table.add_row(f"200-point shift curve (naive: its {speeds.size} moving points)",
                   f"{med(t_curve) * 1e3:.1f} ms", f"{med(t_naive) * 1e3:.0f} ms",
                   f"{med(r_curve):.0f}x ({min(r_curve):.0f}-{max(r_curve):.0f})",
                   f"travel within {curve_gap:.1e} mm", "well under 20 ms")
+    if baseline is not None:
+        table.add_row(f"200-point shift curve against revision {baseline.revision}",
+                      f"{med(t_new) * 1e3:.2f} ms (min {min(t_new) * 1e3:.2f})",
+                      f"{med(t_old) * 1e3:.2f} ms (min {min(t_old) * 1e3:.2f})",
+                      f"{med(r_old):.2f}x ({min(r_old):.2f}-{max(r_old):.2f})",
+                      f"travel within {old_gap[0]:.0e} mm, {old_gap[1]:.0e} rpm",
+                      "<= 5 ms, >= 2x")
     table.add_row(f"1,000 tunes, flyweight mass, {nodes} nodes",
                   f"{med(t_batch):.3f} s",
                   f"{med(per_tune) * count:.1f} s (from {sample})",
