@@ -90,7 +90,8 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
                         torsion_rate=None, torsion_preload=None, secondary_spring_rate=None,
                         secondary_spring_preload=None, throttle: float = 1.0,
                         nodes: int = 81, chunk_size: int = CHUNK_SIZE,
-                        held: bool = True) -> dict[str, np.ndarray]:
+                        held: bool = True, node_speeds: bool = False
+                        ) -> dict[str, np.ndarray]:
     """Shift-out, held and shift-end speeds for N tunes (parameter arrays of length N).
 
     Parameters not given keep the model's values. ``flyweight_mass_scale`` multiplies the
@@ -98,6 +99,8 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
     primary spring force at travel 0 (N); ``helix_angle`` in rad (single-angle helices).
     ``chunk_size`` tunes are solved at a time (memory; the results do not depend on it).
     ``held`` False leaves the held-shift speed and spread out (NaN): the shift's ends alone.
+    ``node_speeds`` True adds ``node_engine_speed_rpm``, N x ``nodes``: the balance at each
+    travel node (NaN where there is none below the engine's highest speed).
 
     Returns
     -------
@@ -128,12 +131,14 @@ def shift_metrics_batch(model: CvtModel, drive, *, flyweight_mass_scale=None,
     linear_spring = spring_rate is not None or spring_preload is not None
     columns = {key: _column(value, defaults[key], count) for key, value in tunes.items()}
     out = {key: np.empty(count, bool if key == "shift_complete" else float) for key in METRICS}
+    if node_speeds:
+        out["node_engine_speed_rpm"] = np.empty((count, nodes))
     for first in range(0, count, chunk_size):
         rows = slice(first, min(first + chunk_size, count))
         found = _chunk_metrics(model, drive, throttle, nodes_at,
                                {key: column[rows] for key, column in columns.items()},
                                linear_spring, held)
-        for key in METRICS:
+        for key in out:
             out[key][rows] = found[key]
     return out
 
@@ -211,6 +216,7 @@ def _chunk_metrics(model, drive, throttle, at, tune, linear_spring, held=True):
         "shift_end_speed_rpm": pick(omega, last) / RPM,
         "shift_end_vehicle_speed_mps": pick(speed, last),
         "shift_complete": stable[:, -1],
+        "node_engine_speed_rpm": omega / RPM,
     }
 
 

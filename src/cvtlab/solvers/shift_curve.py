@@ -42,6 +42,8 @@ PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
 #: to ~1e-9 of the clamp (a tenth of a micrometre of travel would leave ~5e-8).
 TRAVEL_TOLERANCE = (0.0, 1e-12)
 SPEED_TOLERANCE = (1e-12, 1e-9)
+#: Travel nodes of the batch balance behind a full-throttle upshift's shift ends
+REFINE_NODES = 81
 
 
 class ShiftCurve(Result):
@@ -195,9 +197,16 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
     if top_speed is None:
         top_speed = _top_speed(model, drive, demand, throttle, sign, mode)
     speeds = np.linspace(0.0, top_speed, points)
-    state = _solve_at_speeds(model, drive, demand, speeds, sign)
+    exact = None
+    if mode == "accelerate" and sign > 0:  # the balance at travel nodes, for both the
+        # summary's shift ends and the brackets of the curve's shifting points
+        from cvtlab.solvers.shift_batch import shift_metrics_batch
+
+        exact = shift_metrics_batch(model, drive, throttle=throttle, nodes=REFINE_NODES,
+                                    held=False, node_speeds=True)
+    state = _solve_at_speeds(model, drive, demand, speeds, sign, exact)
     curve = _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
-                      mode == "accelerate" and sign > 0)
+                      exact)
     curve.meta.update(solver="shift_curve", mode=mode, direction=direction, throttle=throttle,
                       ratio_low=ratio_low, ratio_high=ratio_high, reduction=drive.reduction,
                       wheel_radius_m=drive.wheel_radius, efficiency=drive.efficiency,
@@ -259,8 +268,9 @@ def _held_shift_over_time(curve, drive):
                               "(cvtlab.metrics)")
 
 
-def _solve_at_speeds(model, drive, demand, speeds, sign):
-    """(engine speed, travel, phase index) at each vehicle speed."""
+def _solve_at_speeds(model, drive, demand, speeds, sign, exact=None):
+    """(engine speed, travel, phase index) at each vehicle speed; ``exact``, the batch's
+    balance at travel nodes for this load, narrows the brackets of the shifting points."""
     s0, s1 = model.low_travel, model.high_travel
     omega_s = drive.secondary_speed(speeds)
     ratio_low, ratio_high = model.ratio_at(s0), model.ratio_at(s1)
@@ -304,8 +314,11 @@ def _solve_at_speeds(model, drive, demand, speeds, sign):
                 w = ratio * omega_s[k]
                 return model.residual(w, s, demand(w, speeds[k], ratio), sign)
 
-            roots = solve_bracketed(g_open, np.full(points.size, s0), np.full(points.size, s1),
-                                    f_low=g_low[inside], f_high=g_high[~top[moving]],
+            low, high = np.full(points.size, s0), np.full(points.size, s1)
+            f_low, f_high = g_low[inside], g_high[~top[moving]]
+            if exact is not None:
+                _narrow(model, drive, exact, speeds[points], g_open, low, high, f_low, f_high)
+            roots = solve_bracketed(g_open, low, high, f_low=f_low, f_high=f_high,
                                     xtol=relative, atol=absolute, indexed=True)
             travel[inside] = roots
             omega[inside] = model.ratio_at(roots) * omega_s[inside]
@@ -313,6 +326,33 @@ def _solve_at_speeds(model, drive, demand, speeds, sign):
     governed = omega >= drive.governed_speed * (1 - 1e-9)
     phase[governed & (phase != PHASES.index("slip"))] = PHASES.index("governor")
     return omega, travel, phase, slip
+
+
+def _narrow(model, drive, exact, speeds, g, low, high, f_low, f_high):
+    """Brackets of the shifting points between two travel nodes of the batch's balance
+    (``exact``), in place where the balance there changes sign, so that the root finder
+    starts from a node spacing instead of the whole travel.
+
+    Past the slowest balanced node the nodes' vehicle speed rises with travel (the stable
+    shift); a point at speed ``v`` lies between the last node at or below ``v`` and the
+    next. Each candidate is checked on ``g`` (one call for both ends); a failed check keeps
+    the whole travel.
+    """
+    omega = exact["node_engine_speed_rpm"][0] * RPM
+    travel = np.linspace(model.low_travel, model.high_travel, omega.size)
+    node_speed = drive.vehicle_speed(omega / model.ratio_at(travel))
+    found = np.isfinite(node_speed)
+    if found.sum() < 2:
+        return
+    start = int(np.argmin(np.where(found, node_speed, np.inf)))
+    rising = np.maximum.accumulate(np.where(found & (np.arange(omega.size) >= start),
+                                            node_speed, -np.inf))
+    k = np.clip(np.searchsorted(rising, speeds, side="right") - 1, 0, omega.size - 2)
+    count = speeds.size
+    ends = g(np.concatenate([travel[k], travel[k + 1]]), np.tile(np.arange(count), 2))
+    ok = (ends[:count] > 0) & (ends[count:] <= 0)
+    low[ok], high[ok] = travel[k][ok], travel[k + 1][ok]
+    f_low[ok], f_high[ok] = ends[:count][ok], ends[count:][ok]
 
 
 def _tractive_force(model, drive, demand, speeds, omega, travel, phase):
@@ -382,7 +422,7 @@ def _standstill(model, drive, demand, omega_engage, launch):
 
 
 def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
-              refine_ends=False):
+              exact=None):
     omega, travel, phase, slip = state
     launch = float(slip[0]) if np.isfinite(slip[0]) else drive.governed_speed
     still = _standstill(model, drive, demand, omega_engage, launch)
@@ -443,20 +483,18 @@ def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
     }
     curve = ShiftCurve(columns)
     curve.summary.update(_summary(model, drive, curve, omega_engage, launch))
-    if refine_ends:
-        _refine_shift_ends(model, drive, throttle, curve)
+    if exact is not None:
+        _refine_shift_ends(curve, exact)
     return curve
 
 
-def _refine_shift_ends(model, drive, throttle, curve):
+def _refine_shift_ends(curve, exact):
     """Replace the grid's first/last shift points by the exact balances at the travel
-    where the stable shift starts and at the high stop (full-throttle upshift only)."""
-    from cvtlab.solvers.shift_batch import shift_metrics_batch
-
+    where the stable shift starts and at the high stop (full-throttle upshift only;
+    ``exact`` from :func:`cvtlab.solvers.shift_batch.shift_metrics_batch`)."""
     s = curve.summary
     if s["held_shift_speed_rpm"] is None:
         return
-    exact = shift_metrics_batch(model, drive, throttle=throttle, nodes=81, held=False)
     lock_up = s["lock_up_vehicle_speed_mps"] or 0.0
     if np.isfinite(exact["shift_out_speed_rpm"][0]) and \
             exact["shift_out_vehicle_speed_mps"][0] >= lock_up:
