@@ -38,9 +38,10 @@ from cvtlab.solvers.roots import solve_bracketed
 PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
 #: Tolerances of the balances (relative, absolute): the primary travel at each shifting
 #: point, m, and the engine speed of a slipping launch, rad/s. A root lies within them of
-#: the exact balance of the tabulated model; at 1e-12 m of travel the sheave forces balance
-#: to ~1e-9 of the clamp (a tenth of a micrometre of travel would leave ~5e-8).
-TRAVEL_TOLERANCE = (0.0, 1e-12)
+#: the exact balance of the tabulated model. 1e-14 m of travel (1e-11 mm) keeps engine
+#: speeds to ~1e-13 whatever bracket a point starts from (a frictionless upshift and
+#: backshift, bracketed differently, agree to 1e-12); the sheave forces balance to 1e-11.
+TRAVEL_TOLERANCE = (0.0, 1e-14)
 SPEED_TOLERANCE = (1e-12, 1e-9)
 #: Travel nodes of the batch balance behind a full-throttle upshift's shift ends
 REFINE_NODES = 81
