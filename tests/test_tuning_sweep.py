@@ -139,3 +139,14 @@ def test_cli_tune_writes_toml_and_json(tmp_path, capsys):
     assert payload["candidates"][0]["targets_met"]
     tuned = cvtlab.load_setup(out)
     assert any("cvtlab tune" in v.get("source", "") for v in tuned.annotations.values())
+
+
+def test_latin_hypercube_draws_scipys_points():
+    """The sweep's own Latin hypercube (no scipy.stats import at start-up) is scipy's."""
+    from scipy.stats import qmc
+
+    from cvtlab.tuning.sweep import latin_hypercube
+
+    for count, dimensions, seed in ((1, 1, 0), (7, 3, 42), (10000, 4, 0)):
+        expected = qmc.LatinHypercube(d=dimensions, seed=seed).random(count)
+        np.testing.assert_array_equal(latin_hypercube(count, dimensions, seed), expected)

@@ -80,11 +80,27 @@ def points(axes, sample=None, seed: int = 0) -> np.ndarray:
     if match is None or int(match.group(1)) < 1:
         raise SetupError("expected 'grid' or 'lhs:N' (N >= 1 points)", file="command line",
                          key="--sample", value=sample)
-    from scipy.stats import qmc
-
-    unit = qmc.LatinHypercube(d=len(axes), seed=seed).random(int(match.group(1)))
+    unit = latin_hypercube(int(match.group(1)), len(axes), seed)
     low = np.array([a.low for a in axes])
     return low + unit * np.array([a.high - a.low for a in axes])
+
+
+def latin_hypercube(count: int, dimensions: int, seed: int = 0) -> np.ndarray:
+    """``count`` x ``dimensions`` points in the unit cube, one in each of ``count`` equal
+    slices of every axis (M. D. McKay, R. J. Beckman and W. J. Conover, *Technometrics* 21,
+    1979): the draws of :class:`scipy.stats.qmc.LatinHypercube` (``scramble=True``,
+    strength 1) for the same seed, without importing :mod:`scipy.stats` (a third of a
+    second of a sweep's start).
+
+    >>> np.round(latin_hypercube(3, 2, seed=1), 3).tolist()
+    [[0.829, 0.35], [0.619, 0.017], [0.229, 0.859]]
+    """
+    rng = np.random.default_rng(seed)
+    jitter = rng.uniform(size=(count, dimensions))
+    slices = np.tile(np.arange(1, count + 1), (dimensions, 1))
+    for axis in range(dimensions):
+        rng.shuffle(slices[axis, :])
+    return (slices.T - jitter) / count
 
 
 def run_chunk(setup, chunk) -> list[dict]:
