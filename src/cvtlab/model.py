@@ -36,6 +36,10 @@ SHEAVE_DAMPING = 1500.0
 #: Points of the engine's full-throttle torque table (linear between them: the PCHIP curve
 #: to ~1e-6, ~20x faster to evaluate).
 TORQUE_TABLE_POINTS = 8001
+#: Up to this many speeds at once the torque table is searched (:func:`numpy.interp`); past
+#: it, index arithmetic on the evenly spaced table is faster (a binary search of scattered
+#: speeds misses the cache: ~6x at 10,000)
+SEARCH_SIZE = 256
 
 
 @dataclass(frozen=True)
@@ -193,10 +197,34 @@ class EngineModel:
     power_peak: float
     power_band: tuple[float, float]
     inertia: float
+    #: the table's segment slopes when its speeds are evenly spaced (None otherwise): the
+    #: segment of a speed is then found by arithmetic instead of a binary search
+    slopes: np.ndarray | None = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        steps = np.diff(self.speeds)
+        even = steps.size > 0 and np.all(steps > 0) and \
+            np.ptp(steps) <= 1e-9 * (self.speeds[-1] - self.speeds[0]) / steps.size
+        object.__setattr__(self, "slopes", np.diff(self.torques) / steps if even else None)
 
     def torque(self, omega, throttle=1.0):
-        """Full-throttle torque x throttle (N m) at engine speed ``omega`` (rad/s)."""
-        return throttle * np.interp(omega, self.speeds, self.torques, right=0.0)
+        """Full-throttle torque x throttle (N m) at engine speed ``omega`` (rad/s).
+
+        Linear in the table, its first value below it and 0 above it, as
+        :func:`numpy.interp` with ``right=0``. On an evenly spaced table an array of more
+        than :data:`SEARCH_SIZE` speeds finds its segments by index arithmetic instead of
+        a binary search (the same formula on the same segment, so the same values to the
+        last bit but where a speed sits on a node, within a rounding there).
+        """
+        if self.slopes is None or np.size(omega) <= SEARCH_SIZE:
+            return throttle * np.interp(omega, self.speeds, self.torques, right=0.0)
+        speeds, last = self.speeds, self.speeds.size - 2
+        low, high = speeds[0], speeds[-1]
+        x = np.asarray(omega, dtype=float)
+        inside = np.minimum(np.maximum(x, low), high)  # NaN stays NaN
+        k = np.fmin((inside - low) * ((last + 1) / (high - low)), last).astype(np.intp)
+        value = self.slopes[k] * (inside - speeds[k]) + self.torques[k]  # NaN: k = last
+        return throttle * np.where(x > high, 0.0, value)
 
 
 @dataclass(frozen=True)

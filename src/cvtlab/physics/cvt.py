@@ -82,9 +82,20 @@ class CvtModel:
     deadzone_coefficient: np.ndarray = field(default_factory=lambda: np.zeros(0))
     deadzone_spring: np.ndarray = field(default_factory=lambda: np.zeros(0))
     ratio: np.ndarray = field(init=False)
+    #: the tables the force balance reads, one row each (:meth:`tables_at`), and the slopes
+    #: of their segments (a last zero column for the high stop)
+    tables: np.ndarray = field(init=False, repr=False, compare=False)
+    slopes: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "ratio", self.secondary_radius / self.primary_radius)
+        tables = np.stack([self.primary_radius, self.secondary_radius, self.primary_wrap,
+                           self.secondary_wrap, self.secondary_travel,
+                           self.flyweight_coefficient, self.spring_force])
+        slopes = np.zeros(tables.shape)
+        slopes[:, :-1] = np.diff(tables, axis=1) / np.diff(self.travel)
+        object.__setattr__(self, "tables", tables)
+        object.__setattr__(self, "slopes", slopes)
 
     @property
     def low_travel(self) -> float:
@@ -98,12 +109,18 @@ class CvtModel:
         """A table over travel (one of this model's arrays) at travel ``s``, linear."""
         return np.interp(s, self.travel, table)
 
+    def tables_at(self, s):
+        """``(r_p, r_s, theta_p, theta_s, x_s, C, F_spring)`` at travel ``s``, one search for
+        all seven: bit for bit :meth:`at` of each (:func:`numpy.interp`'s formula on the
+        segment its search finds; the end values outside the stops)."""
+        x = np.maximum(np.asarray(s, dtype=float), self.travel[0])  # NaN stays NaN
+        j = np.searchsorted(self.travel, x, side="right") - 1
+        return self.slopes[:, j] * (x - self.travel[j]) + self.tables[:, j]
+
     def geometry_at(self, s):
         """(r_p, r_s, theta_p, theta_s, x_s, ratio) at primary travel ``s``."""
-        r_p = self.at(self.primary_radius, s)
-        r_s = self.at(self.secondary_radius, s)
-        return (r_p, r_s, self.at(self.primary_wrap, s), self.at(self.secondary_wrap, s),
-                self.at(self.secondary_travel, s), r_s / r_p)
+        r_p, r_s, th_p, th_s, x_s = self.tables_at(s)[:5]
+        return r_p, r_s, th_p, th_s, x_s, r_s / r_p
 
     def ratio_at(self, s):
         return self.at(self.secondary_radius, s) / self.at(self.primary_radius, s)
@@ -151,9 +168,19 @@ class CvtModel:
 
         Closure (3) then (2) of :mod:`cvtlab.physics.belt` (Euler/capstan creep).
         """
-        r_p, r_s, th_p, th_s, _, ratio = self.geometry_at(s)
+        return self._required(self.tables_at(s), primary_torque, omega, direction)
+
+    def _required(self, tables, primary_torque, omega, direction):
+        """:meth:`primary_required` on the rows of :meth:`tables_at`."""
+        r_p, r_s, th_p, th_s, x_s = tables[:5]
+        ratio = r_s / r_p
         torque = np.maximum(primary_torque, 0.0)
-        f_s = self.secondary_clamp(torque * ratio, s, direction)
+        f_s = secondary_clamp_force(
+            np.maximum(torque * ratio, 0.0), x_s, helix=self.helix,
+            helix_radius=self.helix_radius, torque_share=self.torque_share,
+            torsion_rate=self.torsion_rate, torsion_preload=self.torsion_preload,
+            spring_rate=self.secondary_spring_rate, spring_preload=self.secondary_spring_preload,
+            helix_friction=self.helix_friction, direction=direction)
         if self.thrust_model == "uniform":
             return uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
                                           self.secondary_half_angle)
@@ -177,8 +204,10 @@ class CvtModel:
     def residual(self, omega, s, primary_torque, direction=1.0):
         """Primary sheave force balance, N: available minus required (0 = equilibrium),
         :meth:`primary_available` - :meth:`sheave_force_required`."""
-        return (self.primary_available(omega, s)
-                - self.sheave_force_required(primary_torque, omega, s, direction))
+        tables = self.tables_at(s)
+        available = tables[5] * np.square(omega) - tables[6]  # primary_available
+        return available - (self._required(tables, primary_torque, omega, direction)
+                            + direction * self.sheave_friction)
 
     def primary_capacity(self, omega, s):
         """Torque (N m) the primary clamp can hold at gross slip: 2 mu r_p F / cos(beta)."""
@@ -200,25 +229,31 @@ class CvtModel:
         with no friction in it has no tension split of its own."""
         omega, s, torque = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
             omega, s, np.maximum(primary_torque, 0.0))))
-        r_p, r_s, th_p, th_s, _, ratio = self.geometry_at(s)
+        r_p, r_s, th_p, th_s, x_s, coefficient, spring = self.tables_at(s)
+        ratio = r_s / r_p
         tc = self.belt_mass_per_length * np.square(omega * r_p)
-        f_s = self.secondary_clamp(torque * ratio, s, direction)
-        available = self.primary_available(omega, s)
+        f_s = secondary_clamp_force(
+            np.maximum(torque * ratio, 0.0), x_s, helix=self.helix,
+            helix_radius=self.helix_radius, torque_share=self.torque_share,
+            torsion_rate=self.torsion_rate, torsion_preload=self.torsion_preload,
+            spring_rate=self.secondary_spring_rate, spring_preload=self.secondary_spring_preload,
+            helix_friction=self.helix_friction, direction=direction)
+        available = coefficient * np.square(omega) - spring  # primary_available
         by_secondary = belt_closure.solve_tensions(f_s, torque / r_p, th_s,
                                                    self.secondary_half_angle,
                                                    self.belt_friction, tc)
         use_primary = (np.zeros(s.shape, bool) if tension_from is None
                        else np.broadcast_to(np.asarray(tension_from) == "primary", s.shape))
-        if use_primary.any():  # (its bisection costs more than the rest: only where asked)
-            by_primary = _tensions_from_primary(np.maximum(available, 0.0), torque / r_p,
-                                                th_p, self.primary_half_angle,
-                                                self.belt_friction, tc)
-            t1 = np.where(use_primary, by_primary.tight_tension, by_secondary.tight_tension)
-            t2 = np.where(use_primary, by_primary.slack_tension, by_secondary.slack_tension)
-            alpha = np.where(use_primary, by_primary.active_arc, by_secondary.active_arc)
-        else:
-            t1, t2 = by_secondary.tight_tension, by_secondary.slack_tension
-            alpha = by_secondary.active_arc
+        t1, t2, alpha = (np.array(np.broadcast_to(value, s.shape), dtype=float) for value in (
+            by_secondary.tight_tension, by_secondary.slack_tension, by_secondary.active_arc))
+        if np.any(use_primary):  # solved only where it is used: it bisects 60 times
+            k = use_primary
+            by_primary = _tensions_from_primary(np.maximum(available[k], 0.0),
+                                                torque[k] / r_p[k], th_p[k],
+                                                self.primary_half_angle, self.belt_friction,
+                                                tc[k])
+            t1[k], t2[k], alpha[k] = (by_primary.tight_tension, by_primary.slack_tension,
+                                      by_primary.active_arc)
         if self.thrust_model == "uniform":
             required = uniform_primary_clamp(f_s, th_p, th_s, self.primary_half_angle,
                                               self.secondary_half_angle)
@@ -252,32 +287,35 @@ def _tensions_from_primary(primary_clamp, tension_difference, primary_wrap, half
 
     Closure (2) solved for T2: on the primary the idle arc carries T1, so
     2 tan(beta) F_p = (T1 - Tc)(theta_p - alpha) + dT/mu'. Mirror of closure (3) with
-    u' = T1 - Tc: (u' - dT) e^{mu' alpha} = u'... solved by bisection on alpha (vectorised,
-    60 halvings: exact to machine precision).
+    u' = T1 - Tc: (u' - dT) e^{mu' alpha} = u'... solved for alpha by the vectorised
+    bracketed root finder (:func:`cvtlab.solvers.roots.solve_bracketed`) to 4e-16 of
+    alpha, on the points that neither slip nor carry no load.
     """
+    from cvtlab.solvers.roots import solve_bracketed
+
     mu_eff = belt_closure.effective_friction(friction, half_angle)
-    S = 2.0 * math.tan(half_angle) * primary_clamp
+    S = 2.0 * math.tan(half_angle) * np.asarray(primary_clamp, dtype=float)
     D = np.asarray(tension_difference, dtype=float)
     theta = np.asarray(primary_wrap, dtype=float)
-    lo, hi = np.zeros(np.broadcast_shapes(S.shape, D.shape, theta.shape)), np.broadcast_to(
-        theta, np.broadcast_shapes(S.shape, D.shape, theta.shape)).copy()
-
-    def thrust(alpha):
-        # T1 - Tc = dT e^{x}/(e^{x}-1) with x = mu' alpha
-        x = mu_eff * alpha
-        with np.errstate(divide="ignore", invalid="ignore"):
-            upper = np.where(x > 0, D * np.exp(x) / np.expm1(x), np.inf)
-        return upper * (theta - alpha) + D / mu_eff
-
-    # thrust(alpha) falls from +inf at alpha -> 0 to dT/mu' at alpha = theta
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        too_high = thrust(mid) > S
-        lo = np.where(too_high, mid, lo)
-        hi = np.where(too_high, hi, mid)
-    alpha = np.where(D > 0, 0.5 * (lo + hi), 0.0)
+    S, D, theta = (np.broadcast_to(v, np.broadcast_shapes(S.shape, D.shape, theta.shape))
+                   for v in (S, D, theta))
     slips = S * mu_eff < D
-    alpha = np.where(slips, theta, alpha)
+    alpha = np.where(slips, theta, 0.0)
+    solve = (D > 0) & ~slips
+    if np.any(solve):
+        S_k, D_k, theta_k = S[solve], D[solve], theta[solve]
+
+        def excess(a, k):
+            # thrust minus S, with T1 - Tc = dT e^{x}/(e^{x}-1) at x = mu' alpha: falls from
+            # +inf at alpha -> 0 to dT/mu' - S <= 0 at alpha = theta
+            x = mu_eff * a
+            return (D_k[k] * np.exp(x) / np.expm1(x) * (theta_k[k] - a) + D_k[k] / mu_eff
+                    - S_k[k])
+
+        alpha[solve] = solve_bracketed(excess, np.zeros(S_k.shape), theta_k,
+                                       f_low=np.full(S_k.shape, np.inf),
+                                       f_high=D_k / mu_eff - S_k, xtol=4e-16,
+                                       indexed=True)
     x = mu_eff * alpha
     with np.errstate(divide="ignore", invalid="ignore"):
         u1 = np.where(x > 0, D * np.exp(x) / np.expm1(x), S / np.maximum(theta, 1e-300))

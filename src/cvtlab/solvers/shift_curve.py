@@ -36,6 +36,15 @@ from cvtlab.results import Result
 from cvtlab.solvers.roots import solve_bracketed
 
 PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
+#: Tolerances of the balances (relative, absolute): the primary travel at each shifting
+#: point, m, and the engine speed of a slipping launch, rad/s. A root lies within them of
+#: the exact balance of the tabulated model. 1e-14 m of travel (1e-11 mm) keeps engine
+#: speeds to ~1e-13 whatever bracket a point starts from (a frictionless upshift and
+#: backshift, bracketed differently, agree to 1e-12); the sheave forces balance to 1e-11.
+TRAVEL_TOLERANCE = (0.0, 1e-14)
+SPEED_TOLERANCE = (1e-12, 1e-9)
+#: Travel nodes of the batch balance behind a full-throttle upshift's shift ends
+REFINE_NODES = 81
 
 
 class ShiftCurve(Result):
@@ -100,14 +109,25 @@ class ShiftCurve(Result):
         return columns
 
 
+class _FullThrottle:
+    """The belt torque of ``accelerate`` mode: the engine's at the throttle, whatever the
+    vehicle speed and ratio. Its launch slip speed (:func:`_slip_speed`, the same at every
+    vehicle speed) is kept once found: every solve of one curve needs it."""
+
+    speed_independent = True  # depends on engine speed only
+
+    def __init__(self, drive: Drive, throttle: float):
+        self.drive, self.throttle = drive, throttle
+        self.launch_slip = None
+
+    def __call__(self, omega, v, ratio):
+        return np.maximum(self.drive.engine_torque(omega, self.throttle), 0.0)
+
+
 def _torque_demand(drive: Drive, mode: str, throttle: float):
     """Primary (belt) torque as a function of engine speed, vehicle speed and ratio."""
     if mode == "accelerate":
-        def full(omega, v, ratio):
-            return np.maximum(drive.engine_torque(omega, throttle), 0.0)
-
-        full.speed_independent = True  # depends on engine speed only
-        return full
+        return _FullThrottle(drive, throttle)
     if mode == "steady":
         return lambda omega, v, ratio: np.maximum(drive.load_torque(v), 0.0) / ratio
     raise SetupError("unknown load mode; expected 'accelerate' or 'steady'", key="mode",
@@ -128,9 +148,15 @@ def _slip_speed(model: CvtModel, drive: Drive, demand, v):
     g_lo, g_hi = gap(omega_lo, v), gap(omega_hi, v)
     result = np.where(g_lo >= 0, omega_lo, np.nan)  # no demand: holds at engagement
     ok = (g_hi >= 0) & (g_lo < 0)
-    if np.any(ok):
-        result[ok] = solve_bracketed(lambda w: gap(w, v[ok]), omega_lo[ok], omega_hi[ok],
-                                     f_low=g_lo[ok], f_high=g_hi[ok])
+    relative, absolute = SPEED_TOLERANCE
+    if v.size == 1 and ok[0]:  # one speed (the launch at full throttle): scalar Brent
+        result[0] = brent(lambda w: float(gap(w, v)), omega_lo[0], omega_hi[0],
+                          xtol=absolute, rtol=relative)
+    elif np.any(ok):
+        speeds = v[ok]
+        result[ok] = solve_bracketed(lambda w, open_: gap(w, speeds[open_]), omega_lo[ok],
+                                     omega_hi[ok], f_low=g_lo[ok], f_high=g_hi[ok],
+                                     xtol=relative, atol=absolute, indexed=True)
     return result
 
 
@@ -172,9 +198,16 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
     if top_speed is None:
         top_speed = _top_speed(model, drive, demand, throttle, sign, mode)
     speeds = np.linspace(0.0, top_speed, points)
-    state = _solve_at_speeds(model, drive, demand, speeds, sign)
+    exact = None
+    if mode == "accelerate" and sign > 0:  # the balance at travel nodes, for both the
+        # summary's shift ends and the brackets of the curve's shifting points
+        from cvtlab.solvers.shift_batch import shift_metrics_batch
+
+        exact = shift_metrics_batch(model, drive, throttle=throttle, nodes=REFINE_NODES,
+                                    held=False, node_speeds=True)
+    state = _solve_at_speeds(model, drive, demand, speeds, sign, exact)
     curve = _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
-                      mode == "accelerate" and sign > 0)
+                      exact)
     curve.meta.update(solver="shift_curve", mode=mode, direction=direction, throttle=throttle,
                       ratio_low=ratio_low, ratio_high=ratio_high, reduction=drive.reduction,
                       wheel_radius_m=drive.wheel_radius, efficiency=drive.efficiency,
@@ -236,8 +269,9 @@ def _held_shift_over_time(curve, drive):
                               "(cvtlab.metrics)")
 
 
-def _solve_at_speeds(model, drive, demand, speeds, sign):
-    """(engine speed, travel, phase index) at each vehicle speed."""
+def _solve_at_speeds(model, drive, demand, speeds, sign, exact=None):
+    """(engine speed, travel, phase index) at each vehicle speed; ``exact``, the batch's
+    balance at travel nodes for this load, narrows the brackets of the shifting points."""
     s0, s1 = model.low_travel, model.high_travel
     omega_s = drive.secondary_speed(speeds)
     ratio_low, ratio_high = model.ratio_at(s0), model.ratio_at(s1)
@@ -245,7 +279,9 @@ def _solve_at_speeds(model, drive, demand, speeds, sign):
     omega = ratio_low * omega_s
     phase = np.full(speeds.shape, PHASES.index("low"))
     if getattr(demand, "speed_independent", False):
-        slip = np.full(speeds.shape, _slip_speed(model, drive, demand, speeds[:1])[0])
+        if demand.launch_slip is None:
+            demand.launch_slip = _slip_speed(model, drive, demand, speeds[:1])[0]
+        slip = np.full(speeds.shape, demand.launch_slip)
     else:
         slip = _slip_speed(model, drive, demand, speeds)
     slipping = ~(omega >= slip)
@@ -270,15 +306,54 @@ def _solve_at_speeds(model, drive, demand, speeds, sign):
         omega[top] = ratio_high * omega_s[top]
         inside = moving & ~top
         if np.any(inside):
-            roots = solve_bracketed(lambda s: g(s, inside), np.full(inside.sum(), s0),
-                                    np.full(inside.sum(), s1), f_low=g_low[inside],
-                                    f_high=g_high[~top[moving]])
+            points = np.flatnonzero(inside)
+            relative, absolute = TRAVEL_TOLERANCE
+
+            def g_open(s, open_):
+                ratio = model.ratio_at(s)
+                k = points[open_]
+                w = ratio * omega_s[k]
+                return model.residual(w, s, demand(w, speeds[k], ratio), sign)
+
+            low, high = np.full(points.size, s0), np.full(points.size, s1)
+            f_low, f_high = g_low[inside], g_high[~top[moving]]
+            if exact is not None:
+                _narrow(model, drive, exact, speeds[points], g_open, low, high, f_low, f_high)
+            roots = solve_bracketed(g_open, low, high, f_low=f_low, f_high=f_high,
+                                    xtol=relative, atol=absolute, indexed=True)
             travel[inside] = roots
             omega[inside] = model.ratio_at(roots) * omega_s[inside]
             phase[inside] = PHASES.index("shift")
     governed = omega >= drive.governed_speed * (1 - 1e-9)
     phase[governed & (phase != PHASES.index("slip"))] = PHASES.index("governor")
     return omega, travel, phase, slip
+
+
+def _narrow(model, drive, exact, speeds, g, low, high, f_low, f_high):
+    """Brackets of the shifting points between two travel nodes of the batch's balance
+    (``exact``), in place where the balance there changes sign, so that the root finder
+    starts from a node spacing instead of the whole travel.
+
+    Past the slowest balanced node the nodes' vehicle speed rises with travel (the stable
+    shift); a point at speed ``v`` lies between the last node at or below ``v`` and the
+    next. Each candidate is checked on ``g`` (one call for both ends); a failed check keeps
+    the whole travel.
+    """
+    omega = exact["node_engine_speed_rpm"][0] * RPM
+    travel = np.linspace(model.low_travel, model.high_travel, omega.size)
+    node_speed = drive.vehicle_speed(omega / model.ratio_at(travel))
+    found = np.isfinite(node_speed)
+    if found.sum() < 2:
+        return
+    start = int(np.argmin(np.where(found, node_speed, np.inf)))
+    rising = np.maximum.accumulate(np.where(found & (np.arange(omega.size) >= start),
+                                            node_speed, -np.inf))
+    k = np.clip(np.searchsorted(rising, speeds, side="right") - 1, 0, omega.size - 2)
+    count = speeds.size
+    ends = g(np.concatenate([travel[k], travel[k + 1]]), np.tile(np.arange(count), 2))
+    ok = (ends[:count] > 0) & (ends[count:] <= 0)
+    low[ok], high[ok] = travel[k][ok], travel[k + 1][ok]
+    f_low[ok], f_high[ok] = ends[:count][ok], ends[count:][ok]
 
 
 def _tractive_force(model, drive, demand, speeds, omega, travel, phase):
@@ -295,7 +370,7 @@ def _top_speed(model, drive, demand, throttle, sign, mode):
     longer hold the speed (steady)."""
     ratio_high = model.ratio_at(model.high_travel)
     v_limit = drive.vehicle_speed(drive.max_speed / ratio_high)
-    full = _torque_demand(drive, "accelerate", throttle if mode == "accelerate" else 1.0)
+    full = demand if mode == "accelerate" else _torque_demand(drive, "accelerate", 1.0)
     on_high = _top_speed_on_high_line(model, drive, full, sign, v_limit)
     if on_high is not None:
         return on_high
@@ -348,7 +423,7 @@ def _standstill(model, drive, demand, omega_engage, launch):
 
 
 def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
-              refine_ends=False):
+              exact=None):
     omega, travel, phase, slip = state
     launch = float(slip[0]) if np.isfinite(slip[0]) else drive.governed_speed
     still = _standstill(model, drive, demand, omega_engage, launch)
@@ -409,20 +484,18 @@ def _assemble(model, drive, demand, throttle, sign, speeds, state, omega_engage,
     }
     curve = ShiftCurve(columns)
     curve.summary.update(_summary(model, drive, curve, omega_engage, launch))
-    if refine_ends:
-        _refine_shift_ends(model, drive, throttle, curve)
+    if exact is not None:
+        _refine_shift_ends(curve, exact)
     return curve
 
 
-def _refine_shift_ends(model, drive, throttle, curve):
+def _refine_shift_ends(curve, exact):
     """Replace the grid's first/last shift points by the exact balances at the travel
-    where the stable shift starts and at the high stop (full-throttle upshift only)."""
-    from cvtlab.solvers.shift_batch import shift_metrics_batch
-
+    where the stable shift starts and at the high stop (full-throttle upshift only;
+    ``exact`` from :func:`cvtlab.solvers.shift_batch.shift_metrics_batch`)."""
     s = curve.summary
     if s["held_shift_speed_rpm"] is None:
         return
-    exact = shift_metrics_batch(model, drive, throttle=throttle, nodes=81)
     lock_up = s["lock_up_vehicle_speed_mps"] or 0.0
     if np.isfinite(exact["shift_out_speed_rpm"][0]) and \
             exact["shift_out_vehicle_speed_mps"][0] >= lock_up:
