@@ -35,3 +35,33 @@ def write_setup(tmp_path):
         return path
 
     return write
+
+
+#: The Baja example's calibration before the traction-limited tyre (revision 2f6b6e8: rigid
+#: tyre, belt friction 0.9, no helix friction). Tests of the hybrid modes' mechanics were
+#: built on the events this setup produces (a weak belt that runs at its capacity after an
+#: unlock); they pin it, so that a recalibration of the shipped example does not move them.
+BAJA_BEFORE_TYRE = (
+    "primary.deadzone=2.634 mm", "vehicle.rolling_resistance=0.1231",
+    "engine.torque_scale=1.0333", "primary.sheave_damping=3618 N*s/m",
+    "engine.governor_band=709.8 rpm", "secondary.torsion_hole_pitch=10.96 deg",
+    "primary.ramp[1].length=2.76 mm", "primary.ramp[2].angle=-19.911 deg",
+    "belt.friction=0.9", "secondary.helix_friction=0")
+
+
+def rigid_tyre(setup):
+    """``setup`` with a rigid tyre: its traction-limited tyre fields back to their defaults."""
+    import dataclasses
+
+    rigid = dataclasses.replace(setup.vehicle, tire_friction=None, tire_slip_friction=None,
+                                driven_load_share=1.0, cg_height=0.0, wheelbase=None)
+    return setup.replace(vehicle=rigid)
+
+
+def baja_before_tyre(extra=()):
+    """``baja-gx9-ch440`` with its rigid tyre and calibration of revision 2f6b6e8, then
+    ``extra`` overrides."""
+    from cvtlab.examples import example
+    from cvtlab.io.overrides import override_setup
+
+    return override_setup(rigid_tyre(example("baja-gx9-ch440")), [*BAJA_BEFORE_TYRE, *extra])

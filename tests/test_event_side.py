@@ -10,6 +10,7 @@ stick test still saw the old torque and kept the belt locked; the event fired ag
 
 import numpy as np
 import pytest
+from conftest import baja_before_tyre
 
 import cvtlab
 from cvtlab.solvers.integrate import dopri5
@@ -58,7 +59,7 @@ def test_lag_model_with_a_weak_belt_no_longer_chatters():
     """The issue's call runs to the end; at 0.64 s the upshift demands more torque than the
     belt carries, so after ``unlock`` the belt runs at its capacity (``limit``) or slips, not
     locked again; energy still balances."""
-    run = cvtlab.simulate(cvtlab.example("baja-gx9-ch440", ["belt.friction=0.5"]), "launch",
+    run = cvtlab.simulate(baja_before_tyre(["belt.friction=0.5"]), "launch",
                           duration=8.0, model_options=cvtlab.ModelOptions(
                               shift_model="lag", shift_time_constant=0.05))
     assert run.success

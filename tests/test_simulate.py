@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import baja_before_tyre
 
 import cvtlab
 from cvtlab.errors import SetupError, SolverError
@@ -188,8 +189,10 @@ def test_energy_balance_baja_launch(baja_launch):
     # the energy columns add up at every output point too
     r = baja_launch
     ke0 = r["kinetic_energy_j"][0]
+    # the shipped Baja has a traction-limited tyre: its slip loss is a term of its own
+    tyre_loss = r["tire_slip_loss_j"] if "tire_slip_loss_j" in r.columns else 0.0
     misfit = (r["engine_work_j"] - (r["kinetic_energy_j"] - ke0) - r["road_work_j"]
-              - r["slip_loss_j"] - r["driveline_loss_j"] - r["shift_work_j"])
+              - r["slip_loss_j"] - r["driveline_loss_j"] - r["shift_work_j"] - tyre_loss)
     assert np.max(np.abs(misfit[1:]) / r["engine_work_j"][1:]) < ENERGY_TOLERANCE
 
 
@@ -270,7 +273,7 @@ def test_lag_model_shift_limited_by_the_belt_capacity(baja):
     holds: the belt then stays at zero slip at its capacity (mode ``limit``) and relocks."""
     # a weak belt (friction 0.5) on a lighter-loaded car, with a quick prescribed shift
     # (80 ms), leaves the belt short of capacity for a few milliseconds
-    weak_belt = cvtlab.example("baja-gx9-ch440", [
+    weak_belt = baja_before_tyre([
         "belt.friction=0.5", "vehicle.rolling_resistance=0.0519", "engine.torque_scale=0.894"])
     run = simulate(weak_belt, duration=8.0, shift_model="lag", shift_time_constant=0.08,
                    output_step=2e-4)

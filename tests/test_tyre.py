@@ -20,11 +20,13 @@ import math
 
 import numpy as np
 import pytest
+from conftest import rigid_tyre
 
 import cvtlab
 from cvtlab.constants import GRAVITY, RPM
 from cvtlab.errors import SetupError
 from cvtlab.experiments import Experiment, Step
+from cvtlab.io.overrides import override_setup
 from cvtlab.model import ModelOptions, build_model
 from cvtlab.physics.tyre import TyreModel
 from cvtlab.solvers.simulate_tyre import ScalarTyre
@@ -222,7 +224,7 @@ def test_load_transfer_past_the_wheelie_limit_carries_the_whole_weight():
 
 
 def test_no_tire_friction_is_the_rigid_tyre_of_before():
-    setup = cvtlab.example("baja-gx9-ch440")
+    setup = rigid_tyre(cvtlab.example("baja-gx9-ch440"))
     built = build_model(setup)
     assert built.vehicle.tire is None
     run = cvtlab.simulate(built, Experiment.launch(4.0))
@@ -235,9 +237,10 @@ def test_no_tire_friction_is_the_rigid_tyre_of_before():
 def test_a_tyre_that_never_spins_reproduces_the_rigid_tyre():
     """All the weight on the driven wheels and a friction of 3: the grip never breaks, and the
     run is the rigid tyre's to the integration tolerance (two more states, other steps)."""
-    rigid = cvtlab.simulate(cvtlab.example("baja-gx9-ch440"), "launch", duration=6.0)
-    grippy = cvtlab.simulate(cvtlab.example("baja-gx9-ch440", ["vehicle.tire_friction=3"]),
-                             "launch", duration=6.0)
+    baja = rigid_tyre(cvtlab.example("baja-gx9-ch440"))
+    rigid = cvtlab.simulate(baja, "launch", duration=6.0)
+    grippy = cvtlab.simulate(override_setup(baja, ["vehicle.tire_friction=3"]), "launch",
+                             duration=6.0)
     assert all("tyre" not in tr["mode"] for tr in grippy.meta["transitions"])
     assert np.all(grippy["tire_spinning"] == 0)
     np.testing.assert_allclose(grippy["engine_speed_rpm"], rigid["engine_speed_rpm"], rtol=2e-4)
@@ -260,7 +263,7 @@ def test_a_tyre_that_never_spins_reproduces_the_rigid_tyre():
 ])
 def test_tyre_setup_errors_name_the_field(sets, key):
     with pytest.raises(SetupError) as caught:
-        cvtlab.example("baja-gx9-ch440", sets)
+        override_setup(rigid_tyre(cvtlab.example("baja-gx9-ch440")), sets)
     assert caught.value.key == key
 
 

@@ -24,6 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
+from cvtlab.solvers.simulate_state import SHEAVE_AT_REST
+
 # ---- the parameter vector ``par`` (pack() fills it) -----------------------------------------
 (LOW, HIGH, LAST, LAST_WIDTH, SCALE, TAN_P, TAN_S, MU_P, MU_S, M_PER_LENGTH, R_H, SHARE,
  KAPPA, PHI0, K_S, F0_S, RHO, SHEAVE_FRICTION, CREEP, HELIX_SINGLE, DEN_UP, DEN_DOWN, DEN_ZERO,
@@ -390,7 +392,8 @@ def evaluate(t, y, mode, data, dy, aux):
             tau_b = Q * a + W * sd + T_L / R
             dwe = R * a + dR * sd * ws
         p_slip = 0.0
-    d_req = direction if mass > 0.0 else (1 if sd >= 0.0 else -1)
+    d_req = (direction if mass > 0.0 or abs(sd) <= SHEAVE_AT_REST
+             else (1 if sd > 0.0 else -1))
     F_req = required(tau_b, we, d_req, geo, par, helix)
     if mass > 0.0 and not frozen:
         sdd = (F_av - F_req - c * sd) / mass

@@ -17,6 +17,7 @@ from cvtlab.solvers.simulate_state import (
     CONTROL,
     FREE,
     LIMIT,
+    SHEAVE_AT_REST,
     SHEAVE_SPEED,
     SLIP,
     TRAVEL,
@@ -171,7 +172,9 @@ def segment_aux(sim, times, states, mode) -> dict | None:
                 sd = (sign * cap - tau0) / g
             a = (rhs0 - K * sd) / Pm
             tau_b = Q * a + W * sd + T_L / R
-    d_req = np.full(s.shape, float(direction)) if massive else np.where(sd >= 0.0, 1.0, -1.0)
+    d_req = (np.full(s.shape, float(direction)) if massive else
+             np.where(np.abs(sd) <= SHEAVE_AT_REST, float(direction),
+                      np.where(sd > 0.0, 1.0, -1.0)))
     F_req = _required(cvt, tau_b, we, s, d_req)
     F_s = np.asarray(cvt.secondary_clamp(np.maximum(R * tau_b, 0.0), s, d_req), float)
     if law is None:

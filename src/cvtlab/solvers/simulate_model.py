@@ -123,6 +123,7 @@ from cvtlab.solvers.simulate_state import (
     LOW,
     N_STATES,
     N_STATES_TYRE,
+    SHEAVE_AT_REST,
     SLIP,
     STUCK,
     Aux,
@@ -496,7 +497,8 @@ class SimulationModel(ModeLogic):
                 tau_b = Q * a + W * sd + T_L / R
                 dwe = R * a + dR * sd * ws
             p_slip = 0.0
-        d_req = direction if mass > 0.0 else (1 if sd >= 0.0 else -1)
+        d_req = (direction if mass > 0.0 or abs(sd) <= SHEAVE_AT_REST
+                 else (1 if sd > 0.0 else -1))
         if mass > 0.0 and not frozen:
             F_req = P.required(tau_b, we, s, d_req, geo)
             sdd = (F_av - F_req - c * sd) / mass

@@ -20,6 +20,11 @@ STATE_NAMES = ("engine_speed", "secondary_speed", "sheave_travel", "sheave_speed
                "engine_work", "road_work", "slip_loss", "driveline_loss", "shift_work",
                "controller_integral", "vehicle_speed", "tyre_slip_loss")
 
+#: A massless sheave slower than this (m/s) is at rest: round-off of its rate (1e-17 m/s at a
+#: quasi-static balance) must not choose the side of the helix friction's dead band; at rest
+#: the required force and the secondary clamp are taken in the mode's direction.
+SHEAVE_AT_REST = 1e-12
+
 SLIP, LOCK, LIMIT = "slip", "lock", "limit"
 FREE, LOW, HIGH, STUCK, FIXED = "free", "low", "high", "stuck", "fixed"
 Mode = namedtuple("Mode", "belt sign held sheave direction case engaged tyre",

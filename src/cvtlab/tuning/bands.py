@@ -9,8 +9,10 @@ standard errors and correlations (written by ``cvtlab calibrate``)::
 
 A metric ``m(p)`` predicted by the model is linearised about the fitted parameters ``p``:
 ``var(m) = J C Jᵀ`` with ``J = ∂m/∂p`` by central differences of whole model runs (one
-standard error either side, within the parameter's bounds, so the step is on the scale the
-data pinned the parameter to)
+standard error either side, so the step is on the scale the data pinned the parameter to,
+but at most a twentieth of the parameter's physical range and within its bounds: an
+error larger than that belongs to a parameter the data do not pin, and a step of a whole
+error would leave the range where the model is linear in it)
 and ``C`` the fit's covariance. This is first-order (delta-method) propagation, the same
 linearisation the fit's standard errors come from (Bates and Watts, *Nonlinear Regression
 Analysis*, 1988, section 2.3); it says how far the calibration alone leaves a prediction
@@ -38,6 +40,10 @@ import numpy as np
 
 from cvtlab.errors import SetupError
 from cvtlab.io.calibration_record import Covariance, read_covariance
+
+
+#: the longest difference step, as a fraction of the parameter's physical range
+STEP_OF_RANGE = 0.05
 
 
 @dataclass(frozen=True)
@@ -129,9 +135,12 @@ def prediction_bands(setup, evaluate: Callable, *, covariance: Covariance | None
         if error == 0:
             continue
         value = value_of(setup, key)
-        # one standard error either side, kept inside the parameter's physical bounds
+        # one standard error either side, kept inside the parameter's physical bounds; a
+        # parameter the data do not pin has an error on the scale of its whole range, and
+        # a step that long leaves the linear range: at most STEP_OF_RANGE of the range
         bound = parameter(key)
-        up, down = min(value + error, bound.high), max(value - error, bound.low)
+        step = min(error, STEP_OF_RANGE * (bound.high - bound.low))
+        up, down = min(value + step, bound.high), max(value - step, bound.low)
         if not up > down:
             continue
         sides = [evaluate(with_values(setup, {key: x})) for x in (up, down)]
