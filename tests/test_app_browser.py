@@ -3,13 +3,15 @@
 
 Skipped, with the reason, when Selenium, Chromium or its driver is missing; ``.ci/run``
 installs them, so on CI these run. Each page's screenshot goes to ``docs/images/app-*.png``
-(the pictures of docs/app.md).
+(the pictures of docs/app.md) when ``CVTLAB_SCREENSHOTS=docs/images``, else to a temporary
+folder.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+import tempfile
 import threading
 from pathlib import Path
 
@@ -29,7 +31,9 @@ from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
 import cvtlab  # noqa: E402
 from cvtlab.examples import example_logs  # noqa: E402
 
-IMAGES = Path(__file__).resolve().parent.parent / "docs" / "images"
+#: where the page screenshots go: ``CVTLAB_SCREENSHOTS=docs/images`` remakes the pictures of
+#: docs/app.md; by default a temporary folder, so that a test run leaves the checkout as it was
+IMAGES = Path(os.environ.get("CVTLAB_SCREENSHOTS") or tempfile.mkdtemp(prefix="cvtlab-app-"))
 LOG = example_logs() / "8-6-24-tune1-2.log"
 WAIT_S = 30
 
@@ -107,7 +111,7 @@ def open_page(browser, server, path):
 
 
 def screenshot(browser, name):
-    """The whole page as ``docs/images/app-NAME.png``."""
+    """The whole page as ``app-NAME.png`` in :data:`IMAGES`."""
     IMAGES.mkdir(parents=True, exist_ok=True)
     height = browser.execute_script(
         "return Math.max(document.body.scrollHeight, document.documentElement.scrollHeight)")
