@@ -11,8 +11,9 @@ Targets (issue "[4 of 5]"): batch metrics of 10,000 tunes <= 1 s; ``cvtlab sweep
 - memory: the peak traced by :mod:`tracemalloc` while the batch runs 10,000 and 100,000
   tunes (the output arrays are 65 bytes a tune); the baseline's peak at 10,000 (it holds
   every tune x node table at once).
-- sweep: ``cvtlab sweep baja-gx9-ch440 --vary ... --sample lhs:10000 -o OUT.csv`` as a
-  whole process (interpreter start, imports, example load, the sweep, the CSV) against
+- sweep: ``cvtlab sweep SETUP --vary ... --sample lhs:10000 -o OUT.csv`` as a
+  whole process, both sides on the same setup file (the baseline revision's own
+  ``baja-gx9-ch440.toml``) (interpreter start, imports, example load, the sweep, the CSV) against
   the same command run on revision 76e02d8's source (``git archive``, ``PYTHONPATH``);
   alternated A B for ``--sweep-pairs`` pairs; agreement: the two CSV files' metric columns.
 """
@@ -77,22 +78,22 @@ def worst_gap(ours: dict, theirs: dict) -> float:
     return gap
 
 
-def sweep_command(output: Path) -> list[str]:
-    command = [sys.executable, "-m", "cvtlab", "sweep", "baja-gx9-ch440", "--sample",
+def sweep_command(setup: str, output: Path) -> list[str]:
+    command = [sys.executable, "-m", "cvtlab", "sweep", setup, "--sample",
                "lhs:10000", "-o", str(output)]
     for axis in SWEEP_AXES:
         command += ["--vary", axis]
     return command
 
 
-def run_sweep(output: Path, source: Path | None) -> float:
+def run_sweep(setup: str, output: Path, source: Path | None) -> float:
     """Wall time of one whole ``cvtlab sweep`` process (``source``: a PYTHONPATH)."""
     output.unlink(missing_ok=True)
     env = dict(os.environ)
     if source is not None:
         env["PYTHONPATH"] = str(source)
     start = time.perf_counter()
-    subprocess.run(sweep_command(output), env=env, check=True, capture_output=True)
+    subprocess.run(sweep_command(setup, output), env=env, check=True, capture_output=True)
     return time.perf_counter() - start
 
 
@@ -161,11 +162,17 @@ def main():
     source = baseline_source()
     with tempfile.TemporaryDirectory() as folder:
         new_csv, old_csv = Path(folder) / "new.csv", Path(folder) / "old.csv"
+        # both processes sweep the same setup file: the baseline revision's own example
+        # (the current example carries fields that revision does not know)
+        setup = "baja-gx9-ch440"
+        if source is not None:
+            examples = source / "cvtlab" / "examples"
+            setup = str(examples / "baja-gx9-ch440.toml")
         s_new, s_old = [], []
         for _ in range(args.sweep_pairs):
-            s_new.append(run_sweep(new_csv, None))
+            s_new.append(run_sweep(setup, new_csv, None))
             if source is not None:
-                s_old.append(run_sweep(old_csv, source))
+                s_old.append(run_sweep(setup, old_csv, source))
         if source is not None:
             ratios = [o / n for n, o in zip(s_new, s_old, strict=True)]
             table.add_row("cvtlab sweep, 10,000 tunes (whole process)",
