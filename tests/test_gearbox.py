@@ -325,9 +325,10 @@ def test_gearbox_validation(changes, key):
 
 def test_simulation_argument_errors():
     box = Gearbox((2.0, 1.0), shift_speed=300.0, launch_speed=400.0)
-    with pytest.raises(SetupError, match="launch speed") as info:
+    # 300 rad/s = 2865 rpm, 400 rad/s = 3820 rpm: the message names both in rpm
+    with pytest.raises(SetupError, match="above the launch speed, 3820 rpm") as info:
         run_synthetic(box)
-    assert info.value.key == "launch_speed"
+    assert info.value.key == "shift_speed" and info.value.value == "2865 rpm"
     good = Gearbox((2.0, 1.0), shift_speed=450.0, launch_speed=200.0)
     for kwargs in (dict(mass=0.0), dict(dt=0.0), dict(duration=-1.0), dict(throttle=1.5),
                    dict(inertia_engine=-1.0)):

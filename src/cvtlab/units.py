@@ -234,10 +234,9 @@ def parse_quantity(value: object, dimension: str):
     else:
         raise UnitError(f"expected a quantity string of {dimension}, got {type(value).__name__}")
     if not quantity.check(_dimensionality(dimension)):
-        raise UnitError(
-            f"{text!r} has dimension {quantity.dimensionality}; expected {dimension} "
-            f"(e.g. '{example_unit(dimension)}')"
-        )
+        expected = ("a plain number (dimensionless, e.g. '0.9')" if dimension == "dimensionless"
+                    else f"{dimension} (e.g. '{example_unit(dimension)}')")
+        raise UnitError(f"{text!r} has dimension {quantity.dimensionality}; expected {expected}")
     _check_angle_units(quantity, text, dimension)
     magnitude = quantity.magnitude
     if not isinstance(magnitude, int | float) or not math.isfinite(float(magnitude)):

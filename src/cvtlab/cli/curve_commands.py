@@ -143,8 +143,14 @@ def run_gearbox(args) -> int:
     duration = condition("duration", args.duration, option="--duration")
     check_output(args.plot, (".png", ".html"), "--plot")
     check_output(args.csv, (".csv",), "--csv")
-    run, curve, comparison = gearbox_comparison(setup, ratios, shift_speed=shift_speed,
-                                                shift_time=shift_time, duration=duration)
+    try:
+        run, curve, comparison = gearbox_comparison(setup, ratios, shift_speed=shift_speed,
+                                                    shift_time=shift_time, duration=duration)
+    except SetupError as exc:
+        if exc.key != "shift_speed" or args.shift_speed is None:
+            raise
+        raise SetupError(exc.detail, file="command line", key="--shift-speed",
+                         value=args.shift_speed) from None
     if args.csv:
         run.to_csv(args.csv)
     if args.plot:

@@ -76,7 +76,7 @@ def main(argv=None) -> int:
         with _warnings_as_lines():
             return args.func(args) or EXIT_OK
     except CvtError as exc:
-        _print_error(str(exc))
+        _print_error(str(_as_typed(exc)))
         return EXIT_USER
     except KeyboardInterrupt:
         _print_error("interrupted")
@@ -90,6 +90,17 @@ def main(argv=None) -> int:
         _print_error("internal error: this is a bug in cvtlab; please report it with the "
                      "traceback above")
         return EXIT_INTERNAL
+
+
+def _as_typed(exc):
+    """A setup error whose value is an SI float shows it in its field's unit."""
+    from cvtlab.errors import SetupError
+
+    if isinstance(exc, SetupError) and isinstance(exc.value, float):
+        from cvtlab.io.fields import as_typed
+
+        return as_typed(exc, exc.file)
+    return exc
 
 
 @contextlib.contextmanager

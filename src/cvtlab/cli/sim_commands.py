@@ -79,6 +79,9 @@ _PER_SCENARIO = {
     "throttle_table": (("throttle",), None),
 }
 
+#: the option a scenario cannot run without
+_REQUIRED = {"cruise": "speed", "throttle": "throttle_table"}
+
 
 def experiment_from_options(args):
     """The :class:`~cvtlab.experiments.Experiment` the options describe, and the model
@@ -116,6 +119,11 @@ def experiment_from_options(args):
     if throttle != 1.0 and name in ("throttle", "cruise"):
         raise SetupError(f"the {args.scenario} scenario sets its own throttle",
                          file="command line", key="--throttle", value=args.throttle)
+    needed = _REQUIRED.get(name)
+    if needed and needed not in arguments:
+        option = "--" + needed.replace("_", "-")
+        raise SetupError(f"the {args.scenario} scenario needs {option}", file="command line",
+                         key="--scenario", value=args.scenario)
     experiment = named_experiment(name, **arguments)
     if throttle != 1.0 or args.snow is not None:
         steps = [dataclasses.replace(step, throttle=throttle if step.hold_speed is None

@@ -30,6 +30,32 @@ def unknown_key(file: str, key_path: str, key: str, known) -> SetupError:
                       f"{', '.join(sorted(known))})", file=file, key=key_path)
 
 
+def shown_value(key: str | None, value: Any) -> Any:
+    """``value`` of the field ``key`` as a user writes it: an SI float back in the field's
+    unit (``0.254`` of ``primary.spring_installed_length`` -> ``'10 in'``), anything else as
+    it is."""
+    from cvtlab.parts import SECTIONS
+    from cvtlab.parts.spec import part_fields
+    from cvtlab.units import format_quantity
+
+    if not isinstance(value, float) or not math.isfinite(value) or not key:
+        return value
+    section, _, name = key.partition(".")
+    cls = SECTIONS.get(section)
+    meta = next((f.metadata for f in part_fields(cls) if f.name == name), None) if cls else None
+    if meta is None or meta["kind"] != "quantity" or meta["dimension"] == "dimensionless":
+        return value
+    return format_quantity(value, meta["dimension"], meta.get("unit"), digits=4)
+
+
+def as_typed(exc: SetupError, file: str | None, given: dict | None = None) -> SetupError:
+    """``exc`` naming ``file``, with its value as the user gave it: the text in ``given``
+    (key -> value as typed) for its key, else :func:`shown_value`."""
+    value = given[exc.key] if given and exc.key in given else shown_value(exc.key, exc.value)
+    cls = type(exc) if type(exc) in (SetupError, UnitError) else SetupError
+    return cls(exc.detail, file=file or exc.file, key=exc.key, value=value)
+
+
 def _check_range(value: float, meta: dict, file: str, key_path: str, given: Any) -> None:
     if not in_range(value, meta):
         raise SetupError(f"out of range; expected {range_text(meta)}", file=file,

@@ -30,7 +30,7 @@ import numpy as np
 from cvtlab.constants import RPM
 from cvtlab.errors import SetupError, UnitError, warn
 from cvtlab.results import Result
-from cvtlab.units import to_si
+from cvtlab.units import example_unit, to_si
 
 DROPOUT_FRACTION = 0.85
 SPIKE_FRACTION = 0.75
@@ -366,10 +366,12 @@ def read_csv_log(path, mapping, *, units=None, window=None, grid_hz=100.0,
         unit = units.get(key) or _split_header(headers[col], dimension)[1]
         unit = "" if unit is None and key == "throttle" else unit
         if unit is None:
+            unit_hint = "ms" if key == "time" else example_unit(dimension)
             raise SetupError(f"no unit for column {headers[col]!r} ({key}): write it in the "
-                             f"header, e.g. '{headers[col]} [rpm]', or give it (command line "
-                             f"--units {key}=UNIT; Python units={{{key!r}: 'UNIT'}})",
-                             file=str(path), key=headers[col])
+                             f"header, e.g. '{headers[col]} [{unit_hint}]', or give it "
+                             f"(command line --units {key}={unit_hint}; Python "
+                             f"units={{{key!r}: {unit_hint!r}}})", file=str(path),
+                             key=headers[col])
         factor = _factor(unit, dimension, path, headers[col])
         if key == "time":
             time_unit, tf = unit, factor

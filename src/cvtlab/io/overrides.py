@@ -119,9 +119,10 @@ def override_setup(setup, overrides, option: str = "--set"):
     34.0
     """
     from cvtlab.io import part_names
-    from cvtlab.io.fields import check_geometry, read_field
+    from cvtlab.io.fields import as_typed, check_geometry, read_field
 
     changes: dict[str, dict] = {}
+    typed: dict[str, Any] = {}  # key -> the value as given, for messages
     annotations = dict(setup.annotations)
     chosen: dict = {}  # part key -> NamedPart, for the parts these overrides name
     for item in overrides:
@@ -140,6 +141,7 @@ def override_setup(setup, overrides, option: str = "--set"):
             continue
         else:
             pairs, provenance = [(key, value)], {"source": f"{option} {key}={value}"}
+            typed[key] = value
         values = {}
         for field_key, field_value in pairs:
             section, name, field = _field(field_key, option)
@@ -163,7 +165,7 @@ def override_setup(setup, overrides, option: str = "--set"):
         try:
             parts[section] = dataclasses.replace(getattr(setup, section), **fields)
         except SetupError as exc:
-            raise SetupError(exc.detail, file=option, key=exc.key, value=exc.value) from None
+            raise as_typed(exc, option, typed) from None
     named = {**setup.named_parts, **chosen}
     new = dataclasses.replace(setup, **parts, annotations=annotations, named_parts=named)
     check_geometry(new, option)

@@ -15,7 +15,7 @@ from typing import Any
 
 from cvtlab.errors import SetupError
 from cvtlab.io import part_names
-from cvtlab.io.fields import check_geometry, make_curve, read_field, unknown_key
+from cvtlab.io.fields import as_typed, check_geometry, make_curve, read_field, unknown_key
 from cvtlab.io.torque_file import read_torque_csv
 from cvtlab.parts import SECTIONS
 from cvtlab.parts.engine import TorqueCurve
@@ -64,7 +64,7 @@ def _build_part(section: str, raw: Any, file: str, base_dir: Path | None,
     try:
         return cls(**values)
     except SetupError as exc:
-        raise SetupError(exc.detail, file=file, key=exc.key, value=exc.value) from None
+        raise as_typed(exc, file, {f"{section}.{k}": v for k, v in raw.items()}) from None
 
 
 def _engine_curve(raw: dict, values: dict, file: str, base_dir: Path | None) -> TorqueCurve:

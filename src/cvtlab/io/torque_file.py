@@ -8,6 +8,7 @@ further ``_`` read as ``*``), ``speed [rpm],torque [N*m]`` or
 from __future__ import annotations
 
 import csv
+import math
 import re
 from pathlib import Path
 
@@ -38,35 +39,43 @@ def read_torque_csv(path: Path, *, file: str, key: str) -> tuple[list[float], li
     except (OSError, UnicodeDecodeError) as exc:
         raise SetupError(f"cannot read torque curve file {shown} ({exc})", file=file,
                          key=key) from None
-    rows = [row for row in csv.reader(text.splitlines()) if row and any(c.strip() for c in row)]
-    rows = [row for row in rows if not row[0].lstrip().startswith("#")]
+    # (file line number, cells) of the rows that hold something: comments and blanks skipped,
+    # so that a message names the line as an editor shows it
+    rows = [(number, row) for number, line in enumerate(text.splitlines(), start=1)
+            for row in csv.reader([line]) if row and any(c.strip() for c in row)
+            and not row[0].lstrip().startswith("#")]
     if len(rows) < 3:
         raise SetupError("a torque curve CSV needs a header and at least two rows",
                          file=shown, key="header")
-    columns = [_column_unit(h) for h in rows[0]]
+    header_line, header = rows[0]
+    columns = [_column_unit(h) for h in header]
     names = [name for name, _ in columns]
     if "speed" not in names or "torque" not in names:
         raise SetupError(f"header must name a speed and a torque column with units, e.g. "
-                         f"speed_rpm,torque_lbf_ft (got {','.join(rows[0])})", file=shown,
-                         key="header")
+                         f"speed_rpm,torque_lbf_ft (got {','.join(header)})", file=shown,
+                         key=f"line {header_line} (header)")
     speed_col, torque_col = names.index("speed"), names.index("torque")
     speed_unit, torque_unit = columns[speed_col][1], columns[torque_col][1]
     if not speed_unit or not torque_unit:
         raise SetupError("header columns need units, e.g. speed_rpm,torque_lbf_ft", file=shown,
-                         key="header", value=",".join(rows[0]))
+                         key=f"line {header_line} (header)", value=",".join(header))
+    for unit, dimension in ((speed_unit, "angular_speed"), (torque_unit, "torque")):
+        try:
+            to_si(f"1 {unit}", dimension)
+        except UnitError as exc:
+            raise UnitError(exc.detail, file=shown, key=f"line {header_line} (header)",
+                            value=",".join(header)) from None
     speeds, torques = [], []
-    for line, row in enumerate(rows[1:], start=2):
+    for line, row in rows[1:]:
         try:
             speed_text, torque_text = row[speed_col].strip(), row[torque_col].strip()
-            float(speed_text)
-            float(torque_text)
+            numbers = float(speed_text), float(torque_text)
         except (IndexError, ValueError):
             raise SetupError("expected two numbers", file=shown, key=f"line {line}",
                              value=",".join(row)) from None
-        try:
-            speeds.append(to_si(f"{speed_text} {speed_unit}", "angular_speed"))
-            torques.append(to_si(f"{torque_text} {torque_unit}", "torque"))
-        except UnitError as exc:
-            raise UnitError(exc.detail, file=shown, key="header", value=",".join(rows[0])) \
-                from None
+        if not all(math.isfinite(x) for x in numbers):
+            raise SetupError("expected finite numbers (no nan or inf)", file=shown,
+                             key=f"line {line}", value=",".join(row))
+        speeds.append(to_si(f"{speed_text} {speed_unit}", "angular_speed"))
+        torques.append(to_si(f"{torque_text} {torque_unit}", "torque"))
     return speeds, torques

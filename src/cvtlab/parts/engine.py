@@ -147,6 +147,12 @@ class Engine:
                              "where its boost control holds the rated intake pressure) for "
                              "an altitude or air-temperature correction",
                              key="engine.critical_altitude")
+        top = self.governed_speed if self.governed_speed is not None else (
+            self.torque_curve.speeds[-1] if self.torque_curve is not None else None)
+        if top is not None and self.idle_speed >= top:
+            raise SetupError(f"idle must lie below the {top / RPM:.0f} rpm the engine is "
+                             "governed to (or the top of its torque curve)",
+                             key="engine.idle_speed", value=f"{self.idle_speed / RPM:g} rpm")
         if self.governor_band is None:
             return
         if self.governed_speed is None:

@@ -256,9 +256,9 @@ def secondary_clamp_force(secondary_torque, travel, *, helix: HelixProfile, heli
         t, m, dd, xx = _first(locked, theta, mu, d, x)
         raise SetupError(
             f"the helix self-locks: angle {t * _DEG:.4g} deg, friction {m:.4g} (friction "
-            f"angle {np.arctan(m) * _DEG:.4g} deg), direction {dd:+.0f}, travel {xx:.6g} m; "
-            "the effective angle theta -/+ atan(mu) must lie in (0, 90) deg",
-            key="secondary.helix_angle", value=t)
+            f"angle {np.arctan(m) * _DEG:.4g} deg), direction {dd:+.0f}, travel "
+            f"{xx * 1e3:.4g} mm; the effective angle theta -/+ atan(mu) must lie in (0, 90) deg",
+            key="secondary.helix_angle", value=f"{t * _DEG:.4g} deg")
     cam = np.maximum(torque_share * tau
                      + torsion_torque(x, helix=helix, helix_radius=r, torsion_rate=torsion_rate,
                                       torsion_preload=torsion_preload), 0.0)

@@ -208,8 +208,9 @@ def simulate_gearbox(drive, gearbox: Gearbox, *, inertia_engine: float,
     throttle, box = _number("throttle", throttle, high=1.0), gearbox.resolved(drive)
     w_shift, w_launch = box.shift_speed, box.launch_speed
     if len(box.ratios) > 1 and w_launch >= w_shift:
-        raise SetupError(f"the launch speed must lie below the shift speed "
-                         f"({w_shift / RPM:.0f} rpm)", key="launch_speed", value=w_launch)
+        raise SetupError(f"the upshift speed must lie above the launch speed, "
+                         f"{w_launch / RPM:.0f} rpm (the slipping launch clutch holds the "
+                         "engine there)", key="shift_speed", value=f"{w_shift / RPM:.0f} rpm")
     r, eta = drive.wheel_radius, box.efficiency * drive.efficiency
     G, m_w = [ratio * drive.reduction for ratio in box.ratios], mass + J_w / r**2
 

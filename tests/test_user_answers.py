@@ -1,0 +1,105 @@
+"""The second pass over what a new user meets (issue 8, audited item by item): messages
+that name the file, line, option and the value as typed (never an SI float), runs whose
+surprising answers come with a warning saying why, and summaries in a tuner's words.
+
+Each test here failed on the code before its fix (main at a77b38e), except the plot and
+log-length tests, which guard the earlier fix of those items (8ee58bd) that had no test.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from cvtlab.cli.main import main
+
+EXAMPLE = "baja-gx9-ch440"
+
+
+def _run(argv, capsys):
+    code = main(argv)
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+@pytest.fixture
+def car(tmp_path):
+    """The Baja example copied out with its torque CSV: (setup path, CSV path)."""
+    assert main(["example", EXAMPLE, "-o", str(tmp_path / "car.toml")]) == 0
+    return tmp_path / "car.toml", tmp_path / "kohler-ch440-baja.csv"
+
+
+# --- where a bad value is, and the value as it was written --------------------------------
+
+def test_a_torque_csv_names_the_line_of_a_bad_number(car, capsys):
+    setup, csv = car
+    lines = csv.read_text(encoding="utf-8").splitlines()
+    row = next(k for k, line in enumerate(lines) if line.startswith("2400,"))
+    for bad in ("nan", "inf", "abc"):
+        lines[row] = f"2400,{bad}"
+        csv.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        code, _, err = _run(["check", str(setup)], capsys)
+        # the line as an editor numbers it (comments and the header count), not "header"
+        assert code == 2 and f"line {row + 1}:" in err and f"'2400,{bad}'" in err, err
+        assert "header" not in err
+        assert ("finite" in err) == (bad != "abc")
+
+
+def test_a_dimensionless_field_asks_for_a_plain_number(capsys):
+    code, _, err = _run(["check", EXAMPLE, "--set", "driveline.reduction=3 m"], capsys)
+    assert code == 2 and "expected a plain number" in err and "(e.g. '')" not in err
+
+
+@pytest.mark.parametrize("override, shown", [
+    ("primary.spring_installed_length=10 in", "'10 in'"),
+    ("secondary.spring_installed_length=10 in", "'10 in'"),
+    # the error is about the other radius, which the override made too small: in inches
+    ("primary.min_pitch_radius=5 in", "'2.775 in'"),
+    ("secondary.helix_angle=5 deg", "'5 deg'"),
+])
+def test_errors_show_values_in_units_not_si_floats(override, shown, capsys):
+    code, _, err = _run(["check", EXAMPLE, "--set", override], capsys)
+    assert code == 2 and shown in err, err
+    # before: "(got 0.254)", "(got 0.08726646259971647)", "travel 0 m"
+    assert "(got 0." not in err and "(got 2." not in err and " 0 m;" not in err
+
+
+def test_a_setup_file_error_shows_the_value_as_written(car, capsys):
+    setup, _ = car
+    text = setup.read_text(encoding="utf-8")
+    assert 'spring_installed_length = "' in text
+    start = text.index('spring_installed_length = "')
+    end = text.index("\n", start)
+    setup.write_text(text[:start] + 'spring_installed_length = "254 mm"' + text[end:],
+                     encoding="utf-8")
+    code, _, err = _run(["check", str(setup)], capsys)
+    assert code == 2 and "car.toml" in err and "(got '254 mm')" in err
+
+
+def test_gearbox_shift_speed_below_the_launch_speed_names_the_option(capsys):
+    code, _, err = _run(["gearbox", EXAMPLE, "--shift-speed", "100 rpm"], capsys)
+    # the launch clutch holds the engine at the power peak, 3022 rpm (cvtlab check)
+    assert code == 2 and "--shift-speed" in err and "(got '100 rpm')" in err
+    assert "3022 rpm" in err and "launch_speed" not in err and "316.5" not in err
+
+
+def test_a_log_column_without_a_unit_gets_a_unit_of_its_kind(tmp_path, capsys):
+    path = tmp_path / "run.csv"
+    path.write_text("t,rpm,wheel\n" + "".join(f"{k * 10},{2000 + 10 * k},{2 * k}\n"
+                                               for k in range(300)))
+    code, _, err = _run(["log-metrics", str(path), "--map",
+                         "time=t,engine_speed=rpm,wheel_speed=wheel"], capsys)
+    assert code == 2 and "'t [ms]'" in err and "--units time=ms" in err
+    assert "[rpm]" not in err  # a time column was offered rpm
+
+
+def test_idle_at_or_above_the_governed_speed_is_refused(capsys):
+    code, _, err = _run(["check", EXAMPLE, "--set", "engine.idle_speed=5000 rpm"], capsys)
+    assert code == 2 and "engine.idle_speed" in err and "3800 rpm" in err
+    assert "(got '5000 rpm')" in err
+
+
+def test_a_scenario_without_its_required_option_names_it(capsys):
+    for scenario, option in (("cruise", "--speed"), ("throttle", "--throttle-table")):
+        code, _, err = _run(["simulate", EXAMPLE, "--scenario", scenario], capsys)
+        assert code == 2 and f"needs {option}" in err
+        assert "positional argument" not in err
