@@ -103,3 +103,56 @@ def test_a_scenario_without_its_required_option_names_it(capsys):
         code, _, err = _run(["simulate", EXAMPLE, "--scenario", scenario], capsys)
         assert code == 2 and f"needs {option}" in err
         assert "positional argument" not in err
+
+
+# --- runs that give a real but surprising answer say why ------------------------------------
+
+def test_a_clutch_that_never_engages_is_said_by_the_run_as_by_the_curve(capsys):
+    """55 g per arm: the flyweights balance the spring at 3860 rpm, above the 3800 rpm the
+    mechanical governor allows. shift-curve and check refuse it; the run (a real run that
+    stands still) says the same reason instead of a silent table of zeros."""
+    override = ["--set", "primary.flyweight_mass=55 g"]
+    code, _, err = _run(["shift-curve", EXAMPLE, *override], capsys)
+    assert code == 2 and "3860 rpm" in err
+    reason = err.split("never engages: ")[1].strip()
+    code, _, err = _run(["simulate", EXAMPLE, *override, "--duration", "5 s"], capsys)
+    assert code == 0 and "did not get going" in err
+    assert reason in " ".join(err.split())
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["--extra-mass", "1e6 lb", "--duration", "5 s"], "does not overcome the load"),
+    (["--scenario", "hill", "--grade", "45 deg", "--duration", "10 s"], "rolled back"),
+    (["--scenario", "hill", "--grade", "-20 deg", "--duration", "20 s"],
+     "above the 3800 rpm it reaches on its own power"),
+])
+def test_runs_that_stand_still_roll_back_or_over_rev_are_warned(argv, expected, capsys):
+    code, _, err = _run(["simulate", EXAMPLE, *argv], capsys)
+    assert code == 0 and err.startswith("warning:") and expected in " ".join(err.split()), err
+
+
+def test_the_bundled_launches_have_nothing_to_warn_about(capsys):
+    for name in ("baja-gx9-ch440", "thesis-arctic-cat-2004", "peer-reference-b"):
+        code, _, err = _run(["simulate", name, "--duration", "10 s"], capsys)
+        assert code == 0 and err == "", (name, err)
+
+
+def test_check_prints_a_warning_once(capsys):
+    code, _, err = _run(["check", EXAMPLE, "--set", "primary.spring_installed_length=2.9 in"],
+                        capsys)
+    lines = [line for line in err.splitlines() if line.startswith("warning:")]
+    # the curve and the launch both find the 896 rpm engagement: one line, one wording
+    assert code == 0 and len(lines) == 1 and "896 rpm, below the 1980 rpm idle" in lines[0]
+
+
+def test_the_top_ratio_is_reported_only_where_the_vehicle_gets_there():
+    import cvtlab
+    from cvtlab.api import shift_curve
+
+    # the thesis sled tops out at 69.5 mph at ratio 1.07 on its governor, short of its 0.893
+    # high ratio; it used to say "top ratio from 84 mph", beyond its own top speed
+    thesis = shift_curve(cvtlab.example("thesis-arctic-cat-2004"))
+    assert thesis["cvt_ratio"].min() > thesis.meta["ratio_high"] * 1.1
+    assert thesis.summary["shift_end_vehicle_speed_mps"] is None
+    baja = shift_curve(cvtlab.example(EXAMPLE)).summary
+    assert 0 < baja["shift_end_vehicle_speed_mps"] < baja["top_vehicle_speed_mps"]

@@ -115,12 +115,13 @@ def _warnings_as_lines():
         try:
             yield
         finally:
-            others = []
+            others, printed = [], set()
             for item in seen:
-                if issubclass(item.category, CvtWarning):
-                    _print_warning(str(item.message))
-                else:
+                if not issubclass(item.category, CvtWarning):
                     others.append(item)
+                elif str(item.message) not in printed:  # check runs a curve and a launch
+                    printed.add(str(item.message))
+                    _print_warning(str(item.message))
     for item in others:
         warnings.warn_explicit(item.message, item.category, item.filename, item.lineno)
 

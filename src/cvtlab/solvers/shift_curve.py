@@ -164,11 +164,8 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
     ratio_low, ratio_high = float(model.ratio_at(s0)), float(model.ratio_at(s1))
     omega_engage = model.closing_speed()  # F_fw = F_spring at s0, or across a dead zone
     if omega_engage >= drive.max_speed:
-        raise SolverError(
-            f"the clutch never engages: the flyweights balance the spring preload at "
-            f"{omega_engage / RPM:.0f} rpm, above the {drive.max_speed / RPM:.0f} rpm the "
-            f"engine can reach (governed {drive.governed_speed / RPM:.0f} rpm and its droop); "
-            "a lighter spring or heavier flyweights")
+        raise SolverError("the clutch never engages: " + never_engages(
+            omega_engage, drive.max_speed, drive.governed_speed))
     if top_speed is None:
         top_speed = _top_speed(model, drive, demand, throttle, sign, mode)
     speeds = np.linspace(0.0, top_speed, points)
@@ -184,6 +181,21 @@ def solve_shift_curve(model: CvtModel, drive: Drive, *, throttle: float = 1.0,
     return curve
 
 
+def engages_below_idle(engage_rpm: float, idle_rpm: float) -> str:
+    """The warning of a clutch that closes below idle (the curve's and the run's)."""
+    return (f"the clutch engages at {engage_rpm:.0f} rpm, below the {idle_rpm:.0f} rpm idle: "
+            "it drags at idle and the vehicle creeps (a stiffer or more preloaded spring, or "
+            "lighter flyweights, raise it)")
+
+
+def never_engages(closing_speed: float, max_speed: float, governed_speed: float) -> str:
+    """Why a clutch never engages (rad/s in; the curve's error and the run's warning)."""
+    return (f"the flyweights balance the spring preload at {closing_speed / RPM:.0f} rpm, "
+            f"above the {max_speed / RPM:.0f} rpm the engine can reach (governed "
+            f"{governed_speed / RPM:.0f} rpm and its droop); a lighter spring or heavier "
+            "flyweights")
+
+
 def _warn_about(curve, drive, mode):
     """Answers that are real but surprising, as warnings (and in ``meta['warnings']``)."""
     from cvtlab.errors import warn
@@ -191,9 +203,7 @@ def _warn_about(curve, drive, mode):
     s, notes = curve.summary, []
     idle = drive.idle_speed / RPM
     if s["engagement_speed_rpm"] < idle:
-        notes.append(f"the clutch engages at {s['engagement_speed_rpm']:.0f} rpm, below the "
-                     f"{idle:.0f} rpm idle: it drags at idle and the vehicle creeps (a "
-                     "stiffer or more preloaded spring, or lighter flyweights, raise it)")
+        notes.append(engages_below_idle(s["engagement_speed_rpm"], idle))
     moving = (curve["vehicle_speed_mps"] > 0) & (curve["phase"] != "slip")
     below = moving & (curve["engine_speed_rpm"] < idle * (1 - 1e-9))
     if mode == "steady" and below.any():
@@ -428,14 +438,21 @@ def _refine_shift_ends(model, drive, throttle, curve):
             exact["shift_out_vehicle_speed_mps"][0] >= lock_up:
         s["shift_out_speed_rpm"] = float(exact["shift_out_speed_rpm"][0])
         s["shift_out_vehicle_speed_mps"] = float(exact["shift_out_vehicle_speed_mps"][0])
-    if exact["shift_complete"][0]:
-        s["shift_end_vehicle_speed_mps"] = float(exact["shift_end_vehicle_speed_mps"][0])
+    end = float(exact["shift_end_vehicle_speed_mps"][0])
+    # the top ratio counts where the vehicle gets there: a shift that would end above the
+    # top speed (a governed engine) never ends
+    reached = s["shift_end_vehicle_speed_mps"] is not None
+    if exact["shift_complete"][0] and reached and end <= s["top_vehicle_speed_mps"]:
+        s["shift_end_vehicle_speed_mps"] = end
 
 
 def _summary(model, drive, curve, omega_engage, launch) -> dict:
     v, w, phase = curve["vehicle_speed_mps"], curve["engine_speed_rpm"], curve["phase"]
     shift = phase == "shift"
     locked = np.isin(phase, ("low", "shift", "overdrive", "governor")) & (v > 0)
+    # the top ratio is reached on the curve (not beyond its top speed, on the governor)
+    top_ratio = bool(np.any(curve["cvt_ratio"] <= float(model.ratio_at(model.high_travel))
+                            * (1.0 + 1e-6)))
     summary = {
         "engagement_speed_rpm": omega_engage / RPM,
         "launch_speed_rpm": launch / RPM,
@@ -449,7 +466,7 @@ def _summary(model, drive, curve, omega_engage, launch) -> dict:
         summary.update(shift_out_speed_rpm=float(ws[0]), shift_out_vehicle_speed_mps=float(vs[0]),
                        held_shift_speed_rpm=float(np.median(ws)),
                        held_shift_spread_rpm=float(np.percentile(ws, 90) - np.percentile(ws, 10)),
-                       shift_end_vehicle_speed_mps=float(vs[-1]))
+                       shift_end_vehicle_speed_mps=float(vs[-1]) if top_ratio else None)
     band_low, band_high = (b / RPM for b in drive.power_band)
     moving = v > 0
     in_band = (w >= band_low) & (w <= band_high)

@@ -44,6 +44,8 @@ TIME_MARKS = (1.0, 2.0, 5.0, 10.0)
 #: A held speed counts as held when the mean error over the step's last quarter is within
 #: this share of it.
 CRUISE_TOLERANCE = 0.02
+#: Below this vehicle speed (m/s) a run has not got going (or has not rolled back).
+STANDSTILL = 0.1
 
 
 def _mode_label(mode):
@@ -352,10 +354,7 @@ def _report(result, model, last_event):
         notes.append(f"the driver did not hold {hold[-1].hold_speed:.3g} m/s within "
                      f"{CRUISE_TOLERANCE:.0%} over the last quarter of its step (mean error "
                      f"{s['cruise_speed_error_mps']:.3g} m/s); give a longer duration")
-    engage = model.built.engage_speed
-    if engage is not None and engage < model.idle_speed:
-        notes.append(f"the clutch closes at {engage / RPM:.0f} rpm, below the "
-                     f"{model.idle_speed / RPM:.0f} rpm idle: it drags at idle")
+    notes.extend(_engine_notes(result, model, end))
     result.success = True
     result.message = (f"reached the line at {end:.3f} s" if last_event == "distance"
                       else f"ran {end:g} s")
@@ -363,3 +362,34 @@ def _report(result, model, last_event):
     result.meta["warnings"] = notes
     for note in notes:
         warn(note)
+
+
+def _engine_notes(result, model, end):
+    """Warnings of a run whose clutch closes below idle, whose vehicle never gets going or
+    rolls back, or whose engine the vehicle drives past what the engine reaches on its own
+    power (downhill)."""
+    from cvtlab.solvers.shift_curve import engages_below_idle, never_engages
+
+    s, built, notes = result.summary, model.built, []
+    closing = float(built.cvt.closing_speed())
+    if closing < model.idle_speed:
+        notes.append(engages_below_idle(closing / RPM, model.idle_speed / RPM))
+    engine, top = built.engine, s["max_engine_speed_rpm"]
+    slowest = float(np.min(result["vehicle_speed_mps"]))
+    if slowest < -STANDSTILL:
+        notes.append(f"the vehicle rolled back, at up to {-slowest:.3g} m/s "
+                     f"({-slowest / MPH:.3g} mph): the grade is more than the drive and the "
+                     "tyres can hold")
+    elif s["max_vehicle_speed_mps"] < STANDSTILL:
+        why = (never_engages(closing, engine.max_speed, engine.governed_speed)
+               if closing >= engine.max_speed and closing / RPM > top else
+               f"the engine reached {top:.0f} rpm and the clutch closes at "
+               f"{closing / RPM:.0f} rpm, but the drive does not overcome the load (grade or "
+               "payload)")
+        notes.append(f"the vehicle did not get going in the {end:g} s run (top speed "
+                     f"{s['max_vehicle_speed_mps']:.2g} m/s): {why}")
+    elif top > 1.01 * engine.max_speed / RPM:
+        notes.append(f"the engine reached {top:.0f} rpm, above the {engine.max_speed / RPM:.0f}"
+                     " rpm it reaches on its own power: the vehicle drives it through the belt "
+                     "(downhill), an over-rev a real engine may not survive")
+    return notes
