@@ -115,7 +115,8 @@ def test_compare_scenario_tabulates_run_differences(tmp_path, capsys):
     assert png.stat().st_size > 10_000
     assert main(["compare", "baja-gx9-ch440", "--set-b", "secondary.helix_angle=30 deg",
                  "--scenario", "launch", "--duration", "8 s"]) == 0
-    assert "held_shift_speed_rpm" in capsys.readouterr().out
+    out = capsys.readouterr().out  # labelled rows in units, as the summaries
+    assert "held shift speed" in out and " rpm" in out and "held_shift_speed_rpm" not in out
 
 
 def test_sled_running_into_powder_backshifts(capsys):

@@ -8,6 +8,8 @@ log-length tests, which guard the earlier fix of those items (8ee58bd) that had 
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from cvtlab.cli.main import main
@@ -156,3 +158,24 @@ def test_the_top_ratio_is_reported_only_where_the_vehicle_gets_there():
     assert thesis.summary["shift_end_vehicle_speed_mps"] is None
     baja = shift_curve(cvtlab.example(EXAMPLE)).summary
     assert 0 < baja["shift_end_vehicle_speed_mps"] < baja["top_vehicle_speed_mps"]
+
+
+# --- summaries in a tuner's words ---------------------------------------------------------
+
+def test_the_gearbox_summary_is_grouped_and_in_units(capsys):
+    code, out, _ = _run(["gearbox", EXAMPLE], capsys)
+    assert code == 0
+    for text in ("top speed both reach", "m/s (", "mph)", "upshifts at", " % ", " kW (",
+                 " hp)"):
+        assert text in out, text
+    assert "common_top_speed_mps" not in out and "power_band_share" not in out
+    code, out, _ = _run(["gearbox", EXAMPLE, "--json"], capsys)
+    assert "common_top_speed_mps" in json.loads(out)["comparison"]  # every key in --json
+
+
+def test_the_compare_table_is_labelled_and_in_units(capsys):
+    code, out, _ = _run(["compare", EXAMPLE, "--set-b", "secondary.helix_angle=34 deg"],
+                        capsys)
+    assert code == 0 and "held shift speed" in out and "shift_out_speed_rpm" not in out
+    assert "+111 rpm" in out  # the steeper helix holds 111 rpm higher (2954 -> 3066 rpm)
+    assert "points" in out  # a share's difference, in percentage points

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 
 from cvtlab.atomic import check_output
-from cvtlab.cli.common import compare_runs, load, load_options, print_table
+from cvtlab.cli.common import compare_runs, load, load_options
 from cvtlab.cli.options import add_load_options, add_set
 from cvtlab.cli.terminal import console, escape, new_table
 from cvtlab.conditions import condition, optional_condition
@@ -88,6 +88,16 @@ def _compare_curves(args, specs):
     return rows, labels
 
 
+def _difference(key: str, value) -> str:
+    """A difference of two summary values in the key's unit, with its sign."""
+    from cvtlab.cli.display import format_value
+
+    if ("share" in key) and value is not None:
+        return f"{value * 100:+.0f} points"
+    text = format_value(key, value)
+    return text if value is None or value < 0 or key.endswith("residual") else "+" + text
+
+
 def run_compare(args) -> int:
     if len(args.setups) == 1 and not args.overrides_b:
         raise SetupError("compare needs two setups, or one setup and --set-b overrides",
@@ -115,12 +125,12 @@ def run_compare(args) -> int:
     for name in names[1:]:
         table.add_column(f"{name} - A", justify="right")
 
-    def show(value):
-        return "—" if value is None else f"{value:.4g}"
+    from cvtlab.cli.display import format_value, label_of
 
     for row in rows:
-        table.add_row(row["metric"], *(show(v) for v in row["values"]),
-                      *(show(d) for d in row["differences"]))
+        key = row["metric"]
+        table.add_row(label_of(key), *(format_value(key, v) for v in row["values"]),
+                      *(_difference(key, d) for d in row["differences"]))
     console.print(table)
     if args.plot:
         console.print(f"wrote {args.plot}")
@@ -161,7 +171,14 @@ def run_gearbox(args) -> int:
         print(json.dumps({"gearbox": jsonable(run.summary), "cvt": jsonable(curve.summary),
                           "comparison": jsonable(comparison)}, indent=1))
         return 0
-    print_table(f"gearbox vs CVT on {setup.name or args.setup}", comparison)
+    from cvtlab.cli.display import GEARBOX_GROUPS, print_summary
+
+    g = run.summary
+    shown = {**comparison, "gearbox_launch_speed_rpm": g["launch_speed_rpm"],
+             "gearbox_shift_speed_rpm": g["shift_speed_rpm"],
+             "gearbox_time_to_10_mps_s": g["time_to_10_mps_s"]}
+    print_summary(console, f"gearbox vs CVT on {setup.name or args.setup}", shown,
+                  GEARBOX_GROUPS)
     for path in (args.csv, args.plot):
         if path:
             console.print(f"wrote {path}")

@@ -13,6 +13,9 @@ from cvtlab.cli.terminal import new_table
 from cvtlab.constants import FOOT, MPH
 from cvtlab.metrics import ratio_bin_keys
 
+#: One mechanical horsepower in kW.
+HP_KW = 0.745699872
+
 
 def _speed(value):
     return f"{value:.2f} m/s ({value / MPH:.1f} mph)"
@@ -42,13 +45,15 @@ def _format(key: str, value) -> str | None:
         return f"{value:.1f} m ({value / FOOT:.0f} ft)"
     if key.endswith("_j"):
         return f"{value / 1e3:.2f} kJ"
+    if key.endswith("_kw"):
+        return f"{value:.2f} kW ({value / HP_KW:.2f} hp)"
     if key.endswith("_kg_m2"):
         return f"{value:.4g} kg*m^2"
     if key.endswith("_rad"):
         return f"{math.degrees(value):.2f} deg"
     if "ratio" in key:
         return f"{value:.3f} : 1"
-    if key.endswith("share"):
+    if key.endswith("share") or "_share_" in key:
         return f"{value * 100:.0f} %"
     if key.endswith("residual"):
         return f"{value:.1e}"
@@ -135,6 +140,44 @@ FIXED_RATIO_GROUPS = (
            ("effective_inertia_kg_m2", "inertia at the driver")),
     _group("check", ("energy_balance_residual", "energy balance residual (relative)")),
 )
+
+
+GEARBOX_GROUPS = (
+    _group("speeds", ("common_top_speed_mps", "top speed both reach"),
+           ("gearbox_time_to_common_speed_s", "gearbox reaches it at"),
+           ("locked_from_speed_mps", "both drives locked from")),
+    _group("gearbox", ("gearbox_launch_speed_rpm", "launch clutch holds the engine at"),
+           ("gearbox_shift_speed_rpm", "upshifts at"),
+           ("gearbox_time_to_10_mps_s", "0 - 10 m/s (22 mph)")),
+    _group("engine in its power band, share of the speed range",
+           ("power_band_low_rpm", "band from (95 % of peak)"), ("power_band_high_rpm", "band to"),
+           ("cvt_power_band_share", "CVT"), ("gearbox_power_band_share", "gearbox"),
+           ("cvt_power_band_share_locked", "CVT, once locked"),
+           ("gearbox_power_band_share_locked", "gearbox, once locked"),
+           ("gearbox_power_band_share_time", "gearbox, share of the run's time")),
+    _group("mean power at the ground over the speed range",
+           ("cvt_mean_ground_power_kw", "CVT (quasi-static)"),
+           ("gearbox_mean_ground_power_kw", "gearbox (steady)"),
+           ("gearbox_mean_wheel_power_dynamic_kw", "gearbox (in the run)"),
+           ("cvt_mean_ground_power_locked_kw", "CVT, once locked"),
+           ("gearbox_mean_ground_power_locked_kw", "gearbox, once locked")),
+)
+
+
+def label_of(key: str) -> str:
+    """The row label of a summary key in the groups above (the key itself if none)."""
+    for groups in (SHIFT_CURVE_GROUPS, SIMULATION_GROUPS):
+        for _, rows in groups:
+            for row_key, label in rows:
+                if row_key == key:
+                    return label
+    return key
+
+
+def format_value(key: str, value) -> str:
+    """A summary value as text in its unit, ``-`` when there is none."""
+    text = _format(key, value)
+    return "-" if text is None else text
 
 
 def print_summary(console, title: str, summary: dict, groups, bands=None) -> None:
