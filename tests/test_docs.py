@@ -230,6 +230,17 @@ def test_no_text_meant_for_the_team(page):
         assert not TEAM_TEXT.search(line), f"{page_id(page)}:{number}: {line.strip()}"
 
 
+def test_no_text_meant_for_the_team_in_what_ships():
+    """Docstrings, examples and catalogues that ship name no folder of the team's, no brief
+    and no machine (the thesis is cited as docs/thesis.md)."""
+    package = REPO / "src" / "cvtlab"
+    shipped = [p for p in package.rglob("*") if p.suffix in (".py", ".toml", ".md", ".csv")]
+    assert len(shipped) > 50
+    for path in shipped:
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            assert not TEAM_TEXT.search(line), f"{path.relative_to(REPO)}:{number}: {line}"
+
+
 LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
 
 

@@ -6,7 +6,7 @@ N*m, W, kg*m^2; efficiency dimensionless); callers convert with ``.to()``. A bar
 number for a dimensional argument raises :class:`~cvtlab.errors.UnitError`
 naming the argument.
 
-Numbers are the thesis's (``seed/000_70f30f007db9a2c1.txt``): section 3.3 lists
+Numbers are the thesis's (docs/thesis.md): its section 3.3 lists
 eqs 10-16, some printed earlier (sections 2.1.1, 2.2.3) as eqs 1-4; section
 4.2.1 works a sample of each. Errors in the print are in each function's Notes.
 

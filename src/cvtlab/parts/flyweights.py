@@ -18,7 +18,7 @@ bodies in the meridional (axial, radial) plane: with the arm's base line ``u`` a
 with first/second moments ``S``, ``I`` about the pivot. Without second moments the arm
 is a point mass at its c.g. (its own, angle-dependent inertia about the c.g. neglected).
 
-The thesis (seed ``000_70f30f007db9a2c1.txt``, section 2.2.3: "Contact Angle",
+The thesis (docs/thesis.md; its section 2.2.3: "Contact Angle",
 "Engagement Phase", "Transition Phase", "Shift Curve Phase", Figures 15/16) describes
 the same force in lever form: the contact angle of the roller on the cam decides how
 much of the centrifugal force ``m r omega^2`` becomes shift force;
