@@ -179,3 +179,52 @@ def test_the_compare_table_is_labelled_and_in_units(capsys):
     assert code == 0 and "held shift speed" in out and "shift_out_speed_rpm" not in out
     assert "+111 rpm" in out  # the steeper helix holds 111 rpm higher (2954 -> 3066 rpm)
     assert "points" in out  # a share's difference, in percentage points
+
+
+# --- plots -------------------------------------------------------------------------------
+
+def test_plots_read_as_their_issue_asked():
+    """belt.png: one speed axis; the held-shift label over the middle of the shift; overlays
+    in colours no phase uses and apart from each other; a logged run's engine and wheel in
+    different colours."""
+    pytest.importorskip("matplotlib")
+    import matplotlib.colors as mcolors
+
+    import cvtlab
+    from cvtlab.api import shift_curve
+    from cvtlab.examples import example_logs
+    from cvtlab.io.logs import read_log
+    from cvtlab.plotting.shift_curve import PHASE_COLORS, plot_belt, plot_shift_curve
+
+    setup = cvtlab.example(EXAMPLE)
+    curve = shift_curve(setup)
+    top, bottom = plot_belt(curve).axes
+    assert top.get_xlim() == bottom.get_xlim()
+    back = shift_curve(setup, direction="down")
+    other = shift_curve(cvtlab.example(EXAMPLE, ["secondary.helix_angle=34 deg"]))
+    ax = plot_shift_curve(curve, overlays=[back, other], labels=["backshift", "B"]).axes[0]
+    label = next(t for t in ax.texts if t.get_text().startswith("held shift"))
+    shifting = curve["phase"] == "shift"
+    v = curve["vehicle_speed_mps"][shifting] / 0.44704
+    assert label.xy[0] == pytest.approx(0.5 * (v.min() + v.max()))
+    phases = {mcolors.to_hex(c) for c in PHASE_COLORS.values()}
+    dashed = [mcolors.to_hex(line.get_color()) for line in ax.lines
+              if line.get_label() in ("backshift", "B")]
+    assert len(dashed) == 2 and len(set(dashed)) == 2 and not set(dashed) & phases
+    log = read_log(example_logs() / "8-6-24-tune1-2.log")
+    run = cvtlab.simulate(setup, "launch", duration=6.0)
+    rpm_axes = run.plot(overlays=[log], labels=["measured"]).axes[0]
+    colours = {line.get_label(): mcolors.to_hex(line.get_color()) for line in rpm_axes.lines}
+    assert colours["measured: engine"] != colours["measured: wheel"]
+
+
+def test_a_run_compared_with_a_log_lasts_as_long_as_the_log(tmp_path, capsys):
+    from cvtlab.examples import example_logs
+    from cvtlab.io.logs import read_log
+
+    log = example_logs() / "8-6-24-tune1-2.log"
+    length = float(read_log(log)["time_s"][-1])
+    code, out, _ = _run(["simulate", EXAMPLE, "--compare-log", str(log), "--json"], capsys)
+    assert code == 0
+    assert json.loads(out)["meta"]["duration_s"] == pytest.approx(length, abs=0.01)
+    assert length < 10.0  # the log's launch window (5.46 s), not the default 30 s
