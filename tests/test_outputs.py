@@ -120,7 +120,9 @@ def test_demo_on_a_full_disk_leaves_no_half_filled_folder(tmp_path, capsys, monk
 
     monkeypatch.setattr(Path, "write_text", fills_up)
     assert main(["demo", "-o", str(tmp_path / "demo")]) == 2
-    assert "disk is full" in capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())
+    # the message names the file in the folder asked for, not the hidden staging folder
+    assert "disk is full" in err and f"{tmp_path / 'demo'}/" in err and "/.demo." not in err
     assert list(tmp_path.iterdir()) == []  # no target, no staging folder
 
 

@@ -161,7 +161,10 @@ def atomic_folder(path: str | os.PathLike, option: str | None = None) -> Iterato
     except OSError as exc:
         raise _os_error(exc, target) from None
     try:
-        yield staging
+        try:
+            yield staging
+        except OutputError as exc:  # name the file the user asked for, not the staging one
+            raise OutputError(str(exc).replace(str(staging), str(target))) from None
         mode = _new_file_mode()
         try:
             target.mkdir(exist_ok=True)
