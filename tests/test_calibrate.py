@@ -4,7 +4,7 @@ predictions for other tunes, the written record, and the command.
 References:
 - A simulated "log" with known parameters and added noise (seeded) is the independent truth
   for the recovery test; the tolerance is 3 standard errors and 5 % of the true value.
-- /work/shared/validation/terps-2024 (bundled as cvtlab.examples.example_logs()): nine
+- <repo>/../shared/validation/terps-2024 (bundled as cvtlab.examples.example_logs()): nine
   measured runs of two tunes; issue 10's targets on each tune's mean over its runs: every
   CVT-ratio bin within 60 rpm (bin 1 the documented exception), held shift (ratio 1-3)
   within 40 rpm, time to 300 wheel rpm from the first movement within 0.1 s and slower for

@@ -1,12 +1,12 @@
 """Fixed-ratio rigid-body solver (thesis sections 3.2.3 and 4.2.2).
 
 Sources:
-- thesis = /work/shared/seed/000_70f30f007db9a2c1.txt, sections 3.2.3
+- thesis = <repo>/../shared/seed/000_70f30f007db9a2c1.txt, sections 3.2.3
   ("Building the Model": three MSC Adams models at low 4:1, 1:1 and high
   ratio, a motor applying a constant 100 lb·ft to the driver, non-slipping
   belt) and 4.2.2 ("Graphical Results": low model settles at driver 153 rpm,
   driven 38.25 rpm).
-- /work/shared/validation/README.md, case 1 (the same numbers).
+- <repo>/../shared/validation/README.md, case 1 (the same numbers).
 - Closed forms: a first-order linear ODE J dw/dt = T - c w has
   w(t) = (T/c)(1 - exp(-c t / J)); a non-slipping belt at ratio R reflects
   J_s as J_s / R^2 and c (on the driven shaft) as c / R^2.

@@ -1,15 +1,15 @@
 """Tests of cvtlab.parts.ramp and cvtlab.parts.flyweights (primary flyweight force models).
 
 Sources (cited per test):
-- DESIGN = /work/shared/DESIGN.md, "Physics" -> Primary: F_fw = (1/2) w^2 dJ/ds.
-- TERPS = /work/shared/validation/terps-2024/README.md: Gaged GX9 primary (4 arms, arm
+- DESIGN = <repo>/../shared/DESIGN.md, "Physics" -> Primary: F_fw = (1/2) w^2 dJ/ds.
+- TERPS = <repo>/../shared/validation/terps-2024/README.md: Gaged GX9 primary (4 arms, arm
   33.02 mm, pivot radius 41.877 mm, roller 6.35 mm, cage 65.231 mm, ramp offset 37.878 mm,
   ramp h(x) = 17.5 -> 16.475 mm linear over 0..5 mm then 0.01 x^2 - 0.805 x + 20.25 mm),
   the team's linkage convention, tunes.csv (m_fly = 536 g for all arms), 60 lbf/in
   spring, free 3 in, installed 1.875 in.
-- CINDER = /work/shared/peers/cinder-cvt/reference_b.json ("fixed_pivot_roller_flyweight",
+- CINDER = <repo>/../shared/peers/cinder-cvt/reference_b.json ("fixed_pivot_roller_flyweight",
   numbers only) and reference_b_summary.csv (primary clamp at given rpm and shift).
-- THESIS = /work/shared/seed/000_70f30f007db9a2c1.txt, section 2.2.3 (contact angle,
+- THESIS = <repo>/../shared/seed/000_70f30f007db9a2c1.txt, section 2.2.3 (contact angle,
   engagement/transition/shift-curve phases, "twenty-five thousandths of an inch off the cam
   can change engine speeds by as much as 500 RPMs"), flyweight mass 0.12 lb.
 

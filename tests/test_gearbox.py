@@ -1,7 +1,7 @@
 """N-speed gearbox vs the CVT (thesis section 2.1.2, Figures 11-12).
 
 Sources:
-- thesis = /work/shared/seed/000_70f30f007db9a2c1.txt, section 2.1.2 ("Why Snowmobiles
+- thesis = <repo>/../shared/seed/000_70f30f007db9a2c1.txt, section 2.1.2 ("Why Snowmobiles
   Use CVTs"): a 4-speed gearbox climbs each gear line past the power peak and drops at
   each shift, "the engine spends very little time on the power peak", with "a delay
   between gears where there is no power being transferred"; the CVT holds the engine on

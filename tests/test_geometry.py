@@ -1,6 +1,6 @@
 """Tests of cvtlab.geometry (exact open-belt geometry).
 
-Reference values come from /work/shared/validation/README.md, case 2 ("Belt geometry
+Reference values come from <repo>/../shared/validation/README.md, case 2 ("Belt geometry
 with all inputs given (public Baja model notes)"), cited per value below. Every tolerance
 is explicit; for a reference printed with n significant digits the tolerance is half a unit
 in its last printed digit.

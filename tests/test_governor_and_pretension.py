@@ -4,7 +4,7 @@ References (independent calculations written here):
 - governor: torque fraction 1 - x^p, x = depth into the band below the no-load speed
   (cvtlab.parts.engine.Engine.torque docstring; REPORT of the 2024 log study);
 - pretension: twist = (hole - zero) x pitch, the Gaged comment in
-  /work/shared/validation/terps-2024/README.md: hole n = (0.5 + (n - 4)) x 24 deg.
+  <repo>/../shared/validation/terps-2024/README.md: hole n = (0.5 + (n - 4)) x 24 deg.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Sources and references:
 - DESIGN.md "Physics: Dynamics, Losses" and the fidelity ladder ("a slow time-domain run must
   approach the quasi-static curve"; "engine work = kinetic energy + losses").
-- /work/shared/validation/terps-2024/README.md: the measured Baja launches ("belt grabs near
+- <repo>/../shared/validation/terps-2024/README.md: the measured Baja launches ("belt grabs near
   2600-2700 rpm; the engine then holds about 3000 rpm while the ratio falls from about 3.7 to
   about 0.8 over ~5 s; the wheels reach about 300 rpm ~2.0 s after they start to turn").
   Printed next to the model, not asserted (calibration is a later issue).
