@@ -100,6 +100,14 @@ def test_idle_at_or_above_the_governed_speed_is_refused(capsys):
     assert "(got '5000 rpm')" in err
 
 
+def test_fixed_ratio_options_are_named_as_typed(capsys):
+    code, _, err = _run(["fixed-ratio", "thesis-arctic-cat-2004", "--ratio", "-1"], capsys)
+    assert code == 2 and "--ratio" in err and "(got '-1')" in err
+    code, _, err = _run(["fixed-ratio", "thesis-arctic-cat-2004", "--equilibrium-speed",
+                         "153 rpm"], capsys)
+    assert code == 2 and "--equilibrium-speed" in err and "--torque" in err
+
+
 def test_a_scenario_without_its_required_option_names_it(capsys):
     for scenario, option in (("cruise", "--speed"), ("throttle", "--throttle-table")):
         code, _, err = _run(["simulate", EXAMPLE, "--scenario", scenario], capsys)

@@ -184,11 +184,21 @@ def run_fixed_ratio(args) -> int:
     if equilibrium is not None and damping is not None:
         raise SetupError("give --driven-damping or --equilibrium-speed, not both",
                          file="command line", key="--equilibrium-speed")
+    if equilibrium is not None and torque is None:
+        raise SetupError("an equilibrium speed needs a constant engine torque: add --torque, "
+                         'e.g. --torque "100 lbf*ft"', file="command line",
+                         key="--equilibrium-speed", value=args.equilibrium_speed)
     check_output(args.plot, (".png", ".html"), "--plot")
     check_output(args.csv, (".csv",), "--csv")
-    result = fixed_ratio(setup, args.ratio, torque=torque, duration=duration,
-                         driven_damping=damping or 0.0, equilibrium_speed=equilibrium,
-                         include_vehicle=not args.no_vehicle)
+    try:
+        result = fixed_ratio(setup, args.ratio, torque=torque, duration=duration,
+                             driven_damping=damping or 0.0, equilibrium_speed=equilibrium,
+                             include_vehicle=not args.no_vehicle)
+    except SetupError as exc:
+        if exc.key != "ratio":
+            raise
+        raise SetupError(exc.detail, file="command line", key="--ratio",
+                         value=args.ratio) from None
     if args.csv:
         result.to_csv(args.csv)
     if args.plot:
