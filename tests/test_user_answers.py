@@ -65,6 +65,17 @@ def test_errors_show_values_in_units_not_si_floats(override, shown, capsys):
     assert "(got 0." not in err and "(got 2." not in err and " 0 m;" not in err
 
 
+def test_a_model_error_about_a_set_field_names_the_option_and_the_typed_value(capsys):
+    """Errors found when the model is built (not by the part) used to show the SI value and
+    no option: "primary.flyweight_second_moment: ... (got '5.85279e-06 kg*m^2')"."""
+    code, _, err = _run(["check", EXAMPLE, "--set",
+                         "primary.flyweight_second_moment=0.02 lb*in^2"], capsys)
+    assert code == 2 and "--set: primary.flyweight_second_moment" in err
+    assert "(got '0.02 lb*in^2')" in err and "0.02 lb*in^2)" in err  # the message's too
+    code, _, err = _run(["compare", EXAMPLE, "--set-b", "secondary.helix_angle=5 deg"], capsys)
+    assert code == 2 and "--set-b: secondary.helix_angle" in err and "self-locks" in err
+
+
 def test_a_setup_file_error_shows_the_value_as_written(car, capsys):
     setup, _ = car
     text = setup.read_text(encoding="utf-8")

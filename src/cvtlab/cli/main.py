@@ -76,7 +76,7 @@ def main(argv=None) -> int:
         with _warnings_as_lines():
             return args.func(args) or EXIT_OK
     except CvtError as exc:
-        _print_error(str(_as_typed(exc)))
+        _print_error(str(_as_typed(exc, args)))
         return EXIT_USER
     except KeyboardInterrupt:
         _print_error("interrupted")
@@ -92,15 +92,21 @@ def main(argv=None) -> int:
         return EXIT_INTERNAL
 
 
-def _as_typed(exc):
-    """A setup error whose value is an SI float shows it in its field's unit."""
+def _as_typed(exc, args):
+    """A setup error about a field the command line set shows the value as typed and names
+    the option; one whose value is an SI float shows it in its field's unit."""
     from cvtlab.errors import SetupError
 
-    if isinstance(exc, SetupError) and isinstance(exc.value, float):
-        from cvtlab.io.fields import as_typed
+    if not isinstance(exc, SetupError) or not exc.key:
+        return exc
+    from cvtlab.io.fields import as_typed
 
-        return as_typed(exc, exc.file)
-    return exc
+    for option, attribute in (("--set", "overrides"), ("--set-b", "overrides_b")):
+        for item in getattr(args, attribute, None) or ():
+            key, _, value = str(item).partition("=")
+            if key.strip() == exc.key:
+                return as_typed(exc, exc.file or option, {exc.key: value.strip()})
+    return as_typed(exc, exc.file) if isinstance(exc.value, float) else exc
 
 
 @contextlib.contextmanager

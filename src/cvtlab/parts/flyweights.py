@@ -40,6 +40,9 @@ from cvtlab.errors import SetupError
 from cvtlab.numerics import CubicHermite, Pchip
 from cvtlab.parts.ramp import RampProfile, circular_segment, linear_segment, solve_roller_contact
 
+#: kg*m^2 per lb*in^2 (the thesis's SolidWorks unit).
+LB_IN2 = POUND * INCH**2
+
 
 @dataclass(frozen=True, eq=False)
 class FlyweightTable:
@@ -231,8 +234,9 @@ def arm_moments(mass, cg_distance, cg_angle, first_moment, second_moment):
     # (parallel axes, Cauchy-Schwarz); less is no rigid body
     if iuu < su * su / mass * (1.0 - 1e-9):
         raise SetupError(
-            f"the second moment along the arm, {iuu:.4g} kg*m^2, is less than a point mass "
-            f"at the c.g. gives ({su * su / mass:.4g} kg*m^2 = m d^2): no body has that; "
+            f"the second moment along the arm, {iuu:.4g} kg*m^2 ({iuu / LB_IN2:.4g} lb*in^2), "
+            f"is less than a point mass at the c.g. gives ({su * su / mass:.4g} kg*m^2 = "
+            f"{su * su / mass / LB_IN2:.4g} lb*in^2 = m d^2): no body has that; "
             "give the moment about the pivot (parallel axes: I_cg + m d^2)",
             key="primary.flyweight_second_moment", value=f"{iuu:.6g} kg*m^2")
     return float(su), float(sv), iuu, ivv, iuv
