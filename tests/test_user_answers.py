@@ -2,8 +2,9 @@
 that name the file, line, option and the value as typed (never an SI float), runs whose
 surprising answers come with a warning saying why, and summaries in a tuner's words.
 
-Each test here failed on the code before its fix (main at a77b38e), except the plot and
-log-length tests, which guard the earlier fix of those items (8ee58bd) that had no test.
+Each test here failed on the code before its fix (main at a77b38e), except the plot,
+log-length and terminal-summary tests, which guard earlier fixes of those items (8ee58bd,
+2b9b85d, c7d0844) that had no test.
 """
 
 from __future__ import annotations
@@ -180,6 +181,30 @@ def test_the_top_ratio_is_reported_only_where_the_vehicle_gets_there():
 
 
 # --- summaries in a tuner's words ---------------------------------------------------------
+
+@pytest.mark.parametrize("argv, groups, json_only", [
+    (["simulate", EXAMPLE, "--duration", "10 s"], ("launch", "shift", "performance",
+                                                  "end of the run"), "held_shift_band"),
+    (["shift-curve", EXAMPLE], ("engagement", "shift", "top speed", "power band", "belt"),
+     "held_shift_definition"),
+    (["fixed-ratio", "thesis-arctic-cat-2004", "--ratio", "2.5"], ("equilibrium", "spin-up"),
+     "driver_work_j"),
+])
+def test_terminal_summaries_show_what_a_tuner_reads(argv, groups, json_only, capsys):
+    """Grouped, labelled, every speed in m/s with mph, nothing unreached (None, -inf), no raw
+    tuples or internal rows; every key still in --json (guards 2b9b85d / c7d0844)."""
+    code, out, _ = _run(argv, capsys)
+    assert code == 0
+    lines = out.splitlines()
+    for group in groups:
+        assert any(line.strip("│ ").strip() == group for line in lines), group
+    for bad in ("None", "inf", "nan", "held_shift_band", "controller_integral", "(0.", "_rpm",
+                "_mps"):
+        assert bad not in out, bad
+    assert all("mph)" in line for line in lines if " m/s " in line)
+    code, out, _ = _run([*argv, "--json"], capsys)
+    assert json_only in json.loads(out)["summary"]
+
 
 def test_the_gearbox_summary_is_grouped_and_in_units(capsys):
     code, out, _ = _run(["gearbox", EXAMPLE], capsys)
