@@ -79,7 +79,7 @@ def main(argv=None) -> int:
         with _warnings_as_lines():
             return args.func(args) or EXIT_OK
     except CvtError as exc:
-        _print_error(str(exc))
+        _print_error(str(_as_typed(exc, args)))
         return EXIT_USER
     except KeyboardInterrupt:
         _print_error("interrupted")
@@ -95,6 +95,23 @@ def main(argv=None) -> int:
         return EXIT_INTERNAL
 
 
+def _as_typed(exc, args):
+    """A setup error about a field the command line set shows the value as typed and names
+    the option; one whose value is an SI float shows it in its field's unit."""
+    from cvtlab.errors import SetupError
+
+    if not isinstance(exc, SetupError) or not exc.key:
+        return exc
+    from cvtlab.io.fields import as_typed
+
+    for option, attribute in (("--set", "overrides"), ("--set-b", "overrides_b")):
+        for item in getattr(args, attribute, None) or ():
+            key, _, value = str(item).partition("=")
+            if key.strip() == exc.key:
+                return as_typed(exc, exc.file or option, {exc.key: value.strip()})
+    return as_typed(exc, exc.file) if isinstance(exc.value, float) else exc
+
+
 @contextlib.contextmanager
 def _warnings_as_lines():
     """Print cvtlab's warnings as ``warning: ...`` lines on stderr (no source path)."""
@@ -107,12 +124,13 @@ def _warnings_as_lines():
         try:
             yield
         finally:
-            others = []
+            others, printed = [], set()
             for item in seen:
-                if issubclass(item.category, CvtWarning):
-                    _print_warning(str(item.message))
-                else:
+                if not issubclass(item.category, CvtWarning):
                     others.append(item)
+                elif str(item.message) not in printed:  # check runs a curve and a launch
+                    printed.add(str(item.message))
+                    _print_warning(str(item.message))
     for item in others:
         warnings.warn_explicit(item.message, item.category, item.filename, item.lineno)
 
