@@ -151,8 +151,8 @@ def simulation_figure(result, *, shift_curve=None, overlays=(), labels=(), title
 def belt_outline(primary_radius: float, secondary_radius: float, center_distance: float,
                  points: int = 61) -> tuple[np.ndarray, np.ndarray]:
     """The pitch line of an open belt round two pulleys (primary at the origin, secondary at
-    ``(center_distance, 0)``): the wrap arcs joined by the straight spans (DESIGN.md's
-    gamma = asin((r_s - r_p) / C)).
+    ``(center_distance, 0)``): the wrap arcs joined by the straight spans (the open-belt
+    angle gamma = asin((r_s - r_p) / C), docs/physics.md).
 
     Examples
     --------

@@ -36,7 +36,7 @@ def run_app(args) -> int:
     app = create_app(load(spec, args.overrides), label=spec, db=args.db)
     if args.host not in LOOPBACK:
         console.print(f"[bold yellow]warning:[/] listening on {args.host}: anyone who can "
-                      "reach this machine can use the app (it has no login)")
+                      "reach this computer can use the app (it has no login)")
     console.print(f"cvtlab app on http://{args.host}:{args.port}/ (Ctrl-C to stop)")
     try:
         app.run(host=args.host, port=args.port, debug=False)
@@ -55,7 +55,7 @@ def register(sub) -> None:
     add_set(p)
     p.add_argument("--port", type=_check_port, default=8050, help="port (default 8050)")
     p.add_argument("--host", default="127.0.0.1",
-                   help="address to listen on (default 127.0.0.1: this machine only)")
+                   help="address to listen on (default 127.0.0.1: this computer only)")
     p.add_argument("--db", metavar="PATH|URL",
                    help="logbook: an SQLite file or a postgresql:// URL (default: the "
                         "cvtlab log default file)")

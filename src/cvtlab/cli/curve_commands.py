@@ -90,11 +90,11 @@ def _compare_curves(args, specs):
 
 def _difference(key: str, value) -> str:
     """A difference of two summary values in the key's unit, with its sign."""
-    from cvtlab.cli.display import format_value
+    from cvtlab.cli.display import format_cell
 
     if ("share" in key) and value is not None:
         return f"{value * 100:+.0f} points"
-    text = format_value(key, value)
+    text = format_cell(key, value)
     return text if value is None or value < 0 or key.endswith("residual") else "+" + text
 
 
@@ -125,11 +125,11 @@ def run_compare(args) -> int:
     for name in names[1:]:
         table.add_column(f"{name} - A", justify="right")
 
-    from cvtlab.cli.display import format_value, label_of
+    from cvtlab.cli.display import format_cell, label_of
 
     for row in rows:
         key = row["metric"]
-        table.add_row(label_of(key), *(format_value(key, v) for v in row["values"]),
+        table.add_row(label_of(key), *(format_cell(key, v) for v in row["values"]),
                       *(_difference(key, d) for d in row["differences"]))
     console.print(table)
     if args.plot:

@@ -180,9 +180,9 @@ def label_of(key: str) -> str:
     return key
 
 
-def format_value(key: str, value) -> str:
-    """A summary value as text in its unit, ``-`` when there is none."""
-    text = _format(key, value)
+def format_cell(key: str, value) -> str:
+    """A summary value as text in its unit, ``-`` when there is none (a table cell)."""
+    text = format_value(key, value)
     return "-" if text is None else text
 
 

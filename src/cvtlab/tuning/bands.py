@@ -41,7 +41,6 @@ import numpy as np
 from cvtlab.errors import SetupError
 from cvtlab.io.calibration_record import Covariance, read_covariance
 
-
 #: the longest difference step, as a fraction of the parameter's physical range
 STEP_OF_RANGE = 0.05
 
