@@ -150,3 +150,70 @@ def test_latin_hypercube_draws_scipys_points():
     for count, dimensions, seed in ((1, 1, 0), (7, 3, 42), (10000, 4, 0)):
         expected = qmc.LatinHypercube(d=dimensions, seed=seed).random(count)
         np.testing.assert_array_equal(latin_hypercube(count, dimensions, seed), expected)
+
+
+def test_sensitivity_per_preload_hole_moves_the_hole_of_a_hole_setup():
+    """The Baja car gives its pretension as hole 6 (the twist derived from it): the preload
+    row varies the hole, one whole hole either side, and agrees with the test's own central
+    difference of full runs at holes 5 and 7 (setups rebuilt from text overrides)."""
+    setup = cvtlab.example("baja-gx9-ch440")
+    hole = setup.secondary.torsion_preload_hole
+    assert hole == 6
+    table = cvtlab.sensitivity(setup, distance="200 ft", bands=False)
+    per_hole = table.per_unit("secondary.torsion_preload", "held_shift_speed_rpm")
+    assert abs(per_hole) > 10.0  # a hole moves the held shift by tens of rpm
+    row = list(table["knob"]).index("secondary.torsion_preload_hole")
+    assert table["unit"][row] == "per preload hole" and table["step_si"][row] == 1.0
+    sides = [override_setup(setup, [f"secondary.torsion_preload_hole={h}"])
+             for h in (hole + 1, hole - 1)]
+    assert sides[0].secondary.torsion_preload - sides[1].secondary.torsion_preload == \
+        pytest.approx(2 * setup.secondary.torsion_hole_pitch)
+    held = [float(cvtlab.shift_metrics(s)["held_shift_speed_rpm"][0]) for s in sides]
+    top = [cvtlab.shift_curve(s).summary["top_vehicle_speed_mps"] for s in sides]
+    drag = [cvtlab.simulate(s, "drag", distance="200 ft").summary["elapsed_time_s"]
+            for s in sides]
+    # the table's entries against the test's own differences; tolerances as for the
+    # other knobs (the held shift is a weighted median over travel nodes: 0.05 rpm)
+    assert per_hole == pytest.approx((held[0] - held[1]) / 2, abs=0.05)
+    assert table.per_unit("secondary.torsion_preload_hole", "top_vehicle_speed_mps") == \
+        pytest.approx((top[0] - top[1]) / 2, abs=1e-6)
+    assert table.per_unit("secondary.torsion_preload_hole", "drag_time_s") == \
+        pytest.approx((drag[0] - drag[1]) / 2, abs=2e-3)
+
+
+def test_tune_sweep_and_advice_move_the_hole_of_a_hole_setup():
+    from cvtlab.tuning.advise import _curve_slope
+    from cvtlab.tuning.knobs import knob_key
+
+    setup = cvtlab.example("baja-gx9-ch440")
+    key = knob_key("secondary.torsion_preload", setup)
+    assert key == "secondary.torsion_preload_hole"
+    # the bare knob is the hole: whole holes, written as a hole
+    result = cvtlab.tune(setup, ["held_shift=3050 rpm +- 20 rpm"],
+                         vary=["secondary.torsion_preload"], verify=1)
+    assert result.summary["varied"] == [key]
+    (chosen,) = result.summary["chosen_overrides"]
+    assert chosen.startswith(f"{key}=") and float(chosen.split("=")[1]).is_integer()
+    assert result.setup.secondary.torsion_preload_hole == int(chosen.split("=")[1]) != 6
+    # a twist range on a hole setup snaps to the setup's own holes and is written as one
+    twist = cvtlab.tune(setup, ["held_shift=3050 rpm +- 20 rpm"],
+                        vary=["secondary.torsion_preload=40..120 deg"], verify=1)
+    assert twist.summary["chosen_overrides"] == [chosen]
+    # a sweep's quasi-static and time-domain metrics both move with the hole
+    swept = cvtlab.sweep(setup, [f"{key}=5..7"], time_domain=True)
+    assert list(swept[key]) == [5.0, 6.0, 7.0]
+    for name in ("held_shift_speed_rpm", "time_domain_held_shift_speed_rpm"):
+        assert np.all(np.diff(swept[name]) > 5.0), name
+    own = override_setup(setup, [f"{key}=7"])
+    assert swept["held_shift_speed_rpm"][2] == pytest.approx(
+        float(cvtlab.shift_metrics(own)["held_shift_speed_rpm"][0]), abs=0.5)
+    # the twist itself, given as a range, is varied as a twist on every tier
+    turned = cvtlab.sweep(setup, ["secondary.torsion_preload=40..80 deg step 40"],
+                          time_domain=True)
+    assert np.diff(turned["time_domain_held_shift_speed_rpm"])[0] > 5.0
+    with pytest.raises(cvtlab.SetupError, match="not both"):
+        cvtlab.sweep(setup, [f"{key}=5..7", "secondary.torsion_preload=40..80 deg step 40"])
+    with pytest.raises(cvtlab.SetupError, match="whole number"):
+        cvtlab.sweep(setup, [f"{key}=5..7 step 0.5"])
+    # advice's backshift slope per hole is the hole's, not a twist the hole overrides
+    assert abs(_curve_slope(setup, key, "top_speed_engine_rpm", "15 %")) > 1.0

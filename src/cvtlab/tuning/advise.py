@@ -16,11 +16,12 @@ a simulation are judged alike. The findings (thesis section 2.2.3 and Figure 13)
 Each recommendation follows the thesis's rules: the driving clutch sets engine speed
 (flyweights, spring pretension for engagement); the spring rate straightens the shift (a
 stiffer spring if the rpm drops during the shift, softer if it rises); the helix for the
-shift and the backshift; the torsion pretension for the backshift. Each is quantified by the
-model: the sensitivity of the metric per tuner unit (central differences of full runs on
-the quasi-static model), so the advice reads "-3.5 g on each arm lowers the held shift by
-200 rpm". Where the model's sensitivity has the other sign than the rule of thumb, or another
-part moves the metric far more per unit, the advice says so.
+shift and the backshift; the torsion pretension for the backshift (its hole, on a setup
+that gives one). Each is quantified by the model: the sensitivity of the metric per tuner
+unit (central differences of full runs on the quasi-static model), so the advice reads
+"-3.5 g on each arm lowers the held shift by 200 rpm". Where the model's sensitivity has the
+other sign than the rule of thumb, or another part moves the metric far more per unit, the
+advice says so.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ import numpy as np
 from cvtlab.constants import INCH, LBF, MPH, RPM
 from cvtlab.results import Result
 from cvtlab.tuning.evaluate import curve_metrics, quasi_static
-from cvtlab.tuning.knobs import KNOBS, tuned_setup, value_of
+from cvtlab.tuning.knobs import HOLE_KEY, KNOBS, knob_key, tuned_setup, value_of
 
 IDLE_MARGIN_RPM = 300.0
 HELD_TOLERANCE_RPM = 50.0
@@ -144,6 +145,8 @@ def _units(key: str, count: float) -> str:
         return f"{math.degrees(amount):+.1f} deg of helix"
     if key == "secondary.torsion_preload":
         return f"{count:+.1f} preload holes ({math.degrees(amount):+.0f} deg)"
+    if key == HOLE_KEY:
+        return f"{count:+.1f} preload holes"
     if key == "primary.spring_installed_length":
         shims = -amount / INCH
         return (f"{shims:.3f} in of shims" if shims >= 0 else
@@ -391,7 +394,7 @@ def _backshift(findings, setup, band_low, band_high, grade):
         return climb
     delta = (band_low + 100.0 if climb < band_low else band_high - 100.0) - climb
     options, notes = [], []
-    for key in ("secondary.helix_angle", "secondary.torsion_preload"):
+    for key in ("secondary.helix_angle", knob_key("secondary.torsion_preload", setup)):
         if value_of(setup, key) is None:
             continue
         slope = _curve_slope(setup, key, "top_speed_engine_rpm", grade)

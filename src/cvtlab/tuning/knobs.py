@@ -14,6 +14,13 @@ nothing at all (``"primary.flyweight_mass"``: the knob's default range about the
 value). A key that is not a knob still sweeps (a model is built per value), so
 ``engine.altitude`` works as an axis as soon as the setup has that field.
 
+A setup that sets its torsion pretension by hole (``secondary.torsion_preload_hole``, the
+twist derived from it: :attr:`cvtlab.parts.secondary.Secondary.DERIVED_FIELDS`) is tuned by
+the hole: the knob ``secondary.torsion_preload`` is then ``secondary.torsion_preload_hole``
+(:func:`knob_key`), one whole hole a unit. A twist written with a range on such a setup is
+varied as a twist, the hole dropped (as ``--set secondary.torsion_preload=...`` does), on
+every tier alike (:func:`tuned_setup`).
+
 >>> import cvtlab
 >>> setup = cvtlab.example("baja-gx9-ch440")
 >>> axis = parse_axis("secondary.helix_angle=24..42 deg step 2", setup)
@@ -67,6 +74,8 @@ KNOBS = {k.key: k for k in (
          "helix angle: shift and backshift (thesis 2.2.3)"),
     Knob("secondary.torsion_preload", "angle", "deg", TORSION_HOLE, "per preload hole",
          TORSION_HOLE, "torsion spring pretension (hole): backshift"),
+    Knob("secondary.torsion_preload_hole", "dimensionless", "", 1.0, "per preload hole", 1.0,
+         "torsion spring pretension hole (a whole number): backshift"),
     Knob("secondary.torsion_rate", "torsion_stiffness", "lbf*in/deg", 0.1 * LBF_IN_PER_DEG,
          "per 0.1 lbf*in/deg", 0.05 * LBF_IN_PER_DEG, "secondary spring torsion rate"),
     Knob("secondary.spring_rate", "stiffness", "lbf/in", 5 * LBF_PER_IN, "per 5 lbf/in",
@@ -79,8 +88,32 @@ DRIVING_CLUTCH = ("primary.flyweight_mass", "primary.spring_rate",
                   "primary.spring_installed_length")
 
 
+TWIST_KEY = "secondary.torsion_preload"
+HOLE_KEY = "secondary.torsion_preload_hole"
+
+
+def uses_hole(setup) -> bool:
+    """Whether ``setup`` sets its torsion pretension by hole (the twist derived from it)."""
+    return getattr(setup.secondary, "torsion_preload_hole", None) is not None
+
+
+def knob_key(key: str, setup) -> str:
+    """The key a tuner's knob varies on ``setup``: ``secondary.torsion_preload`` is the
+    hole (``secondary.torsion_preload_hole``) on a setup that gives one, else ``key``."""
+    return HOLE_KEY if key == TWIST_KEY and uses_hole(setup) else key
+
+
+def hole_twist(setup, hole):
+    """The twist (SI) of pretension hole(s) ``hole`` on a hole setup (the part's own rule,
+    :meth:`cvtlab.parts.secondary.Secondary._set_pretension`; continuous in ``hole``)."""
+    secondary = setup.secondary
+    return ((np.asarray(hole, float) - secondary.torsion_hole_zero)
+            * secondary.torsion_hole_pitch)
+
+
 def field_of(key: str, option: str = "--vary"):
-    """The dataclass field of ``section.field`` (a float-valued setup key), or SetupError."""
+    """The dataclass field of ``section.field`` (a number-valued setup key: a quantity or a
+    whole number), or SetupError."""
     from cvtlab.io.fields import unknown_key
     from cvtlab.parts import SECTIONS
     from cvtlab.parts.spec import part_fields
@@ -93,7 +126,7 @@ def field_of(key: str, option: str = "--vary"):
     if section not in SECTIONS:
         raise unknown_key("command line", f"{option} {key}", section, SECTIONS)
     fields = {f.name: f for f in part_fields(SECTIONS[section])
-              if f.metadata["kind"] == "quantity"}
+              if f.metadata["kind"] in ("quantity", "integer")}
     if name not in fields:
         raise unknown_key("command line", f"{option} {key}", name, fields)
     return fields[name]
@@ -117,11 +150,14 @@ class Axis:
     high: float
     step: float | None = None
     values: tuple | None = None
+    integer: bool = False  #: a whole-number field (a preload hole): grid and samples whole
 
     def grid(self) -> np.ndarray:
         """The values of a grid sweep (the list, or low..high by step, both ends kept)."""
         if self.values is not None:
             return np.array(self.values, float)
+        if self.step is None and self.integer:
+            return np.arange(math.ceil(self.low - 1e-9), math.floor(self.high + 1e-9) + 1.0)
         if self.step is None:
             raise SetupError("a grid needs a step (e.g. 'step 2') or a list of values",
                              file="command line", key="--vary", value=self.key)
@@ -204,8 +240,12 @@ def parse_axis(text: str, setup, *, option: str = "--vary", require_range: bool 
     text = str(text).strip()
     key, sep, spec = (part.strip() for part in text.partition("="))
     where = f"{option} {key}" if key else option
+    if not sep or not spec:
+        key = knob_key(key, setup)  # the bare twist knob on a hole setup is the hole
+        where = f"{option} {key}"
     field = field_of(key, option)
-    dimension = field.metadata["dimension"]
+    integer = field.metadata["kind"] == "integer"
+    dimension = field.metadata.get("dimension", "dimensionless")
     knob = KNOBS.get(key)
     unit = knob.unit if knob else (field.metadata.get("unit") or "")
     current = value_of(setup, key)
@@ -218,7 +258,7 @@ def parse_axis(text: str, setup, *, option: str = "--vary", require_range: bool 
             raise SetupError("the setup does not set this value, so it has no default range; "
                              "give KEY=LOW..HIGH UNIT", file="command line", key=where)
         low, high = default_bounds(knob, setup)
-        axis = Axis(key, dimension, unit, low, high, None)
+        axis = Axis(key, dimension, unit, low, high, None, None, integer)
     else:
         body, written_unit = _split_unit(spec)
         unit_for_bare = written_unit
@@ -234,7 +274,7 @@ def parse_axis(text: str, setup, *, option: str = "--vary", require_range: bool 
             if step is not None and not step > 0:
                 raise SetupError("expected a step > 0", file="command line", key=where,
                                  value=spec)
-            axis = Axis(key, dimension, written_unit or unit, low, high, step)
+            axis = Axis(key, dimension, written_unit or unit, low, high, step, None, integer)
         else:
             items = [s for s in re.split(r"\s*,\s*", spec) if s]
             written_unit = ""
@@ -246,9 +286,20 @@ def parse_axis(text: str, setup, *, option: str = "--vary", require_range: bool 
             if not values:
                 raise SetupError("expected values", file="command line", key=where, value=spec)
             axis = Axis(key, dimension, written_unit or unit, min(values), max(values), None,
-                        values)
+                        values, integer)
+    if integer:
+        written = [axis.low, axis.high, *(axis.values or ()),
+                   *(() if axis.step is None else (axis.step,))]
+        if any(not _whole(v) for v in written):
+            raise SetupError("this field is a whole number (a hole, a count): give whole "
+                             "numbers, e.g. 'secondary.torsion_preload_hole=4..8 step 1'",
+                             file="command line", key=where, value=spec)
     check_axis(axis, setup, option)
     return axis
+
+
+def _whole(value) -> bool:
+    return bool(np.isfinite(value) and abs(value - round(value)) <= 1e-9)
 
 
 def default_bounds(knob: Knob, setup) -> tuple[float, float]:
@@ -259,6 +310,12 @@ def default_bounds(knob: Knob, setup) -> tuple[float, float]:
         return max(15 * DEG, value - 12 * DEG), min(65 * DEG, value + 12 * DEG)
     if key == "secondary.torsion_preload":
         return max(0.0, value - 4 * TORSION_HOLE), min(720 * DEG, value + 4 * TORSION_HOLE)
+    if key == HOLE_KEY:  # four holes either side, within the part's 0..720 deg of twist
+        secondary = setup.secondary
+        first = max(0.0, math.ceil(secondary.torsion_hole_zero - 1e-9))
+        last = min(50.0, math.floor(secondary.torsion_hole_zero
+                                    + 720 * DEG / secondary.torsion_hole_pitch + 1e-9))
+        return max(first, value - 4.0), min(last, value + 4.0)
     if key == "primary.spring_installed_length":
         free = setup.primary.spring_free_length or value
         shortest = value - 0.5 * INCH
@@ -306,14 +363,45 @@ def scaled_flyweight(primary, mass):
 
 def tuned_setup(setup, values: dict):
     """``setup`` with SI ``values`` (:func:`cvtlab.io.overrides.with_values`), the flyweight
-    mass as :func:`scaled_flyweight` (same shape)."""
+    mass as :func:`scaled_flyweight` (same shape), a whole-number field (a preload hole) as
+    an int (SetupError if it is not whole), and a twist on a hole setup dropping the hole
+    (as :func:`cvtlab.io.overrides.override_setup` does: the derived twist would win)."""
     from cvtlab.io.overrides import with_values
 
     values = dict(values)
     mass = values.pop("primary.flyweight_mass", None)
     if mass is not None:
         setup = dataclasses.replace(setup, primary=scaled_flyweight(setup.primary, float(mass)))
+    whole = {}
+    for key in [k for k in values if _is_integer(k)]:
+        value = float(values.pop(key))
+        if not _whole(value):
+            raise SetupError("expected a whole number", key=key, value=value)
+        whole[key] = int(round(value))
+    if TWIST_KEY in values and uses_hole(setup) and HOLE_KEY not in whole:
+        setup = dataclasses.replace(setup, secondary=dataclasses.replace(
+            setup.secondary, torsion_preload_hole=None, torsion_preload=float(
+                values.pop(TWIST_KEY))))
+    changes: dict = {}
+    for key, value in whole.items():
+        section, name = key.split(".", 1)
+        changes.setdefault(section, {})[name] = value
+    if changes:
+        setup = dataclasses.replace(setup, **{
+            section: dataclasses.replace(getattr(setup, section), **fields)
+            for section, fields in changes.items()})
     return with_values(setup, values) if values else setup
+
+
+def _is_integer(key: str) -> bool:
+    from cvtlab.parts import SECTIONS
+    from cvtlab.parts.spec import part_fields
+
+    section, _, name = key.partition(".")
+    if section not in SECTIONS or "[" in name:
+        return False
+    return any(f.name == name and f.metadata["kind"] == "integer"
+               for f in part_fields(SECTIONS[section]))
 
 
 def overrides(setup, values: dict, axes) -> list[str]:
@@ -324,11 +412,15 @@ def overrides(setup, values: dict, axes) -> list[str]:
     by_key = {a.key: a for a in axes}
     out = []
     for key, value in values.items():
+        hole = _hole_of(setup, value) if key == TWIST_KEY else None
+        if hole is not None:  # a real hole's twist: keep the setup a hole setup
+            out.append(f"{HOLE_KEY}={hole}")
+            continue
         axis = by_key.get(key)
         if axis is None:
             meta = field_of(key).metadata
             unit = KNOBS[key].unit if key in KNOBS else (meta.get("unit") or "")
-            axis = Axis(key, meta["dimension"], unit, value, value)
+            axis = Axis(key, meta.get("dimension", "dimensionless"), unit, value, value)
         out.append(f"{key}={axis.text(value, 8)}")
         if key == "primary.flyweight_mass":
             factor = value / setup.primary.flyweight_mass
@@ -339,6 +431,25 @@ def overrides(setup, values: dict, axes) -> list[str]:
                     out.append(f"primary.{name}="
                                f"{format_quantity(moment * factor, dimension, unit, 8)}")
     return out
+
+
+def _hole_of(setup, twist) -> int | None:
+    """The hole whose twist is ``twist`` on a hole setup (None: not a hole's twist)."""
+    if not uses_hole(setup):
+        return None
+    hole = twist / setup.secondary.torsion_hole_pitch + setup.secondary.torsion_hole_zero
+    return int(round(hole)) if abs(hole - round(hole)) <= 1e-6 else None
+
+
+def check_keys(axes, option: str = "--vary") -> None:
+    """No key varied twice, and not both the twist and the hole (the hole would win)."""
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        raise SetupError("a key is varied twice", file="command line", key=option,
+                         value=keys)
+    if TWIST_KEY in keys and HOLE_KEY in keys:
+        raise SetupError(f"vary {TWIST_KEY} (a twist) or {HOLE_KEY} (a hole), not both",
+                         file="command line", key=option, value=keys)
 
 
 def proportional_mass(setup) -> bool:
@@ -368,6 +479,8 @@ _DIRECT = {"secondary.helix_angle": "helix_angle", "secondary.torsion_rate": "to
 def batch_keys(setup) -> set[str]:
     """The keys :func:`cvtlab.api.shift_metrics` varies without a new model for this setup."""
     keys = set(_DIRECT) | set(_SECONDARY_SPRING)
+    if uses_hole(setup):
+        keys.add(HOLE_KEY)  # the batch takes the hole's twist
     if setup.primary.spring_points is None:
         keys |= set(_PRIMARY_SPRING)
     if proportional_mass(setup):
@@ -394,4 +507,6 @@ def batch_arguments(setup, values: dict) -> dict:
     for key, name in _DIRECT.items():
         if key in values:
             out[name] = np.asarray(values[key], float)
+    if HOLE_KEY in values:
+        out["torsion_preload"] = hole_twist(setup, values[HOLE_KEY])
     return out

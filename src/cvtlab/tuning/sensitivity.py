@@ -8,6 +8,10 @@ unit is the central difference ``(m(+u) - m(-u)) / 2``: the quasi-static metrics
 rpm) and a drag run (elapsed time over the distance). A spring step is the next spring of
 the catalogue family when one is given (``parts``: the median rate step of the family).
 
+On a setup that gives its pretension hole (``secondary.torsion_preload_hole``: the twist is
+derived from it), the preload row varies the hole itself, one whole hole either side
+(:func:`cvtlab.tuning.knobs.knob_key`); the twist per hole is the setup's own pitch.
+
 ``engine.altitude``, per 1,000 ft, is in the table when the setup has that field (it
 arrives with the SAE J1349 correction); until then it is left out and the result says so.
 
@@ -26,7 +30,16 @@ from cvtlab.constants import FOOT
 from cvtlab.errors import CvtError
 from cvtlab.results import Result
 from cvtlab.tuning.evaluate import DRAG_DISTANCE, full_metrics
-from cvtlab.tuning.knobs import KNOBS, Knob, batch_keys, tuned_setup, value_of
+from cvtlab.tuning.knobs import (
+    HOLE_KEY,
+    KNOBS,
+    TWIST_KEY,
+    Knob,
+    batch_keys,
+    knob_key,
+    tuned_setup,
+    value_of,
+)
 
 #: metrics of the table, in order
 TABLE_METRICS = ("engagement_speed_rpm", "held_shift_speed_rpm", "shift_out_speed_rpm",
@@ -46,14 +59,19 @@ class SensitivityResult(Result):
     out and why."""
 
     def per_unit(self, knob: str, metric: str) -> float:
-        """Change of ``metric`` per tuner unit of ``knob``."""
-        index = list(self["knob"]).index(knob)
+        """Change of ``metric`` per tuner unit of ``knob`` (``secondary.torsion_preload``
+        names the preload row also where it varies the hole)."""
+        names = list(self["knob"])
+        if knob == TWIST_KEY and knob not in names:
+            knob = HOLE_KEY
+        index = names.index(knob)
         return float(self[f"d_{metric}"][index])
 
 
 def _knobs(setup, parts):
     knobs = []
     for key in TABLE_KNOBS:
+        key = knob_key(key, setup)
         knob = KNOBS[key]
         if value_of(setup, key) is None:
             continue

@@ -7,7 +7,9 @@ Each knob gets a list of real values (:func:`part_grid`):
   each value with its part id;
 * otherwise the knob's grid anchored at the setup's own value (so "no change" is on it):
   0.5 g of flyweight (grams a weight can lose or gain), whole degrees of helix, preload holes
-  (:data:`cvtlab.tuning.knobs.TORSION_HOLE`), 0.03 in shims, 5 lbf/in of spring rate;
+  (:data:`cvtlab.tuning.knobs.TORSION_HOLE`; on a setup that gives its hole, whole holes,
+  and a twist range snaps to the twists of the setup's own holes), 0.03 in shims, 5 lbf/in
+  of spring rate;
 * an axis written with a step (``--vary "secondary.helix_angle=30..42 deg step 2"``): that
   grid.
 
@@ -24,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cvtlab.errors import SetupError
-from cvtlab.tuning.knobs import KNOBS, value_of
+from cvtlab.tuning.knobs import KNOBS, TWIST_KEY, hole_twist, uses_hole, value_of
 
 #: knobs a tuner adjusts in small steps at the bench (re-solved after the coarse snap)
 FINE = ("primary.flyweight_mass", "primary.spring_installed_length",
@@ -111,11 +113,27 @@ def part_grid(axis, setup, parts=None, family=None) -> Grid | None:
         return None
     step = abs(knob.grid_step)
     anchor = value_of(setup, axis.key)
+    if axis.key == TWIST_KEY and uses_hole(setup):
+        return _hole_grid(axis, setup)
     low = anchor - step * np.floor((anchor - axis.low) / step + 1e-9)
     values = np.arange(low, axis.high + 1e-9 * step, step)
     values = values[(values >= axis.low - 1e-12) & (values <= axis.high + 1e-12)]
     source = f"{axis.text(step, 3)} steps from the setup's {axis.text(anchor, 5)}"
     return Grid(axis.key, values, tuple(axis.text(v, 5) for v in values), source)
+
+
+def _hole_grid(axis, setup) -> Grid | None:
+    """A twist axis on a hole setup: the twists of the setup's own holes in the range."""
+    holes = np.arange(0.0, 51.0)  # the field's range
+    twists = hole_twist(setup, holes)
+    inside = (twists >= axis.low - 1e-12) & (twists <= axis.high + 1e-12)
+    if not inside.any():
+        return None
+    return Grid(axis.key, twists[inside], tuple(f"hole {h:.0f} ({axis.text(t, 4)})" for h, t
+                                                in zip(holes[inside], twists[inside],
+                                                       strict=True)),
+                f"the setup's holes ({axis.text(setup.secondary.torsion_hole_pitch, 4)} "
+                "a hole)")
 
 
 def snap(solution, evaluate, targets, axes, grids, *, keep: int = 6):

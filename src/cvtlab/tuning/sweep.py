@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import os
 import re
 from pathlib import Path
@@ -31,7 +32,7 @@ import numpy as np
 from cvtlab.errors import CvtError, OutputError, SetupError
 from cvtlab.results import Result
 from cvtlab.tuning.evaluate import BATCH_METRICS, launch_metrics, quasi_static
-from cvtlab.tuning.knobs import parse_axis, tuned_setup
+from cvtlab.tuning.knobs import check_keys, parse_axis, tuned_setup
 
 #: rows per chunk: about a second of work each
 CHUNK_ROWS = {"quasi_static": 2500, "time_domain": 12}
@@ -82,7 +83,12 @@ def points(axes, sample=None, seed: int = 0) -> np.ndarray:
                          key="--sample", value=sample)
     unit = latin_hypercube(int(match.group(1)), len(axes), seed)
     low = np.array([a.low for a in axes])
-    return low + unit * np.array([a.high - a.low for a in axes])
+    found = low + unit * np.array([a.high - a.low for a in axes])
+    for j, axis in enumerate(axes):
+        if getattr(axis, "integer", False):  # a hole: the nearest whole one
+            found[:, j] = np.clip(np.round(found[:, j]), math.ceil(axis.low - 1e-9),
+                                  math.floor(axis.high + 1e-9))
+    return found
 
 
 def latin_hypercube(count: int, dimensions: int, seed: int = 0) -> np.ndarray:
@@ -199,9 +205,7 @@ def sweep(setup, vary, *, sample=None, time_domain: bool = False, output=None,
     if not axes:
         raise SetupError("give at least one --vary KEY=LOW..HIGH UNIT step STEP",
                          file="command line", key="--vary")
-    if len({a.key for a in axes}) != len(axes):
-        raise SetupError("a key is varied twice", file="command line", key="--vary",
-                         value=[a.key for a in axes])
+    check_keys(axes)
     if output is not None:
         check_output(output, OUTPUT_SUFFIXES, "--output")
     mode = "time_domain" if time_domain else "quasi_static"

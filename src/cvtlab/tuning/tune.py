@@ -27,7 +27,14 @@ import numpy as np
 from cvtlab.errors import CvtError, SetupError
 from cvtlab.results import Result
 from cvtlab.tuning.evaluate import DRAG_DISTANCE, full_metrics, quasi_static
-from cvtlab.tuning.knobs import DRIVING_CLUTCH, KNOBS, overrides, parse_axis, value_of
+from cvtlab.tuning.knobs import (
+    DRIVING_CLUTCH,
+    KNOBS,
+    check_keys,
+    overrides,
+    parse_axis,
+    value_of,
+)
 from cvtlab.tuning.targets import METRICS, parse_target
 
 #: metrics every verified candidate shows (besides the targets')
@@ -80,9 +87,7 @@ def _axes(setup, vary):
                                      if value_of(setup, k) is not None]
     axes = [k if hasattr(k, "key") else parse_axis(k, setup, require_range=False)
             for k in keys]
-    if len({a.key for a in axes}) != len(axes):
-        raise SetupError("a key is varied twice", file="command line", key="--vary",
-                         value=[a.key for a in axes])
+    check_keys(axes)
     return axes
 
 
