@@ -217,3 +217,15 @@ def test_tune_sweep_and_advice_move_the_hole_of_a_hole_setup():
         cvtlab.sweep(setup, [f"{key}=5..7 step 0.5"])
     # advice's backshift slope per hole is the hole's, not a twist the hole overrides
     assert abs(_curve_slope(setup, key, "top_speed_engine_rpm", "15 %")) > 1.0
+
+
+def test_sensitivity_without_bands_says_they_were_not_asked():
+    setup = cvtlab.example("baja-gx9-ch440")  # carries a calibration covariance
+    from cvtlab.tuning.bands import calibration_covariance
+
+    assert calibration_covariance(setup) is not None
+    table = cvtlab.sensitivity(setup, time_domain=False, bands=False)
+    assert table.summary["bands"] == "not asked (bands=False)"
+    assert np.isnan(table["d_held_shift_speed_rpm_band"]).all()
+    plain = cvtlab.sensitivity("thesis-arctic-cat-2004", time_domain=False, bands=False)
+    assert plain.summary["bands"] == "none (the setup carries no calibration covariance)"

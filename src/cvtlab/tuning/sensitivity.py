@@ -171,7 +171,8 @@ def sensitivity(setup, *, parts=None, distance=DRAG_DISTANCE, time_domain: bool 
         setup = example(setup)
     knobs = _knobs(setup, parts)
     tiers = ("batch", "curve", "launch", "drag") if time_domain else ("batch", "curve")
-    covariance = calibration_covariance(setup) if bands else None
+    carried = calibration_covariance(setup)
+    covariance = carried if bands else None
     total = 1 + (2 * len(covariance.keys) if covariance is not None else 0)
     with Progress(progress, total, "sensitivity table") as bar:
         table, base = _table(setup, knobs, distance, tiers)
@@ -200,8 +201,9 @@ def sensitivity(setup, *, parts=None, distance=DRAG_DISTANCE, time_domain: bool 
         left_out.append("time to 300 wheel rpm and drag time: time_domain=False")
     summary = {"setup": setup.name, "base": {m: base.get(m) for m in TABLE_METRICS},
                "drag_distance": str(distance), "left_out": left_out,
-               "bands": "from the calibration covariance" if covariance is not None else
-               "none (the setup carries no calibration covariance)",
+               "bands": ("from the calibration covariance" if covariance is not None else
+                         "not asked (bands=False)" if carried is not None else
+                         "none (the setup carries no calibration covariance)"),
                "batch_keys": sorted(batch_keys(setup) & {k.key for k in knobs}),
                "method": "central differences of full runs, one tuner unit either side"}
     return SensitivityResult(columns=columns, summary=summary,
