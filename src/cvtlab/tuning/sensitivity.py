@@ -107,9 +107,12 @@ def _catalogue_step(parts, setup):
     return step, format_quantity(step, "stiffness", "lbf/in", 3), f"catalogue {family}"
 
 
-def _table(setup, knobs, distance, tiers):
-    """{knob key: {metric: change per unit}} and the base metrics."""
+def _table(setup, knobs, distance, tiers, step=None):
+    """{knob key: {metric: change per unit}} and the base metrics; ``step()`` after each
+    full run (1 + 2 per knob)."""
+    step = step or (lambda: None)
     base = full_metrics(setup, tiers, distance=distance)
+    step()
     table = {}
     for knob in knobs:
         value = value_of(setup, knob.key)
@@ -127,6 +130,7 @@ def _table(setup, knobs, distance, tiers):
                                           distance=distance))
             except CvtError:
                 sides.append({})
+            step()
         span = (values[0] - values[1]) / knob.tuner_step
         table[knob.key] = {m: (sides[0].get(m, math.nan) - sides[1].get(m, math.nan)) / span
                            for m in TABLE_METRICS}
@@ -148,8 +152,11 @@ def sensitivity(setup, *, parts=None, distance=DRAG_DISTANCE, time_domain: bool 
         False: the quasi-static metrics only (no t300, no drag time).
     bands : bool
         Bands from the setup's calibration covariance, when it has one.
-    progress : bool
-        A rich progress bar.
+    progress : bool or callable
+        A rich progress bar, or ``progress(done, total, description)`` called after every
+        full run (``total = (1 + 2 x knobs) x (2 + 2 x calibrated parameters)`` with
+        bands, ``1 + 2 x knobs`` without;
+        :mod:`cvtlab.tuning.progress`: what it raises stops the table and propagates).
 
     Returns
     -------
@@ -173,18 +180,19 @@ def sensitivity(setup, *, parts=None, distance=DRAG_DISTANCE, time_domain: bool 
     tiers = ("batch", "curve", "launch", "drag") if time_domain else ("batch", "curve")
     carried = calibration_covariance(setup)
     covariance = carried if bands else None
-    total = 1 + (2 * len(covariance.keys) if covariance is not None else 0)
+    runs = 1 + 2 * len(knobs)
+    # the table, then (bands) prediction_bands' centre and two per calibrated parameter
+    total = runs * (1 + (1 + 2 * len(covariance.keys) if covariance is not None else 0))
     with Progress(progress, total, "sensitivity table") as bar:
-        table, base = _table(setup, knobs, distance, tiers)
-        bar.advance()
+        table, base = _table(setup, knobs, distance, tiers, bar.advance)
         found = {}
         if covariance is not None:
             def flat(trial):
-                bar.advance()
-                entries, _ = _table(trial, knobs, distance, tiers)
+                entries, _ = _table(trial, knobs, distance, tiers, bar.advance)
                 return {f"{k}|{m}": v for k, row in entries.items() for m, v in row.items()}
 
             found = prediction_bands(setup, flat, covariance=covariance)
+        bar.finish()
     columns = {"knob": np.array([k.key for k in knobs], dtype=object),
                "unit": np.array([k.tuner_label for k in knobs], dtype=object),
                "step_si": np.array([k.tuner_step for k in knobs], float)}

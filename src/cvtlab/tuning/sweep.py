@@ -19,6 +19,7 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
@@ -184,8 +185,10 @@ def sweep(setup, vary, *, sample=None, time_domain: bool = False, output=None,
         Rows per chunk (default :data:`CHUNK_ROWS`).
     seed : int
         Of the Latin hypercube.
-    progress : bool
-        A rich progress bar.
+    progress : bool or callable
+        A rich progress bar, or ``progress(done, total, description)`` called after every
+        chunk with the rows done (:mod:`cvtlab.tuning.progress`; what it raises stops the
+        sweep, the finished chunks kept in the sidecar).
 
     Returns
     -------
@@ -220,9 +223,10 @@ def sweep(setup, vary, *, sample=None, time_domain: bool = False, output=None,
     size = chunk_rows or CHUNK_ROWS[mode]
     chunks = [(keys, mode, grade, [hashes[i] for i in todo[k:k + size]],
                values[todo[k:k + size]]) for k in range(0, len(todo), size)]
-    with Progress(progress, len(todo), f"sweep of {len(values)} tunes ({mode})") as bar:
-        for _, rows in map_chunks(run_chunk, chunks, shared=setup, workers=workers,
-                                  scheduler=scheduler, processes=processes):
+    with Progress(progress, len(todo), f"sweep of {len(values)} tunes ({mode})") as bar, \
+            contextlib.closing(map_chunks(run_chunk, chunks, shared=setup, workers=workers,
+                                          scheduler=scheduler, processes=processes)) as runs:
+        for _, rows in runs:
             if sidecar is not None:
                 _append(sidecar, rows)
             done.update({row["setup_hash"]: row for row in rows})

@@ -128,8 +128,10 @@ def tune(setup, targets, *, vary=None, parts=None, verify: int = 5, samples: int
         Road grade of the quasi-static metrics (default the setup's).
     command : str, optional
         The command line, for the provenance of the chosen tune.
-    progress : bool
-        A rich progress bar over the verification runs.
+    progress : bool or callable
+        A rich progress bar, or ``progress(done, total, description)`` called after the
+        continuous solve, the snap and each verified tune (``total = verify + 2``;
+        :mod:`cvtlab.tuning.progress`: what it raises stops the tune and propagates).
 
     Returns
     -------
@@ -165,21 +167,25 @@ def tune(setup, targets, *, vary=None, parts=None, verify: int = 5, samples: int
         return quasi_static(setup, {a.key: values[:, j] for j, a in enumerate(axes)},
                             grade=grade)
 
-    solution = solve(evaluate, batch, axes, start, samples=samples, seeds=seeds,
-                     random_seed=random_seed)
-    blocked = [] if solution.met.any() or not batch else \
-        blocking(solution, batch, axes, evaluate)
-    catalogue, family = catalogue_parts(parts)
-    grids = [part_grid(a, setup, catalogue, family) for a in axes]
-    rows = snap(solution, evaluate, batch, axes, grids)
-    quick = evaluate(rows)
-    R = residual_matrix(batch, quick) if batch else np.zeros((len(rows), 0))
-    worst = np.max(np.abs(R), axis=1) if batch else np.zeros(len(rows))
-    costs = np.array([_change_cost(setup, r, axes) for r in rows])
-    order = np.lexsort((costs, np.where(worst <= 1.0, 0.0, worst)))
-    chosen_rows = rows[order[:verify]]
-    candidates = _verify(setup, chosen_rows, axes, grids, targets, distance, grade, progress,
-                         Progress)
+    # steps: the continuous solve, the snap to parts, one per verified tune
+    with Progress(progress, 2 + verify, "tune: continuous solve") as bar:
+        solution = solve(evaluate, batch, axes, start, samples=samples, seeds=seeds,
+                         random_seed=random_seed)
+        blocked = [] if solution.met.any() or not batch else \
+            blocking(solution, batch, axes, evaluate)
+        bar.advance(description="tune: snapping to real parts")
+        catalogue, family = catalogue_parts(parts)
+        grids = [part_grid(a, setup, catalogue, family) for a in axes]
+        rows = snap(solution, evaluate, batch, axes, grids)
+        quick = evaluate(rows)
+        R = residual_matrix(batch, quick) if batch else np.zeros((len(rows), 0))
+        worst = np.max(np.abs(R), axis=1) if batch else np.zeros(len(rows))
+        costs = np.array([_change_cost(setup, r, axes) for r in rows])
+        order = np.lexsort((costs, np.where(worst <= 1.0, 0.0, worst)))
+        chosen_rows = rows[order[:verify]]
+        bar.advance(description="tune: verifying tunes in the time domain")
+        candidates = _verify(setup, chosen_rows, axes, grids, targets, distance, grade, bar)
+        bar.finish()
     candidates.sort(key=lambda c: (not c["targets_met"], c["worst_miss"]
                                    if not c["targets_met"] else 0.0, c["change"]))
     for rank, candidate in enumerate(candidates, 1):
@@ -194,8 +200,9 @@ def tune(setup, targets, *, vary=None, parts=None, verify: int = 5, samples: int
     return result
 
 
-def _verify(setup, rows, axes, grids, targets, distance, grade, progress, progress_class):
-    """Build each snapped tune as a setup (all checks) and run it in full."""
+def _verify(setup, rows, axes, grids, targets, distance, grade, bar):
+    """Build each snapped tune as a setup (all checks) and run it in full (``bar``
+    advanced after each)."""
     from cvtlab.io.overrides import override_setup
     from cvtlab.tuning.bands import calibration_covariance
 
@@ -204,32 +211,31 @@ def _verify(setup, rows, axes, grids, targets, distance, grade, progress, progre
     if any(t.metric.tier == "drag" for t in targets):
         tiers.append("drag")
     candidates = []
-    with progress_class(progress, len(rows), "verifying tunes in the time domain") as bar:
-        for row in rows:
-            changed = {a.key: float(v) for a, v in zip(axes, row, strict=True)
-                       if not np.isclose(v, value_of(setup, a.key), rtol=1e-12, atol=0.0)}
-            texts = overrides(setup, changed, axes)
-            candidate = {"values": row, "overrides": texts, "change": _change_cost(
-                setup, row, axes), "parts": {a.key: (g.label(v) if g else a.text(v, 5))
-                                             for a, g, v in zip(axes, grids, row,
-                                                                strict=True)}}
-            try:
-                tuned = override_setup(setup, texts, option="cvtlab tune") if texts else setup
-                metrics = full_metrics(tuned, tiers, distance=distance, grade=grade)
-                candidate["setup"] = tuned
-            except CvtError as exc:
-                metrics = {"error": str(exc)}
-            candidate["metrics"] = metrics
-            candidate["bands"] = _bands(candidate.get("setup"), covariance, grade)
-            misses = [abs(float(t.residual(metrics.get(t.metric.name, np.nan))))
-                      for t in targets]
-            misses = [m if np.isfinite(m) else np.inf for m in misses]
-            candidate["misses"] = misses
-            candidate["worst_miss"] = max(misses) if misses else 0.0
-            candidate["targets_met"] = bool(all(t.met(metrics.get(t.metric.name, np.nan))
-                                                for t in targets))
-            candidates.append(candidate)
-            bar.advance()
+    for row in rows:
+        changed = {a.key: float(v) for a, v in zip(axes, row, strict=True)
+                   if not np.isclose(v, value_of(setup, a.key), rtol=1e-12, atol=0.0)}
+        texts = overrides(setup, changed, axes)
+        candidate = {"values": row, "overrides": texts, "change": _change_cost(
+            setup, row, axes), "parts": {a.key: (g.label(v) if g else a.text(v, 5))
+                                         for a, g, v in zip(axes, grids, row,
+                                                            strict=True)}}
+        try:
+            tuned = override_setup(setup, texts, option="cvtlab tune") if texts else setup
+            metrics = full_metrics(tuned, tiers, distance=distance, grade=grade)
+            candidate["setup"] = tuned
+        except CvtError as exc:
+            metrics = {"error": str(exc)}
+        candidate["metrics"] = metrics
+        candidate["bands"] = _bands(candidate.get("setup"), covariance, grade)
+        misses = [abs(float(t.residual(metrics.get(t.metric.name, np.nan))))
+                  for t in targets]
+        misses = [m if np.isfinite(m) else np.inf for m in misses]
+        candidate["misses"] = misses
+        candidate["worst_miss"] = max(misses) if misses else 0.0
+        candidate["targets_met"] = bool(all(t.met(metrics.get(t.metric.name, np.nan))
+                                            for t in targets))
+        candidates.append(candidate)
+        bar.advance()
     return candidates
 
 
