@@ -333,6 +333,32 @@ def test_tune_and_sensitivity_jobs_give_tables_and_a_tune_to_keep(store):
     assert view["setup"] is None
 
 
+def test_a_tune_page_job_shows_progress_inside_the_call_and_cancel_stops_it(store):
+    """The job's progress is the tuning's progress callable: the status shows how far the
+    sensitivity table is, and Cancel raises inside it, so the call stops at its next full
+    run (hundreds were left: 13 full runs per table, 24 tables with the calibration's
+    bands) and the job is cancelled, not done."""
+    import time
+
+    from cvtlab.app.pages import tune
+
+    context = AppContext(initial=store)
+    job_id, _ = tune.start(context, store, "sensitivity", {"time_domain": False,
+                                                           "bands": True})
+    job = context.jobs.get(job_id)
+    deadline = time.monotonic() + 60
+    while not job.status()["inner"] or job.status()["inner"][0] < 2:
+        assert time.monotonic() < deadline and job.state == "running", job.message
+        time.sleep(0.02)
+    done, total, description = job.status()["inner"]
+    assert total == 13 * 24 and "sensitivity" in description
+    assert "of 312" in tune.running_text(job.status())
+    assert context.jobs.cancel(job_id)
+    assert job.wait(60) and job.state == CANCELLED, job.message
+    assert "cancelled during sensitivity" in job.message
+    assert job.inner[0] < total and "sensitivity" not in job.results
+
+
 def test_the_server_refuses_oversized_requests_and_serves_its_scripts(store):
     from cvtlab.app.server import create_app
 

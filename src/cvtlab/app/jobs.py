@@ -4,7 +4,12 @@ A :class:`Job` is a list of named steps (each a call of the public API: a simula
 shift curve, a model run per log), run in order on a background thread of the app's own
 process. The page polls :meth:`JobRunner.status` and shows the progress; Cancel sets a flag
 that the job checks between steps, so it stops at the next step boundary (a solver call
-already running finishes, its result is thrown away). Nothing is pickled or spawned: the
+already running finishes, its result is thrown away). A job started with ``progress=True``
+hands each step its :meth:`Job.progress` as a second argument: the ``progress`` callable of
+``cvtlab.tune``, ``cvtlab.sweep`` and ``cvtlab.sensitivity`` (:mod:`cvtlab.tuning.progress`),
+so the page shows the progress inside the step, and Cancel raises :class:`Cancelled` from
+it: the tuning stops at its next piece of work (a full run, a verified tune, a chunk) and
+the job is cancelled. Nothing is pickled or spawned: the
 app is a local tool, and a thread keeps the results (plain Python objects) where the
 callbacks can read them. At most :data:`JOBS_KEPT` finished jobs are kept.
 
@@ -30,10 +35,15 @@ JOBS_KEPT = 16
 RUNNING, DONE, FAILED, CANCELLED = "running", "done", "failed", "cancelled"
 
 
+class Cancelled(Exception):  # noqa: N818 (a request of the user's, not an error)
+    """Raised by :meth:`Job.progress` once the job is cancelled: stops the step's work."""
+
+
 class Job:
     """A run of named steps; ``results`` maps each finished step's name to its value."""
 
-    def __init__(self, label: str, steps: list[tuple[str, Callable[[dict], object]]]):
+    def __init__(self, label: str, steps: list[tuple[str, Callable[[dict], object]]],
+                 progress: bool = False):
         self.id = uuid.uuid4().hex
         self.label = label
         self.steps = list(steps)
@@ -41,6 +51,8 @@ class Job:
         self.state = RUNNING
         self.step = ""
         self.message = ""
+        self.inner: tuple = ()  #: (done, total, description) reported inside the step
+        self._progress = progress
         self._cancel = threading.Event()
         self._finished = threading.Event()
 
@@ -56,6 +68,13 @@ class Job:
         """Ask the job to stop at the next step boundary."""
         self._cancel.set()
 
+    def progress(self, done, total, description: str = "") -> None:
+        """Progress inside the running step (the tuning's ``progress`` callable); raises
+        :class:`Cancelled` once the job is cancelled, which stops the step's work."""
+        self.inner = (done, total, description)
+        if self._cancel.is_set():
+            raise Cancelled(f"cancelled during {self.step} ({done} of {total})")
+
     def wait(self, timeout: float | None = None) -> bool:
         """Wait until the job has finished; False on timeout."""
         return self._finished.wait(timeout)
@@ -67,13 +86,16 @@ class Job:
                 if self._cancel.is_set():
                     self.state, self.message = CANCELLED, f"cancelled before {name}"
                     return
-                self.step = name
-                value = function(self.results)
+                self.step, self.inner = name, ()
+                value = (function(self.results, self.progress) if self._progress
+                         else function(self.results))
                 if self._cancel.is_set():
                     self.state, self.message = CANCELLED, f"cancelled during {name}"
                     return
                 self.results[name] = value
             self.state, self.step, self.message = DONE, "", "done"
+        except Cancelled as exc:
+            self.state, self.message = CANCELLED, str(exc)
         except CvtError as exc:
             self.state, self.message = FAILED, str(exc)
         except Exception as exc:  # a bug: tell the page, keep the traceback in the server log
@@ -84,9 +106,12 @@ class Job:
             self._finished.set()
 
     def status(self) -> dict:
-        """``state``, ``done``/``total`` steps, the running ``step`` and a ``message``."""
+        """``state``, ``done``/``total`` steps, the running ``step``, a ``message`` and
+        ``inner``: the ``(done, total, description)`` the step last reported (empty when it
+        reports none)."""
         return {"id": self.id, "label": self.label, "state": self.state, "done": self.done,
-                "total": self.total, "step": self.step, "message": self.message}
+                "total": self.total, "step": self.step, "message": self.message,
+                "inner": self.inner}
 
 
 class JobRunner:
@@ -97,9 +122,10 @@ class JobRunner:
         self._kept = kept
         self._lock = threading.Lock()
 
-    def start(self, label: str, steps) -> Job:
-        """Start a job of ``steps`` (``(name, function(results) -> value)`` pairs)."""
-        job = Job(label, steps)
+    def start(self, label: str, steps, *, progress: bool = False) -> Job:
+        """Start a job of ``steps`` (``(name, function(results) -> value)`` pairs; with
+        ``progress``, ``function(results, progress) -> value``: :meth:`Job.progress`)."""
+        job = Job(label, steps, progress)
         with self._lock:
             self._jobs[job.id] = job
             finished = [key for key, old in self._jobs.items() if old.state != RUNNING]
@@ -125,4 +151,5 @@ class JobRunner:
         return True
 
 
-__all__ = ["CANCELLED", "DONE", "FAILED", "JOBS_KEPT", "Job", "JobRunner", "RUNNING"]
+__all__ = ["CANCELLED", "DONE", "FAILED", "JOBS_KEPT", "Cancelled", "Job", "JobRunner",
+           "RUNNING"]

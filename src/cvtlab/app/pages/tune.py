@@ -4,9 +4,10 @@ verified and ranked) and ``cvtlab.api.sensitivity`` (the change of each metric p
 
 The page is registered only when both are in :mod:`cvtlab.api` (:func:`available`). Targets
 are read by the tuning's own parser (:func:`cvtlab.tuning.targets.parse_target`) before the
-job starts, so a mistyped target is reported at once. Each call is one step of the job: the
-page shows that it runs, and Cancel throws its result away when it returns (the tuning
-functions offer no way to stop them midway or to report their own progress to a page).
+job starts, so a mistyped target is reported at once. Each call is one step of the job, with
+the job's progress as its ``progress`` callable (:mod:`cvtlab.tuning.progress`): the page
+shows how far the tune or the table is (the verified tunes, the full runs), and Cancel stops
+it at its next piece of work (:class:`cvtlab.app.jobs.Cancelled` raised from the callback).
 """
 
 from __future__ import annotations
@@ -75,8 +76,19 @@ def start(context, store, name: str, arguments: dict):
         return None, f"cvtlab.api.{name} is not in this install"
     setup = current_setup(store)
     job = context.jobs.start(f"{name} of {store.get('label')}",
-                             [(name, lambda done: function(setup, **arguments))])
+                             [(name, lambda done, progress: function(
+                                 setup, progress=progress, **arguments))], progress=True)
     return job.id, f"running {name}…"
+
+
+def running_text(status: dict) -> str:
+    """The status line of a running job: its step and how far inside it."""
+    inner = status.get("inner") or ()
+    text = f"{status['label']}: running {status['step']}"
+    if len(inner) == 3 and inner[1]:
+        done, total, description = inner
+        text += f" ({description}: {done:.0f} of {total:.0f})"
+    return text
 
 
 def _cell(value) -> str:
@@ -195,7 +207,7 @@ def register(app, context) -> None:
             return message(f"done: {job.label}", "ok"), True, html.Div(parts)
         if job.state in (FAILED, CANCELLED):
             return message(f"{job.state}: {job.message}", "error"), True, no_update
-        return message(f"{job.label}: running {job.step}", "info"), False, no_update
+        return message(running_text(job.status()), "info"), False, no_update
 
     @app.callback(Output("tune-status", "children", allow_duplicate=True),
                   Input("tune-cancel", "n_clicks"), State("tune-job", "data"),
@@ -203,7 +215,7 @@ def register(app, context) -> None:
     def on_cancel(clicks, job_data):
         require(clicks)
         if context.jobs.cancel((job_data or {}).get("job")):
-            return message("cancelling: the result is thrown away when the call returns",
+            return message("cancelling: it stops at its next full run or verified tune",
                            "info")
         return message("nothing is running", "info")
 
@@ -223,4 +235,4 @@ def register(app, context) -> None:
 
 
 __all__ = ["DEFAULT_TARGETS", "NAME", "PATH", "ROWS_SHOWN", "available", "functions",
-           "layout", "register", "result_view", "start", "tune_arguments"]
+           "layout", "register", "result_view", "running_text", "start", "tune_arguments"]
