@@ -1,8 +1,10 @@
 """The ``progress`` callable of tune, sweep and sensitivity: called with ``done`` increasing
-to a fixed ``total``; what it raises stops the work and propagates."""
+to a fixed ``total``; what it raises stops the work and propagates. And the time-domain
+tiers run the compiled path where numba is installed, equal to the reference path."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import cvtlab
@@ -88,3 +90,28 @@ def test_sweep_progress_counts_rows_and_a_raise_keeps_the_finished_chunks(tmp_pa
 def test_progress_must_be_a_flag_or_a_callable():
     with pytest.raises(cvtlab.SetupError, match="callable"):
         cvtlab.sensitivity("thesis-arctic-cat-2004", time_domain=False, progress="yes")
+
+
+def test_time_domain_sweep_runs_the_compiled_path_equal_to_the_reference(monkeypatch):
+    pytest.importorskip("numba")
+    import cvtlab.jobs as jobs
+    from cvtlab import SolverOptions
+
+    setup = cvtlab.example("baja-gx9-ch440")
+    axes = ["secondary.helix_angle=34..38 deg step 4"]
+    original, paths = jobs.simulate, []
+
+    def recording(*args, **kwargs):
+        run = original(*args, **kwargs)
+        paths.append(run.statistics["path"])
+        return run
+
+    monkeypatch.setattr(jobs, "simulate", recording)
+    compiled = cvtlab.sweep(setup, axes, time_domain=True)
+    assert paths == ["compiled", "compiled"]
+    monkeypatch.setattr(jobs, "simulate", lambda *a, **k: original(
+        *a, solver_options=SolverOptions(compiled="reference"), **k))
+    reference = cvtlab.sweep(setup, axes, time_domain=True)
+    for name in ("time_to_300_wheel_rpm_s", "time_domain_held_shift_speed_rpm",
+                 "time_domain_max_engine_speed_rpm"):
+        np.testing.assert_allclose(compiled[name], reference[name], rtol=1e-6, atol=0)
