@@ -20,6 +20,7 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -102,15 +103,24 @@ def quasi_static(setup, values: dict, *, grade=None, extra_mass=0.0, snow_condit
     return out
 
 
-def curve_metrics(setup, *, grade=None, extra_mass=0.0, snow_condition=None) -> dict:
-    """Top speed, over-rev, power-band share, lock-up speed and launch rpm of the full
-    quasi-static shift curve (:func:`cvtlab.api.shift_curve`)."""
+@contextlib.contextmanager
+def _quiet():
+    """The model's warnings left out: a tune, a sweep or a table would repeat the same
+    setup's warnings (a belt that slips on the secondary, ...) once per run; ``shift-curve``
+    and ``simulate`` of the setup show them."""
     import warnings
-
-    from cvtlab.jobs import shift_curve
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
+        yield
+
+
+def curve_metrics(setup, *, grade=None, extra_mass=0.0, snow_condition=None) -> dict:
+    """Top speed, over-rev, power-band share, lock-up speed and launch rpm of the full
+    quasi-static shift curve (:func:`cvtlab.api.shift_curve`)."""
+    from cvtlab.jobs import shift_curve
+
+    with _quiet():
         summary = shift_curve(setup, grade=grade, extra_mass=extra_mass,
                               snow_condition=snow_condition).summary
     keys = ("top_vehicle_speed_mps", "top_speed_engine_rpm", "overrev_at_top_speed_rpm",
@@ -125,7 +135,8 @@ def launch_metrics(setup, *, duration: float = LAUNCH_DURATION_S) -> dict:
     from cvtlab.jobs import simulate
     from cvtlab.metrics import run_metrics
 
-    run = simulate(setup, "launch", duration=duration)
+    with _quiet():
+        run = simulate(setup, "launch", duration=duration)
     measured = run_metrics(run, reduction=setup.driveline.reduction,
                            ratio_range=(setup.ratio_range.low_ratio,
                                         setup.ratio_range.high_ratio),
@@ -141,7 +152,8 @@ def drag_metrics(setup, *, distance=DRAG_DISTANCE) -> dict:
     """Elapsed time and trap speed over a drag distance (time domain)."""
     from cvtlab.jobs import simulate
 
-    run = simulate(setup, "drag", distance=distance)
+    with _quiet():
+        run = simulate(setup, "drag", distance=distance)
     return {"drag_time_s": _number(run.summary.get("elapsed_time_s")),
             "drag_trap_speed_mps": _number(run.summary.get("trap_speed_mps"))}
 
