@@ -80,12 +80,14 @@ keys read `KEY` (a knob with its default range), `KEY=LOW..HIGH UNIT [step S]` o
 `KEY=A,B,C UNIT`. Knobs: `primary.flyweight_mass` (per arm; a weight of the same shape),
 `primary.spring_rate`, `primary.spring_installed_length` (shims: pretension, thesis eq 15),
 `primary.spring_free_length`, `secondary.helix_angle`, `secondary.torsion_preload` (holes
-of 24 deg, the GX9's), `secondary.torsion_rate`, `secondary.spring_rate`.
+of 24 deg, the GX9's; on a setup that gives its hole, `secondary.torsion_preload_hole`, the
+knob is the hole itself, whole holes), `secondary.torsion_rate`, `secondary.spring_rate`.
 
 Bands: with a calibrated setup whose `[calibration]` record carries the covariance
 (`cvtlab calibrate`), each predicted metric of `tune` and each entry of `sensitivity`
-carries its band (`cvtlab.tuning.bands`). The bundled examples carry none, so the runs
-below show none.
+carries its band (`cvtlab.tuning.bands`). Of the bundled examples the Baja car carries one
+(its calibration on nine logged runs, docs/calibration.md), so its runs below show bands;
+the thesis sled carries none.
 
 """
 
