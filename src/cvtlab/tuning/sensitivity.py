@@ -8,6 +8,10 @@ unit is the central difference ``(m(+u) - m(-u)) / 2``: the quasi-static metrics
 rpm) and a drag run (elapsed time over the distance). A spring step is the next spring of
 the catalogue family when one is given (``parts``: the median rate step of the family).
 
+On a setup that gives its pretension hole (``secondary.torsion_preload_hole``: the twist is
+derived from it), the preload row varies the hole itself, one whole hole either side
+(:func:`cvtlab.tuning.knobs.knob_key`); the twist per hole is the setup's own pitch.
+
 ``engine.altitude``, per 1,000 ft, is in the table when the setup has that field (it
 arrives with the SAE J1349 correction); until then it is left out and the result says so.
 
@@ -26,7 +30,16 @@ from cvtlab.constants import FOOT
 from cvtlab.errors import CvtError
 from cvtlab.results import Result
 from cvtlab.tuning.evaluate import DRAG_DISTANCE, full_metrics
-from cvtlab.tuning.knobs import KNOBS, Knob, batch_keys, tuned_setup, value_of
+from cvtlab.tuning.knobs import (
+    HOLE_KEY,
+    KNOBS,
+    TWIST_KEY,
+    Knob,
+    batch_keys,
+    knob_key,
+    tuned_setup,
+    value_of,
+)
 
 #: metrics of the table, in order
 TABLE_METRICS = ("engagement_speed_rpm", "held_shift_speed_rpm", "shift_out_speed_rpm",
@@ -46,14 +59,19 @@ class SensitivityResult(Result):
     out and why."""
 
     def per_unit(self, knob: str, metric: str) -> float:
-        """Change of ``metric`` per tuner unit of ``knob``."""
-        index = list(self["knob"]).index(knob)
+        """Change of ``metric`` per tuner unit of ``knob`` (``secondary.torsion_preload``
+        names the preload row also where it varies the hole)."""
+        names = list(self["knob"])
+        if knob == TWIST_KEY and knob not in names:
+            knob = HOLE_KEY
+        index = names.index(knob)
         return float(self[f"d_{metric}"][index])
 
 
 def _knobs(setup, parts):
     knobs = []
     for key in TABLE_KNOBS:
+        key = knob_key(key, setup)
         knob = KNOBS[key]
         if value_of(setup, key) is None:
             continue
@@ -89,9 +107,12 @@ def _catalogue_step(parts, setup):
     return step, format_quantity(step, "stiffness", "lbf/in", 3), f"catalogue {family}"
 
 
-def _table(setup, knobs, distance, tiers):
-    """{knob key: {metric: change per unit}} and the base metrics."""
+def _table(setup, knobs, distance, tiers, step=None):
+    """{knob key: {metric: change per unit}} and the base metrics; ``step()`` after each
+    full run (1 + 2 per knob)."""
+    step = step or (lambda: None)
     base = full_metrics(setup, tiers, distance=distance)
+    step()
     table = {}
     for knob in knobs:
         value = value_of(setup, knob.key)
@@ -109,6 +130,7 @@ def _table(setup, knobs, distance, tiers):
                                           distance=distance))
             except CvtError:
                 sides.append({})
+            step()
         span = (values[0] - values[1]) / knob.tuner_step
         table[knob.key] = {m: (sides[0].get(m, math.nan) - sides[1].get(m, math.nan)) / span
                            for m in TABLE_METRICS}
@@ -130,8 +152,11 @@ def sensitivity(setup, *, parts=None, distance=DRAG_DISTANCE, time_domain: bool 
         False: the quasi-static metrics only (no t300, no drag time).
     bands : bool
         Bands from the setup's calibration covariance, when it has one.
-    progress : bool
-        A rich progress bar.
+    progress : bool or callable
+        A rich progress bar, or ``progress(done, total, description)`` called after every
+        full run (``total = (1 + 2 x knobs) x (2 + 2 x calibrated parameters)`` with
+        bands, ``1 + 2 x knobs`` without;
+        :mod:`cvtlab.tuning.progress`: what it raises stops the table and propagates).
 
     Returns
     -------
@@ -153,19 +178,21 @@ def sensitivity(setup, *, parts=None, distance=DRAG_DISTANCE, time_domain: bool 
         setup = example(setup)
     knobs = _knobs(setup, parts)
     tiers = ("batch", "curve", "launch", "drag") if time_domain else ("batch", "curve")
-    covariance = calibration_covariance(setup) if bands else None
-    total = 1 + (2 * len(covariance.keys) if covariance is not None else 0)
+    carried = calibration_covariance(setup)
+    covariance = carried if bands else None
+    runs = 1 + 2 * len(knobs)
+    # the table, then (bands) prediction_bands' centre and two per calibrated parameter
+    total = runs * (1 + (1 + 2 * len(covariance.keys) if covariance is not None else 0))
     with Progress(progress, total, "sensitivity table") as bar:
-        table, base = _table(setup, knobs, distance, tiers)
-        bar.advance()
+        table, base = _table(setup, knobs, distance, tiers, bar.advance)
         found = {}
         if covariance is not None:
             def flat(trial):
-                bar.advance()
-                entries, _ = _table(trial, knobs, distance, tiers)
+                entries, _ = _table(trial, knobs, distance, tiers, bar.advance)
                 return {f"{k}|{m}": v for k, row in entries.items() for m, v in row.items()}
 
             found = prediction_bands(setup, flat, covariance=covariance)
+        bar.finish()
     columns = {"knob": np.array([k.key for k in knobs], dtype=object),
                "unit": np.array([k.tuner_label for k in knobs], dtype=object),
                "step_si": np.array([k.tuner_step for k in knobs], float)}
@@ -182,8 +209,9 @@ def sensitivity(setup, *, parts=None, distance=DRAG_DISTANCE, time_domain: bool 
         left_out.append("time to 300 wheel rpm and drag time: time_domain=False")
     summary = {"setup": setup.name, "base": {m: base.get(m) for m in TABLE_METRICS},
                "drag_distance": str(distance), "left_out": left_out,
-               "bands": "from the calibration covariance" if covariance is not None else
-               "none (the setup carries no calibration covariance)",
+               "bands": ("from the calibration covariance" if covariance is not None else
+                         "not asked (bands=False)" if carried is not None else
+                         "none (the setup carries no calibration covariance)"),
                "batch_keys": sorted(batch_keys(setup) & {k.key for k in knobs}),
                "method": "central differences of full runs, one tuner unit either side"}
     return SensitivityResult(columns=columns, summary=summary,
