@@ -154,3 +154,20 @@ def test_batch_keys_agree_with_rebuilt_models():
         batch = quasi_static(setup, values)
         held = float(cvtlab.shift_metrics(built)["held_shift_speed_rpm"][0])
         assert batch["held_shift_speed_rpm"][0] == pytest.approx(held, abs=0.5)
+
+
+def test_a_launch_slip_target_is_checked_on_the_time_domain_launch():
+    """``lock_up_time`` is the time the launch's belt slip ends in the verifying run: the
+    candidate's figure is the run's own ``lock_up_time_s`` (an independent simulate here),
+    and a bound no candidate meets is reported as blocking."""
+    setup = cvtlab.example("baja-gx9-ch440")
+    target = parse_target("lock_up_time<=0.01 s")
+    assert target.metric.name == "time_domain_lock_up_time_s"
+    result = cvtlab.tune(setup, ["held_shift=3050 rpm +- 40 rpm", "lock_up_time<=0.01 s"],
+                         vary=["primary.flyweight_mass=125..150 g"], verify=1)
+    best = result.candidates[0]
+    run = cvtlab.simulate(best["setup"], "launch", duration=10.0)
+    assert best["metrics"]["time_domain_lock_up_time_s"] == pytest.approx(
+        run.summary["lock_up_time_s"], abs=1e-9)
+    assert not best["targets_met"]
+    assert "time_domain_lock_up_time_s" in " ".join(result.summary["blocked"])

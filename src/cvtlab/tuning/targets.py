@@ -86,6 +86,9 @@ METRICS = {m.name: m for m in (
            "quasi-static launch speed (engine rpm while the belt slips at standstill)"),
     Metric("time_to_300_wheel_rpm_s", ("t300", "time_to_300"), "time", 1.0, "launch", 0.02,
            "time from the throttle opening to 300 wheel rpm (time domain)"),
+    Metric("time_domain_lock_up_time_s", ("lock_up_time", "slip_time"), "time", 1.0,
+           "launch", 0.02, "time from the throttle opening until the launch slip ends (the "
+           "belt locks; time domain)"),
     Metric("drag_time_s", ("drag", "elapsed", "drag_time"), "time", 1.0, "drag", 0.02,
            "elapsed time over the drag distance (time domain)"),
 )}
