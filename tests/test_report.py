@@ -9,12 +9,12 @@ import sys
 import pytest
 
 import cvtlab
-from cvtlab.cli.display import format_value
 from cvtlab.cli.main import main
 from cvtlab.examples import example_logs
 from cvtlab.report import build_sheet, sheet_html, write_sheet
 from cvtlab.report.sheet import prediction_bands, setup_field_changes
 from cvtlab.report.tune import field_text, tune_rows
+from cvtlab.summary_text import format_value
 
 pytest.importorskip("matplotlib")
 
@@ -88,7 +88,7 @@ def test_predictions_are_the_facade_summaries(baja, full_sheet):
 def test_bands_from_the_calibration_covariance(baja, full_sheet):
     import dataclasses
 
-    from cvtlab.cli.display import format_value as shown
+    from cvtlab.summary_text import format_value as shown
 
     predicted = next(s for s in full_sheet.sections if s.title == "Predicted")
     assert predicted.tables[0].columns == ("prediction", "value", "± 1 s.e. (calibration)")

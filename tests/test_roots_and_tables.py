@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 import cvtlab
 from cvtlab.errors import SolverError
 from cvtlab.model import ModelOptions, build_model
-from cvtlab.solvers.roots import solve_bracketed
+from cvtlab.roots import solve_bracketed
 
 
 def _kinked(x, c):

@@ -337,7 +337,7 @@ def test_the_root_finder_never_returns_an_unconverged_root():
     import numpy as np
 
     from cvtlab.errors import SolverError
-    from cvtlab.solvers.roots import solve_bracketed
+    from cvtlab.roots import solve_bracketed
 
     roots = solve_bracketed(lambda x: x**3 - 2.0, np.array([0.0, 1.0]), np.array([2.0, 5.0]))
     assert np.allclose(roots, 2.0 ** (1 / 3), rtol=1e-12)

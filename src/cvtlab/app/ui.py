@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from cvtlab.cli.display import format_value
+from cvtlab.summary_text import format_value
 
 #: The page style, inline in the page head (no asset files, nothing from a network).
 STYLE = """
@@ -98,7 +98,7 @@ def cards(items, *, id_prefix: str = "metric"):
 
 def summary_rows(summary: dict, groups) -> list[tuple[str, str]]:
     """``(label, text)`` rows of a result summary in the CLI's groups (values that are not
-    there are left out), e.g. :data:`cvtlab.cli.display.SIMULATION_GROUPS`."""
+    there are left out), e.g. :data:`cvtlab.summary_text.SIMULATION_GROUPS`."""
     rows = []
     for name, items in groups:
         shown = [(label, format_value(key, summary.get(key))) for key, label in items]

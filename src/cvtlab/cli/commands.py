@@ -206,7 +206,8 @@ def run_fixed_ratio(args) -> int:
     if args.json:
         print(result.to_json())
         return 0
-    from cvtlab.cli.display import FIXED_RATIO_GROUPS, print_summary
+    from cvtlab.cli.display import print_summary
+    from cvtlab.summary_text import FIXED_RATIO_GROUPS
 
     print_summary(console, f"fixed ratio {result.meta.get('model', '')} on {setup.name}",
                   result.summary, FIXED_RATIO_GROUPS)

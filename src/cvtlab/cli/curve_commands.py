@@ -59,7 +59,8 @@ def run_shift_curve(args) -> int:
                                  for k, b in bands.items()}
         print(json.dumps(document, indent=1))
         return 0
-    from cvtlab.cli.display import SHIFT_CURVE_GROUPS, print_summary
+    from cvtlab.cli.display import print_summary
+    from cvtlab.summary_text import SHIFT_CURVE_GROUPS
 
     print_summary(console, f"shift curve of {setup.name or args.setup} ({options['mode']}, "
                   f"{options['direction']}shift)", curve.summary, SHIFT_CURVE_GROUPS, bands)
@@ -90,7 +91,7 @@ def _compare_curves(args, specs):
 
 def _difference(key: str, value) -> str:
     """A difference of two summary values in the key's unit, with its sign."""
-    from cvtlab.cli.display import format_cell
+    from cvtlab.summary_text import format_cell
 
     if ("share" in key) and value is not None:
         return f"{value * 100:+.0f} points"
@@ -125,7 +126,7 @@ def run_compare(args) -> int:
     for name in names[1:]:
         table.add_column(f"{name} - A", justify="right")
 
-    from cvtlab.cli.display import format_cell, label_of
+    from cvtlab.summary_text import format_cell, label_of
 
     for row in rows:
         key = row["metric"]
@@ -171,7 +172,8 @@ def run_gearbox(args) -> int:
         print(json.dumps({"gearbox": jsonable(run.summary), "cvt": jsonable(curve.summary),
                           "comparison": jsonable(comparison)}, indent=1))
         return 0
-    from cvtlab.cli.display import GEARBOX_GROUPS, print_summary
+    from cvtlab.cli.display import print_summary
+    from cvtlab.summary_text import GEARBOX_GROUPS
 
     g = run.summary
     shown = {**comparison, "gearbox_launch_speed_rpm": g["launch_speed_rpm"],

@@ -230,7 +230,8 @@ def run_simulate(args) -> int:
             document["measured_metrics"] = measured
         print(json.dumps(jsonable(document), indent=1))
         return 0
-    from cvtlab.cli.display import SIMULATION_GROUPS, print_summary
+    from cvtlab.cli.display import print_summary
+    from cvtlab.summary_text import SIMULATION_GROUPS
 
     shape = run_metrics(result, reduction=reduction, ratio_range=ratio_range)
     shown = {**{k: v for k, v in shape.items() if k.startswith(("ratio_bin_", "held_shift_1_3",

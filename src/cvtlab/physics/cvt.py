@@ -288,10 +288,10 @@ def _tensions_from_primary(primary_clamp, tension_difference, primary_wrap, half
     Closure (2) solved for T2: on the primary the idle arc carries T1, so
     2 tan(beta) F_p = (T1 - Tc)(theta_p - alpha) + dT/mu'. Mirror of closure (3) with
     u' = T1 - Tc: (u' - dT) e^{mu' alpha} = u'... solved for alpha by the vectorised
-    bracketed root finder (:func:`cvtlab.solvers.roots.solve_bracketed`) to 4e-16 of
+    bracketed root finder (:func:`cvtlab.roots.solve_bracketed`) to 4e-16 of
     alpha, on the points that neither slip nor carry no load.
     """
-    from cvtlab.solvers.roots import solve_bracketed
+    from cvtlab.roots import solve_bracketed
 
     mu_eff = belt_closure.effective_friction(friction, half_angle)
     S = 2.0 * math.tan(half_angle) * np.asarray(primary_clamp, dtype=float)

@@ -19,8 +19,8 @@ import datetime as dt
 import math
 from pathlib import Path
 
-from cvtlab.cli.display import format_value
 from cvtlab.report.tune import tune_rows
+from cvtlab.summary_text import format_value
 
 #: (summary key, label) of the shift-curve predictions.
 CURVE_PREDICTIONS = (

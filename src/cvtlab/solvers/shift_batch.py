@@ -6,7 +6,7 @@ mass, pressure-spring rate and preload, helix angle (single angle), torsion rate
 preload, secondary spring. The shift is parametrised by primary travel: at each of
 ``nodes`` travels between the stops the engine speed that balances the primary sheave,
 ``C(s) m/m0 w^2 - F_spring(s) = F_p,req(T_e(w), w, s)``, is solved for every tune at once
-(:func:`~cvtlab.solvers.roots.solve_bracketed`, to :data:`SPEED_TOLERANCE`), and the
+(:func:`~cvtlab.roots.solve_bracketed`, to :data:`SPEED_TOLERANCE`), and the
 vehicle speed follows from the ratio. The same force laws as
 :mod:`cvtlab.solvers.shift_curve` (tested equal to it); full throttle, upshift.
 
@@ -27,7 +27,7 @@ from cvtlab.errors import SetupError
 from cvtlab.metrics import BAND_MARGIN
 from cvtlab.physics import belt as belt_closure
 from cvtlab.physics.cvt import CvtModel, uniform_primary_clamp
-from cvtlab.solvers.roots import solve_bracketed
+from cvtlab.roots import solve_bracketed
 
 #: Tunes solved together. Each chunk holds a few dozen tables of tunes x nodes floats (about
 #: 30 MB at 81 nodes); larger chunks gain nothing once the per-call overhead is spread.

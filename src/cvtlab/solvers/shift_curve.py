@@ -33,7 +33,7 @@ from cvtlab.model import Conditions, Drive
 from cvtlab.numerics import brent
 from cvtlab.physics.cvt import CvtModel
 from cvtlab.results import Result
-from cvtlab.solvers.roots import solve_bracketed
+from cvtlab.roots import solve_bracketed
 
 PHASES = ("free", "slip", "low", "shift", "overdrive", "governor")
 #: Tolerances of the balances (relative, absolute): the primary travel at each shifting

@@ -36,8 +36,8 @@ def _numeric(value) -> bool:
 
 def delta_rows(summaries_a, summaries_b, keys) -> list[tuple[str, str, str, str]]:
     """``(metric, A, B, B - A)`` rows of the keys both summaries have."""
-    from cvtlab.cli.display import format_value
     from cvtlab.report.sheet import delta_text
+    from cvtlab.summary_text import format_value
 
     rows = []
     for key, label in keys:

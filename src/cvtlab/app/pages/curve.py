@@ -141,7 +141,7 @@ class CurveView:
 
     @property
     def held_text(self) -> str:
-        from cvtlab.cli.display import format_value
+        from cvtlab.summary_text import format_value
 
         if self.curve is None:
             return "—"

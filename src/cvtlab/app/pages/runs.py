@@ -86,7 +86,7 @@ def poll_outputs(context, job_id):
     from dash import no_update
 
     from cvtlab.app.ui import message, summary_rows, table
-    from cvtlab.cli.display import SIMULATION_GROUPS
+    from cvtlab.summary_text import SIMULATION_GROUPS
 
     status = context.jobs.status(job_id)
     if status is None:
