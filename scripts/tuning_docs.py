@@ -64,6 +64,24 @@ TUNING = [
      '"secondary.helix_angle=40..56 deg" --verify 3 -o thesis-tuned.toml'),
     ("The chosen tune against the four-speed gearbox:", "cvtlab gearbox thesis-tuned.toml"),
     ("and its shift curve summary:", "cvtlab shift-curve thesis-tuned.toml"),
+    ("The quasi-static figures are not the whole story. In the time domain the same tune "
+     "slips its belt for much longer than the shift curve's lock-up says: the primary holds "
+     "the belt at its capacity through the start of the shift while the engine sits below "
+     "the held rpm, and the launch wastes several times the slip energy of the bundled tune "
+     "(the curve's smallest slip margin stays positive, so the curve does not see it). Read "
+     "the belt-lock time and the slip energy of its launch:",
+     'cvtlab simulate thesis-tuned.toml --duration "10 s"'),
+    ("Asking for the launch slip to end as well (`lock_up_time`, checked on the verifying "
+     "time-domain runs) shows that no tune of these knobs does it on this sled: the target "
+     "is reported as blocking. Take the proposed tune as the direction of the change (more "
+     "flyweight, a stiffer and shorter spring, a steeper helix), not as a finished tune; "
+     "measure the sled's flyweight and ramp (estimated in the example) before trusting the "
+     "slip:",
+     'cvtlab tune thesis-arctic-cat-2004 --target "held_shift=6534 rpm +- 50 rpm" --target '
+     '"engagement=3000 rpm +- 100 rpm" --target "lock_up_time<=1.5 s" --vary '
+     '"primary.flyweight_mass=40..110 g" --vary primary.spring_rate --vary '
+     'primary.spring_installed_length --vary "secondary.helix_angle=40..56 deg" --verify 6 '
+     '-o thesis-tuned-2.toml'),
 ]
 
 HEAD = """# Tuning: from targets to a tune
@@ -75,7 +93,8 @@ commit). The same jobs are functions of the facade: `cvtlab.tune`, `cvtlab.sweep
 Targets read `NAME=VALUE UNIT [+- TOL UNIT]`, `NAME<=VALUE UNIT` or `NAME>=VALUE UNIT`;
 names: `engagement`, `shift_out`, `held_shift`, `spread`, `shift_end`, `shift_rise`
 (quasi-static batch), `top_speed`, `overrev`, `power_band`, `lock_up`, `launch` (shift
-curve), `t300` (time-domain launch), `drag` (time-domain drag run, `--distance`). Varied
+curve), `t300` and `lock_up_time` (time-domain launch: 300 wheel rpm, the end of the
+launch slip), `drag` (time-domain drag run, `--distance`). Varied
 keys read `KEY` (a knob with its default range), `KEY=LOW..HIGH UNIT [step S]` or
 `KEY=A,B,C UNIT`. Knobs: `primary.flyweight_mass` (per arm; a weight of the same shape),
 `primary.spring_rate`, `primary.spring_installed_length` (shims: pretension, thesis eq 15),
