@@ -79,6 +79,7 @@ def cvtlab_pieces(example: str):
     return {
         "curve": curve, "batch": batch, "balance": balance, "lowest_speed": lowest_speed,
         "baseline": baseline_solvers(built), "full_curve": lambda: shift_curve(setup),
+        "built_curve": lambda: shift_curve(built),
         "travel": (model.low_travel, model.high_travel), "max_speed": drive.max_speed,
         "ratio_at": lambda s: float(model.ratio_at(s)),
         "secondary_speed": lambda v: float(drive.secondary_speed(v)),
@@ -178,6 +179,12 @@ def main():
         old_gap = (float(np.max(np.abs(ours["primary_travel_mm"] - theirs["primary_travel_mm"]))),
                    float(np.max(np.abs(ours["engine_speed_rpm"] - theirs["engine_speed_rpm"]))))
 
+    # the same curve on the model built once (a setup's build_model, as every solver of an
+    # experiment or a sweep takes it): the solve without the build
+    cvt["built_curve"]()
+    t_built = [timed(cvt["built_curve"])[0] for _ in range(args.pairs)]
+    t_build = [timed(lambda: cvt["full_curve"]())[0] for _ in range(args.pairs)]
+
     rng = np.random.default_rng(2026)
     count, sample, nodes = 1000, 20, 41
     scales = rng.uniform(0.8, 1.25, count)
@@ -213,6 +220,10 @@ def main():
                       f"{med(r_old):.2f}x ({min(r_old):.2f}-{max(r_old):.2f})",
                       f"travel within {old_gap[0]:.0e} mm, {old_gap[1]:.0e} rpm",
                       "<= 5 ms, >= 2x")
+    table.add_row("200-point shift curve on a built model (no build_model)",
+                  f"{med(t_built) * 1e3:.2f} ms (min {min(t_built) * 1e3:.2f})",
+                  f"from the setup: {med(t_build) * 1e3:.2f} ms", "—", "same solver",
+                  "<= 5 ms")
     table.add_row(f"1,000 tunes, flyweight mass, {nodes} nodes",
                   f"{med(t_batch):.3f} s",
                   f"{med(per_tune) * count:.1f} s (from {sample})",
