@@ -26,8 +26,9 @@ def _tune_row(path: Path):
                 None)
 
 
-def _bounds(items) -> dict:
-    """``KEY=LOW,HIGH`` (quantities in the parameter's dimension) -> {key: (lo, hi)} SI."""
+def _parameter_pairs(items, option: str, separator: str, form: str, example: str) -> dict:
+    """``KEY=A<separator>B`` (quantities in the fitted parameter's dimension) ->
+    {key: (a, b)} in SI; ``option``, ``form`` and ``example`` name them in the errors."""
     from cvtlab.cli.common import parse_option
     from cvtlab.tuning.parameters import parameter
 
@@ -35,54 +36,36 @@ def _bounds(items) -> dict:
     for item in items:
         key, sep, text = item.partition("=")
         key = key.strip()
-        low_text, comma, high_text = text.partition(",")
-        if not sep or not comma:
-            raise SetupError("expected KEY=LOW,HIGH, e.g. 'primary.deadzone=0 mm,6 mm'",
-                             file="command line", key="--bounds", value=item)
+        first_text, between, second_text = text.partition(separator)
+        if not sep or not between:
+            raise SetupError(f"expected {form}, e.g. '{example}'",
+                             file="command line", key=option, value=item)
         p = parameter(key)
         values = []
-        for part in (low_text, high_text):
+        for part in (first_text, second_text):
             part = part.strip()
             if p.dimension == "dimensionless":
                 try:
                     values.append(float(part))
                 except ValueError:
                     raise SetupError("expected a number", file="command line",
-                                     key=f"--bounds {key}", value=part) from None
+                                     key=f"{option} {key}", value=part) from None
             else:
-                values.append(parse_option(part, p.dimension, f"--bounds {key}"))
+                values.append(parse_option(part, p.dimension, f"{option} {key}"))
         found[key] = tuple(values)
     return found
+
+
+def _bounds(items) -> dict:
+    """``KEY=LOW,HIGH`` -> {key: (low, high)} SI."""
+    return _parameter_pairs(items, "--bounds", ",", "KEY=LOW,HIGH",
+                            "primary.deadzone=0 mm,6 mm")
 
 
 def _priors(items) -> dict:
-    """``KEY=MEAN+-SIGMA`` (quantities in the parameter's dimension) -> {key: (m, s)} SI."""
-    from cvtlab.cli.common import parse_option
-    from cvtlab.tuning.parameters import parameter
-
-    found = {}
-    for item in items:
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        mean_text, pm, sigma_text = text.partition("+-")
-        if not sep or not pm:
-            raise SetupError("expected KEY=MEAN+-SIGMA, e.g. "
-                             "'secondary.torsion_hole_pitch=24 deg+-6 deg'",
-                             file="command line", key="--prior", value=item)
-        p = parameter(key)
-        values = []
-        for part in (mean_text, sigma_text):
-            part = part.strip()
-            if p.dimension == "dimensionless":
-                try:
-                    values.append(float(part))
-                except ValueError:
-                    raise SetupError("expected a number", file="command line",
-                                     key=f"--prior {key}", value=part) from None
-            else:
-                values.append(parse_option(part, p.dimension, f"--prior {key}"))
-        found[key] = tuple(values)
-    return found
+    """``KEY=MEAN+-SIGMA`` -> {key: (mean, sigma)} SI."""
+    return _parameter_pairs(items, "--prior", "+-", "KEY=MEAN+-SIGMA",
+                            "secondary.torsion_hole_pitch=24 deg+-6 deg")
 
 
 def run_calibrate(args) -> int:
