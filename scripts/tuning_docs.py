@@ -47,7 +47,9 @@ TUNING = [
      '"primary.flyweight_mass=120..150 g step 5" -o sweep.csv --plot sweep.png'),
     ("## `cvtlab sensitivity`: per gram, per 2 deg, per hole, per spring step\n\nCentral "
      "differences of full runs (quasi-static curve, a 10 s launch, a 500 ft drag run), one "
-     "tuner unit either side; the spring step is the median step of the catalogue family.",
+     "tuner unit either side; the spring step is the median step of the catalogue family. "
+     "The bands recompute the table per calibrated parameter either side (`--no-bands` "
+     "runs it once; `--quasi-static` leaves out the time-domain columns).",
      "cvtlab sensitivity baja-gx9-ch440 --parts gx9"),
     ("## `cvtlab advise`: what is wrong and what to change\n\nOn the thesis sled as bundled "
      "(its simulated launch; `--log RUN.log` reads a logged one):",

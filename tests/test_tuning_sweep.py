@@ -229,3 +229,15 @@ def test_sensitivity_without_bands_says_they_were_not_asked():
     assert np.isnan(table["d_held_shift_speed_rpm_band"]).all()
     plain = cvtlab.sensitivity("thesis-arctic-cat-2004", time_domain=False, bands=False)
     assert plain.summary["bands"] == "none (the setup carries no calibration covariance)"
+
+
+def test_sensitivity_command_without_bands(capsys):
+    """``--no-bands`` runs the table once: no band column entries, the summary says why."""
+    from cvtlab.cli.main import main
+
+    code = main(["sensitivity", "baja-gx9-ch440", "--quasi-static", "--no-bands", "--json"])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["summary"]["bands"] == "not asked (bands=False)"
+    assert all(row["d_held_shift_speed_rpm_band"] is None
+               or math.isnan(row["d_held_shift_speed_rpm_band"]) for row in out["rows"])

@@ -145,7 +145,8 @@ def run_sensitivity(args) -> int:
 
     setup = load(args.setup, args.overrides)
     result = sensitivity(setup, parts=args.parts, distance=args.distance,
-                         time_domain=not args.quasi_static, progress=not args.json)
+                         time_domain=not args.quasi_static, bands=not args.no_bands,
+                         progress=not args.json)
     if args.json:
         rows = []
         for i, knob in enumerate(result["knob"]):
@@ -297,6 +298,9 @@ def register(sub) -> None:
     p.add_argument("--distance", default="500 ft", help="drag distance (default 500 ft)")
     p.add_argument("--quasi-static", action="store_true",
                    help="quasi-static metrics only (no time-domain launch or drag)")
+    p.add_argument("--no-bands", action="store_true",
+                   help="no bands from the calibration (the table once, not once per "
+                        "calibrated parameter either side)")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     add_set(p)
     p.set_defaults(func=run_sensitivity)
