@@ -155,31 +155,28 @@ def snap(solution, evaluate, targets, axes, grids, *, keep: int = 6):
     fine = np.array([a.key in FINE and g is not None and g.source != "the --vary grid"
                      for a, g in zip(axes, grids, strict=True)])
     coarse = np.array([g is not None for g in grids]) & ~fine
-    starts = []
-    for row in solution.values:
-        options = [g.neighbours(v) if c else [None] for v, g, c
-                   in zip(row, grids, coarse, strict=True)]
-        for combo in itertools.product(*options):
-            start = row.copy()
-            for j, index in enumerate(combo):
-                if index is not None:
-                    start[j] = grids[j].values[index]
-            starts.append(start)
-    starts = np.unique(np.array(starts), axis=0)
+    starts = _neighbour_combinations(solution.values, grids, coarse)
     if fine.any():
         refined = refine(evaluate, targets, axes, starts, ~fine & np.ones(n, bool))
         starts = refined.values
-    rows = []
-    for row in starts:
-        options = [g.neighbours(v) if (g is not None and f) else [None] for v, g, f
-                   in zip(row, grids, fine, strict=True)]
-        for combo in itertools.product(*options):
-            snapped = row.copy()
-            for j, index in enumerate(combo):
-                if index is not None:
-                    snapped[j] = grids[j].values[index]
-            rows.append(snapped)
-    rows = np.unique(np.array(rows), axis=0)
+    rows = _neighbour_combinations(starts, grids, fine)
     R = residual_matrix(targets, evaluate(rows))
     order = np.argsort(np.linalg.norm(R, axis=1), kind="stable")
     return rows[order[:max(keep * len(solution.values), keep)]]
+
+
+def _neighbour_combinations(rows, grids, snap) -> np.ndarray:
+    """Every row with each axis where ``snap`` is set moved to each of its grid neighbours
+    (all combinations), the others kept; the distinct rows."""
+    found = []
+    for row in rows:
+        options = [g.neighbours(v) if (g is not None and s) else [None] for v, g, s
+                   in zip(row, grids, snap, strict=True)]
+        for combo in itertools.product(*options):
+            snapped = np.array(row, dtype=float)
+            for j, index in enumerate(combo):
+                if index is not None:
+                    snapped[j] = grids[j].values[index]
+            found.append(snapped)
+    return np.unique(np.array(found), axis=0)
+
