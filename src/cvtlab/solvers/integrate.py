@@ -49,9 +49,10 @@ def _rms(values) -> float:
     return math.sqrt(sum(v * v for v in values) / len(values))
 
 
-def _initial_step(fun, t0, y0, f0, t_bound, rtol, atol) -> tuple[float, int]:
+def initial_step(fun, t0, y0, f0, t_bound, rtol, atol, order=4) -> tuple[float, int]:
     """Hairer-Norsett-Wanner's first step (as :func:`scipy.integrate._ivp.common.
-    select_initial_step`, order 4); returns (step, function evaluations)."""
+    select_initial_step`) for a method whose error estimate is of ``order``; returns
+    (step, function evaluations)."""
     interval = abs(t_bound - t0)
     if interval == 0.0:
         return 0.0, 0
@@ -66,7 +67,7 @@ def _initial_step(fun, t0, y0, f0, t_bound, rtol, atol) -> tuple[float, int]:
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
     return min(100.0 * h0, h1, interval), 1
 
 
@@ -119,6 +120,25 @@ def interpolate(t_old, h, y_old, Q, x):
     return y_old + h * (Q[:, 0] * x + Q[:, 1] * x2 + Q[:, 2] * (x2 * x) + Q[:, 3] * (x2 * x2))
 
 
+def locate_events(events, directions, g, g_new, t, t_new, state_at):
+    """The first event to fire in the step from ``t`` to ``t_new``, as ``(time, index)``,
+    or None: a sign change of an event function between the step's ends in its direction
+    (``g``, ``g_new`` the values there), located by Brent's method on the step's dense
+    output ``state_at(t)`` to 4 ulp (as :func:`scipy.integrate.solve_ivp`'s
+    ``find_active_events`` and ``handle_events``)."""
+    fired = []
+    for k, (before, after, direction) in enumerate(zip(g, g_new, directions, strict=True)):
+        up, down = before <= 0.0 <= after, before >= 0.0 >= after
+        if (up and direction > 0) or (down and direction < 0) or (
+                (up or down) and direction == 0):
+
+            def on_step(tt, event=events[k]):
+                return event(tt, state_at(tt))
+
+            fired.append((brent(on_step, t, t_new, xtol=4 * _EPS, rtol=4 * _EPS), k))
+    return min(fired) if fired else None
+
+
 class Solution:
     """What :func:`dopri5` returns: the fields of :func:`scipy.integrate.solve_ivp`'s
     result that the simulation uses."""
@@ -151,7 +171,7 @@ def dopri5(fun, t0: float, t_bound: float, y0, *, rtol: float, atol, events=()):
     t, y = float(t0), [float(v) for v in y0]
     f = fun(t, y)
     nfev = 1
-    h_abs, extra = _initial_step(fun, t, y, f, t_bound, rtol, atol)
+    h_abs, extra = initial_step(fun, t, y, f, t_bound, rtol, atol)
     nfev += extra
     sol = DenseSolution()
     directions = [getattr(event, "direction", 0.0) for event in events]
@@ -203,21 +223,11 @@ def dopri5(fun, t0: float, t_bound: float, y0, *, rtol: float, atol, events=()):
         sol.add(t, t_new, y, (k0, k1, k2, k3, k4, k5, f_new))
         if events:
             g_new = [event(t_new, y_new) for event in events]
-            fired = []
-            for k, (before, after, direction) in enumerate(zip(g, g_new, directions,
-                                                               strict=True)):
-                up, down = before <= 0.0 <= after, before >= 0.0 >= after
-                if (up and direction > 0) or (down and direction < 0) or (
-                        (up or down) and direction == 0):
-                    step = len(sol.steps) - 1
-
-                    def on_step(tt, event=events[k], step=step):
-                        return event(tt, sol._at(step, tt).tolist())
-
-                    fired.append((brent(on_step, t, t_new, xtol=4 * _EPS, rtol=4 * _EPS),
-                                  k))
-            if fired:
-                root, k = min(fired)
+            step = len(sol.steps) - 1
+            fired = locate_events(events, directions, g, g_new, t, t_new,
+                                  lambda tt, step=step: sol._at(step, tt).tolist())
+            if fired is not None:
+                root, k = fired
                 t_events[k] = np.array([root])
                 return Solution(root, sol(root), sol, 1, t_events, nfev,
                                 "a termination event occurred")

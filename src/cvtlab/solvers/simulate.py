@@ -60,6 +60,12 @@ class SolverOptions:
     method : str, optional
         solve_ivp method; default RK45 (Radau with a moving-sheave mass, LSODA for the stiff
         quasi-static sheave).
+    integrator : {"cvtlab", "scipy"}
+        ``"cvtlab"``: RK45 and Radau on cvtlab's own ports of SciPy's algorithms
+        (:func:`cvtlab.solvers.integrate.dopri5`,
+        :func:`cvtlab.solvers.integrate_radau.radau5`: the same steps, without importing
+        :mod:`scipy.integrate`), the other methods on SciPy; ``"scipy"``: every method on
+        :func:`scipy.integrate.solve_ivp` (a cross-check; the reference path only).
     output_step : float
         Spacing of the output grid, s (coarser for runs longer than
         :data:`MAX_OUTPUT_POINTS` steps, so memory stays bounded).
@@ -80,6 +86,7 @@ class SolverOptions:
     output_step: float = 0.01
     pieces: str = "fast"
     compiled: str = "auto"
+    integrator: str = "cvtlab"
 
     def __post_init__(self):
         if not (isinstance(self.rtol, int | float) and math.isfinite(self.rtol)
@@ -92,6 +99,9 @@ class SolverOptions:
         if self.compiled not in ("auto", "reference", "compiled"):
             raise SetupError("expected 'auto', 'reference' or 'compiled'", key="compiled",
                              value=self.compiled)
+        if self.integrator not in ("cvtlab", "scipy"):
+            raise SetupError("expected 'cvtlab' or 'scipy'", key="integrator",
+                             value=self.integrator)
         if self.method not in (None, "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"):
             raise SetupError("expected a solve_ivp method (RK45, RK23, DOP853, Radau, BDF, "
                              "LSODA)", key="method", value=self.method)
@@ -104,19 +114,27 @@ class _Segment:
         self.t0, self.t1, self.sol, self.mode = t0, t1, sol, mode
 
 
-def reference_segment(model, *, stop_distance, rtol, atol, method):
+def reference_segment(model, *, stop_distance, rtol, atol, method, integrator="cvtlab"):
     """The segment solver of the reference path: ``solve(t, t_end, y, mode)`` integrates
     ``mode`` with :meth:`SimulationModel.evaluate` until a terminal event or ``t_end``,
     returning ``(t_new, y_new, event, dense, nfev)`` (``event`` the kind that fired, or
     None; ``(t_new, y_new)`` on its far side, :func:`past_event`).
 
     RK45 runs on :func:`cvtlab.solvers.integrate.dopri5` (SciPy's algorithm on plain
-    floats); the other methods on :func:`scipy.integrate.solve_ivp`."""
-    if method == "RK45":
-        from cvtlab.solvers.integrate import dopri5
+    floats), Radau on :func:`cvtlab.solvers.integrate_radau.radau5` (SciPy's algorithm on
+    NumPy alone); the other methods on :func:`scipy.integrate.solve_ivp`."""
+    if integrator == "cvtlab" and method in ("RK45", "Radau"):
+        if method == "RK45":
+            from cvtlab.solvers.integrate import dopri5
 
-        def run(fun, span, y, events):
-            return dopri5(fun, span[0], span[1], y, rtol=rtol, atol=atol, events=events)
+            def run(fun, span, y, events):
+                return dopri5(fun, span[0], span[1], y, rtol=rtol, atol=atol, events=events)
+        else:
+            from cvtlab.solvers.integrate_radau import radau5
+
+            def run(fun, span, y, events):
+                return radau5(fun, span[0], span[1], y, rtol=rtol, atol=atol, events=events,
+                              active=model.active_states)
     else:
         from scipy.integrate import solve_ivp
 
@@ -299,6 +317,11 @@ def _path(built, options, method):
     (:class:`SolverOptions` ``compiled``)."""
     if options.compiled == "reference":
         return "reference", "compiled='reference'"
+    if options.integrator == "scipy":
+        if options.compiled == "compiled":
+            raise SetupError("the compiled path runs cvtlab's own integrators, not SciPy's",
+                             key="integrator", value="scipy")
+        return "reference", "integrator='scipy'"
     from cvtlab.solvers.simulate_compiled import unsupported
 
     reason = unsupported(built, method, options.pieces)
@@ -386,7 +409,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
                                    rtol=rtol, atol=atol)
     else:
         segment = reference_segment(model, stop_distance=experiment.until_distance,
-                                    rtol=rtol, atol=atol, method=method)
+                                    rtol=rtol, atol=atol, method=method,
+                                    integrator=options.integrator)
     build = _time.perf_counter()
     segments, transitions, nfev, last_event = hybrid_loop(model, y0, duration, segment)
     integrated = _time.perf_counter()

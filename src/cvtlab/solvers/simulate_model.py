@@ -117,6 +117,8 @@ from cvtlab.numerics import brent
 from cvtlab.solvers.simulate_modes import ModeLogic
 from cvtlab.solvers.simulate_pieces import FastPieces, ModelPieces
 from cvtlab.solvers.simulate_state import (
+    ACTIVE_STATES,
+    ACTIVE_STATES_TYRE,
     FREE,
     HIGH,
     LIMIT,
@@ -219,6 +221,7 @@ class SimulationModel(ModeLogic):
         self.tyre = None if tire is None else ScalarTyre(tire, self.vehicle_mass, [
             built.vehicle.grade if c.grade is None else c.grade for c in self.cases])
         self.n_states = N_STATES if self.tyre is None else N_STATES_TYRE
+        self.active_states = ACTIVE_STATES if self.tyre is None else ACTIVE_STATES_TYRE
         self.belt_mass = built.belt_mass
         self.k_cap = 2.0 * model.belt_friction / math.cos(model.primary_half_angle)
         # helix button friction and the moving sheave's sliding friction both make the

@@ -16,6 +16,10 @@ E_ENGINE, E_ROAD, E_SLIP, E_DRIVELINE, E_SHIFT, CONTROL = 5, 6, 7, 8, 9, 10
 VEHICLE_SPEED, E_TYRE = 11, 12
 N_STATES = 11
 N_STATES_TYRE = 13
+#: the states some derivative reads: the work and loss integrals only accumulate (no
+#: derivative depends on them), so their columns of the Jacobian are zero
+ACTIVE_STATES = (W_E, W_S, TRAVEL, SHEAVE_SPEED, DISTANCE, CONTROL)
+ACTIVE_STATES_TYRE = ACTIVE_STATES + (VEHICLE_SPEED,)
 STATE_NAMES = ("engine_speed", "secondary_speed", "sheave_travel", "sheave_speed", "distance",
                "engine_work", "road_work", "slip_loss", "driveline_loss", "shift_work",
                "controller_integral", "vehicle_speed", "tyre_slip_loss")
