@@ -4,7 +4,8 @@ Only the standard library is imported before the timed imports, so numpy, scipy,
 rich are counted where cvtlab first needs them. Prints one JSON object.
 
     python benchmarks/cvtlab_cold_probe.py parts   # import cvtlab.cli.main, then the
-        # simulate module; example load; first 30 s launch (build, solve, output); JSON
+        # simulate module; example load; first 30 s launch on the reference path, as the
+        # CLI runs it (build, solve, output); JSON
     python benchmarks/cvtlab_cold_probe.py cli     # the CLI's main(["simulate", ...,
         # "--json"]) as a whole, stdout discarded: the process minus interpreter start/exit
 """
@@ -38,7 +39,10 @@ def probe(kind: str) -> dict:
     imported = time.perf_counter()
     setup = cvtlab.example(EXAMPLE)
     loaded = time.perf_counter()
-    result = cvtlab.simulate(setup, "launch", duration=30.0)
+    # the reference path, as the CLI runs it (the compiled path's numba import is not part
+    # of the CLI's cold start)
+    result = cvtlab.simulate(setup, "launch", duration=30.0,
+                             solver_options=cvtlab.SolverOptions(compiled="reference"))
     ran = time.perf_counter()
     json.dumps({k: v for k, v in result.summary.items() if isinstance(v, float | int | None)})
     meta = result.meta
