@@ -71,16 +71,19 @@ TARGETS = {"warm_solve_ms": 20.0, "warm_ratio": 1000.0, "process_s": 0.6, "proce
 # --- cvtlab: all this script asks of cvtlab is in these two functions ------------------
 # (and in cvtlab_cold_probe.py)
 
-def cvtlab_launcher(example: str = EXAMPLE):
+def cvtlab_launcher(example: str = EXAMPLE, compiled: str = "auto"):
     """Import cvtlab and load ``example``; return ``launch()``: one 30 s full-throttle launch
-    with its full output, as a dict of the trajectory columns, summary and timing parts."""
+    with its full output, as a dict of the trajectory columns, summary and timing parts.
+    ``compiled``: the Python API's default ``"auto"`` (the compiled path where numba is
+    installed) or ``"reference"`` (the Python path, as the command line runs it)."""
     import cvtlab
 
     setup = cvtlab.example(example)
+    options = cvtlab.SolverOptions(compiled=compiled)
 
     def launch() -> dict:
         start = time.perf_counter()
-        result = cvtlab.simulate(setup, "launch", duration=30.0)
+        result = cvtlab.simulate(setup, "launch", duration=30.0, solver_options=options)
         wall = time.perf_counter() - start
         columns, summary, meta = result.columns, result.summary, result.meta
         keep = ("time_s", "engine_speed_rpm", "vehicle_speed_mps", "cvt_ratio", "distance_m",
@@ -91,6 +94,7 @@ def cvtlab_launcher(example: str = EXAMPLE):
             "output_s": meta["output_time_s"],
             "build_s": wall - meta["integration_time_s"] - meta["output_time_s"],
             "rhs_evaluations": meta["rhs_evaluations"],
+            "path": result.statistics["path"],
             "columns": {k: np.asarray(columns[k], dtype=float) for k in keep},
             "summary": {k: summary.get(k) for k in ("shift_out_time_s", "lock_up_time_s",
                                                      "vehicle_start_time_s",
@@ -219,6 +223,13 @@ def measure(args, console) -> dict:
     launch = cvtlab_launcher()
     first = launch()
     launch()
+    # where the default ran the compiled path, the reference (Python) path too, in the
+    # same blocks: the command line runs it
+    reference = None if first["path"] == "reference" else cvtlab_launcher(compiled="reference")
+    reference_runs, reference_ratios = [], []
+    if reference is not None:
+        reference()
+        reference()
     blocks = np.array_split(np.arange(args.repeat), 1 if args.skip_peer else args.peer_repeat)
     ours_runs, peer_runs, pair_ratios, peer = [], [], [], None
     if not args.skip_peer:
@@ -238,6 +249,8 @@ def measure(args, console) -> dict:
         gc.collect()  # each side starts with the other's garbage gone
         block_runs = [launch() for _ in block]
         ours_runs += block_runs
+        block_reference = [reference() for _ in block] if reference is not None else []
+        reference_runs += block_reference
         if args.skip_peer:
             continue
         gc.collect()
@@ -251,13 +264,17 @@ def measure(args, console) -> dict:
         del projected, case
         peer_runs.append({"decode_s": decode, "run_and_project_s": wall})
         pair_ratios.append(wall / statistics.median(r["wall_s"] for r in block_runs))
+        if block_reference:
+            reference_ratios.append(wall / statistics.median(r["wall_s"]
+                                                             for r in block_reference))
         console.print(f"  cinder warm run {len(peer_runs)}: {wall:.1f} s")
     solve = {"cvtlab": {"first_launch_in_process_s": first["wall_s"],
                         "wall_s": stats(r["wall_s"] for r in ours_runs),
                         "model_build_s": stats(r["build_s"] for r in ours_runs),
                         "solve_s": stats(r["solve_s"] for r in ours_runs),
                         "output_s": stats(r["output_s"] for r in ours_runs),
-                        "rhs_evaluations": ours_runs[-1]["rhs_evaluations"]},
+                        "rhs_evaluations": ours_runs[-1]["rhs_evaluations"],
+                        "path": first["path"]},
              "included": {
                  "cvtlab": "simulate(setup, duration=30.0) on the loaded example: model build, "
                            "integration, the 10 ms output grid of every column, the summary "
@@ -266,6 +283,15 @@ def measure(args, console) -> dict:
                            "its 10 ms report table), after a first run in the same process "
                            "(its flyweight-map compile excluded); validate + decode timed "
                            "apart"}}
+    if reference_runs:
+        solve["cvtlab_reference"] = {
+            "wall_s": stats(r["wall_s"] for r in reference_runs),
+            "solve_s": stats(r["solve_s"] for r in reference_runs),
+            "output_s": stats(r["output_s"] for r in reference_runs),
+            "rhs_evaluations": reference_runs[-1]["rhs_evaluations"], "path": "reference"}
+        if reference_ratios:
+            solve["reference_ratio_by_block"] = reference_ratios
+            solve["reference_ratio_median"] = statistics.median(reference_ratios)
     if peer_runs:
         solve["cinder"] = {"import_s": peer_import,
                            "first_validate_decode_s": peer_decode_first,
@@ -366,6 +392,12 @@ def print_report(report, console):
                   spread(peer["run_and_project_s"], unit=" s") if peer else "—",
                   f"{solve['ratio_median']:.0f}x (by block: "
                   f"{', '.join(f'{r:.0f}' for r in solve['ratio_by_block'])})" if peer else "—")
+    ref = solve.get("cvtlab_reference")
+    if ref is not None:
+        table.add_row(f"  that on the {ours['path']} path; the reference path",
+                      spread(ref["wall_s"], 1e3, unit=" ms"), "",
+                      f"{solve['reference_ratio_median']:.0f}x"
+                      if "reference_ratio_median" in solve else "—")
     table.add_row("  of which", f"build {ms(ours['model_build_s']['median'])}, solve "
                   f"{ms(ours['solve_s']['median'])}, output {ms(ours['output_s']['median'])}",
                   "run + report table", "")
@@ -416,7 +448,7 @@ def print_report(report, console):
     table.add_column("time", justify="right")
     parts = (("interpreter start (python -c pass)", "interpreter_start_s"),
              ("import cvtlab.cli.main", "import_cli_main_s"),
-             ("import cvtlab.solvers.simulate (numpy, scipy...)", "import_simulate_s"),
+             ("import cvtlab.solvers.simulate (numpy...)", "import_simulate_s"),
              ("example load (peer-reference-b)", "example_load_s"),
              ("model build (first launch)", "model_build_s"),
              ("solve (first launch)", "solve_s"), ("output grid (first launch)", "output_s"),

@@ -31,12 +31,21 @@ def markdown(report: dict) -> str:
              f"the same script run):", "",
              "| comparison | cvtlab | cinder-cvt 1.2.0 | ratio | target |",
              "|---|---|---|---|---|"]
+    path = ours.get("path", "reference")
     lines.append(
-        f"| solve against solve (warm) | {spread(ours['wall_s'], 'ms')} | "
+        f"| solve against solve (warm, {path} path) | {spread(ours['wall_s'], 'ms')} | "
         + (f"{spread(peer['run_and_project_s'])} | {solve['ratio_median']:.0f}x (blocks: "
            + ", ".join(f"{r:.0f}" for r in solve["ratio_by_block"]) + ")"
            if peer else "not run | —")
         + f" | <= {targets['warm_solve_ms']:.0f} ms, >= {targets['warm_ratio']:.0f}x |")
+    ref = solve.get("cvtlab_reference")
+    if ref is not None:
+        lines.append(
+            f"| solve against solve (warm, reference path) | {spread(ref['wall_s'], 'ms')} | "
+            + (f"same runs | {solve['reference_ratio_median']:.0f}x (blocks: "
+               + ", ".join(f"{r:.0f}" for r in solve["reference_ratio_by_block"]) + ")"
+               if "reference_ratio_median" in solve else "not run | —")
+            + f" | <= {targets['warm_solve_ms']:.0f} ms, >= {targets['warm_ratio']:.0f}x |")
     wall, cpu = process["cvtlab_wall_s"], process["cvtlab_cpu_s"]
     peer_process = process.get("cinder_wall_s")
     lines.append(
@@ -47,9 +56,13 @@ def markdown(report: dict) -> str:
            "(pairs: " + ", ".join(f"{p['wall_ratio']:.0f}" for p in process["pairs"]) + ")"
            if peer_process else "not run | —")
         + f" | <= {targets['process_s']} s, >= {targets['process_ratio']:.0f}x |")
-    lines += ["", f"cvtlab's warm launch: model build {ms(ours['model_build_s']['median'])}, "
-              f"integration {ms(ours['solve_s']['median'])} ({ours['rhs_evaluations']} "
-              f"right-hand-side calls), output grid {ms(ours['output_s']['median'])}."]
+    lines += ["", f"cvtlab's warm launch ({path} path): model build "
+              f"{ms(ours['model_build_s']['median'])}, integration "
+              f"{ms(ours['solve_s']['median'])} ({ours['rhs_evaluations']} right-hand-side "
+              f"calls), output grid {ms(ours['output_s']['median'])}"
+              + (f"; on the reference path integration {ms(ref['solve_s']['median'])} "
+                 f"({ref['rhs_evaluations']} calls), output grid "
+                 f"{ms(ref['output_s']['median'])}." if ref is not None else ".")]
     if peer:
         lines.append(f"cinder in the same process: first validate + decode "
                      f"{peer['first_validate_decode_s']:.1f} s (its flyweight-map compile), "
@@ -57,7 +70,7 @@ def markdown(report: dict) -> str:
                      f"decodes {ms(peer['validate_decode_s']['median'])}.")
     parts = [("interpreter start", "interpreter_start_s"),
              ("import `cvtlab.cli.main`", "import_cli_main_s"),
-             ("import the simulate module (numpy, scipy)", "import_simulate_s"),
+             ("import the simulate module (numpy)", "import_simulate_s"),
              ("example load (includes building the pint unit registry)", "example_load_s"),
              ("model build", "model_build_s"), ("solve", "solve_s"),
              ("output grid", "output_s")]
