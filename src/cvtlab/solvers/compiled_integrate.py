@@ -97,9 +97,16 @@ def event_value(code, param, aux, y):
 
 @njit(cache=True)
 def dense_at(t_old, h, y_old, Q, t, out):
-    """Shampine's quartic interpolant of one step at ``t`` into ``out``."""
+    """The interpolant of one step at ``t`` into ``out``: Shampine's quartic (DOPRI5, ``Q``
+    n x 4) or Radau's cubic ``y_old + Q [x, x^2, x^3]`` (:mod:`cvtlab.solvers.
+    compiled_radau`, ``Q`` n x 3)."""
     x = (t - t_old) / h
     x2 = x * x
+    if Q.shape[1] == 3:
+        x3 = x2 * x
+        for i in range(out.size):
+            out[i] = Q[i, 0] * x + Q[i, 1] * x2 + Q[i, 2] * x3 + y_old[i]
+        return
     x3, x4 = x2 * x, x2 * x2
     for i in range(out.size):
         out[i] = y_old[i] + h * (Q[i, 0] * x + Q[i, 1] * x2 + Q[i, 2] * x3 + Q[i, 3] * x4)
@@ -133,7 +140,7 @@ def _grow(ends, t_olds, hs, y_olds, Qs):
     m = ends.size * 2
     n = y_olds.shape[1]
     e2, t2, h2 = np.empty(m), np.empty(m), np.empty(m)
-    y2, q2 = np.empty((m, n)), np.empty((m, n, 4))
+    y2, q2 = np.empty((m, n)), np.empty((m, n, Qs.shape[2]))
     e2[:ends.size], t2[:ends.size], h2[:ends.size] = ends, t_olds, hs
     y2[:ends.size], q2[:ends.size] = y_olds, Qs
     return e2, t2, h2, y2, q2
