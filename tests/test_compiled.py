@@ -157,7 +157,7 @@ def test_a_second_run_loads_nothing_and_statistics_say_the_path():
 def _fallback_cases():
     peer = cvtlab.example("peer-reference-b")
     baja = cvtlab.example("baja-gx9-ch440")
-    return [(peer, None, {}, "Radau"),
+    return [(peer, None, {"method": "BDF"}, "BDF"),
             (baja, ModelOptions(shift_model="lag"), {}, "lag"),
             (baja, ModelOptions(engine_torque=lambda w: 20.0), {}, "callable"),
             (baja, None, {"pieces": "model"}, "pieces"),
@@ -193,3 +193,149 @@ def test_reference_is_asked_for_by_name():
     assert run.statistics["path"] == "reference"
     with pytest.raises(SetupError, match="compiled"):
         SolverOptions(compiled="fastest")
+
+
+# ---- Radau: the compiled Radau IIA (compiled_radau) against SciPy's ---------------------------
+#: Radau's runs agree to what the reference's own rounding allows: its step-size control
+#: feeds error norms that are near rounding level after easy steps (and its error estimate
+#: cancels) into the next step, so a difference in the last bit (LAPACK's and BLAS's
+#: summation order against the kernel's) moves the steps. SciPy against itself with ``atol``
+#: changed in the last bit moves as much: peer-reference-b's 30 s launch then differs by
+#: 6e-4 of a column's scale and 1.2e-4 s in an event time (the compiled path: 7e-5, 1.3e-6 s).
+RADAU_AGREEMENT = 1e-3
+#: event times agree to (s); a column's absolute floor (for the ones that are ~0 throughout)
+RADAU_TIME, RADAU_FLOOR = 1e-4, 1e-6
+RADAU_CASES = ([("peer-reference-b", name, EXPERIMENTS[name], None) for name in EXPERIMENTS]
+               + [("peer-reference-b", "launch", dict(duration="30 s"), None)]
+               + [(example, name, EXPERIMENTS[name], "Radau")
+                  for example in ("baja-gx9-ch440", "thesis-arctic-cat-2004")
+                  for name in ("launch", "drag")])
+
+
+def _assert_close_run(reference, compiled):
+    """Radau's agreement: the same modes and events, the event times, every column and the
+    final state to what the reference's own rounding allows (:data:`RADAU_AGREEMENT`)."""
+    assert reference.statistics["path"] == "reference"
+    assert compiled.statistics["path"] == "compiled"
+    assert reference.meta["method"] == compiled.meta["method"] == "Radau"
+    ref, com = reference.meta["transitions"], compiled.meta["transitions"]
+    assert [(t["event"], t["mode"]) for t in ref] == [(t["event"], t["mode"]) for t in com]
+    np.testing.assert_allclose([t["time_s"] for t in com], [t["time_s"] for t in ref],
+                               rtol=0.0, atol=RADAU_TIME)
+    assert set(compiled.columns) == set(reference.columns)
+    for name, column in reference.columns.items():
+        expected = np.asarray(column, float)
+        got = np.asarray(compiled.columns[name], float)
+        assert got.shape == expected.shape, name
+        np.testing.assert_array_equal(np.isnan(got), np.isnan(expected), err_msg=name)
+        finite = np.isfinite(expected)
+        scale = float(np.max(np.abs(expected[finite]), initial=0.0))
+        worst = float(np.max(np.abs(got[finite] - expected[finite]), initial=0.0))
+        assert worst <= RADAU_AGREEMENT * scale + RADAU_FLOOR, f"{name}: {worst:.3g} of {scale:.3g}"
+    for key in ("final_distance_m", "final_vehicle_speed_mps"):
+        assert compiled.summary[key] == pytest.approx(reference.summary[key], rel=1e-5,
+                                                      abs=1e-9), key
+    assert compiled.summary["energy_balance_residual"] < 1e-5
+
+
+@needs_numba
+@pytest.mark.parametrize("example, name, arguments, method", RADAU_CASES)
+def test_compiled_radau_follows_scipys(example, name, arguments, method):
+    """The moving-sheave mass (Radau by default) and Radau asked for on the massless sheave."""
+    reference, compiled = _runs(cvtlab.example(example), name, arguments, method=method)
+    _assert_close_run(reference, compiled)
+    if name == "drag":
+        assert compiled.summary["target_reached"]
+
+
+def _stiff_systems():
+    """Robertson's chemical kinetics and a stiff damped oscillator (eigenvalues -1 and
+    -1000, forced, and a fast lag) in the kernels' signature (``mode[0]`` picks the system),
+    with the event functions ``y[code] - param``."""
+    from numba import njit
+
+    @njit
+    def rhs(t, y, mode, data, dy, aux):
+        k = data[0]
+        if mode[0] == 0:
+            dy[0] = -k[0] * y[0] + k[2] * y[1] * y[2]
+            dy[1] = k[0] * y[0] - k[2] * y[1] * y[2] - k[1] * y[1] ** 2
+            dy[2] = k[1] * y[1] ** 2
+        else:
+            dy[0] = y[1]
+            dy[1] = -k[4] * y[0] - k[3] * y[1] + np.sin(t)
+            dy[2] = 1000.0 * (np.cos(t) - y[2])
+
+    @njit
+    def event(code, param, aux, y):
+        return y[code] - param
+
+    k = np.array([0.04, 3e7, 1e4, 1001.0, 1000.0])
+
+    def python(system):
+        def fun(t, y):
+            if system == 0:
+                return [-k[0] * y[0] + k[2] * y[1] * y[2],
+                        k[0] * y[0] - k[2] * y[1] * y[2] - k[1] * y[1] ** 2,
+                        k[1] * y[1] ** 2]
+            return [y[1], -k[4] * y[0] - k[3] * y[1] + np.sin(t), 1000.0 * (np.cos(t) - y[2])]
+        return fun
+
+    return rhs, event, (k,), python
+
+
+@needs_numba
+def test_compiled_radau_takes_scipys_steps_on_stiff_systems():
+    """The kernel's own code (:func:`compiled_radau.on`) against
+    :func:`scipy.integrate.solve_ivp` with ``method="Radau"``: the same numbers of
+    right-hand-side calls, Jacobians, LU factorisations and steps, the steps and the event
+    to rounding (amplified where the error estimate cancels: ~1e-8 on Robertson), the same
+    dense output."""
+    from scipy.integrate import solve_ivp
+
+    from cvtlab.solvers import compiled_integrate, compiled_radau
+
+    simulate_compiled.load()
+    rhs, event, data, python = _stiff_systems()
+    kernel = compiled_radau.on(rhs, event)
+    cases = [  # system, span, y0, atol, event (code, level, direction) or None
+        (0, (0.0, 1e4), [1.0, 0.0, 0.0], [1e-8, 1e-10, 1e-8], (2, 0.3, 1.0)),
+        (1, (0.0, 20.0), [2e-3, 0.0, 0.0], [1e-9, 1e-8, 1e-8], (0, 5e-4, -1.0)),
+        (1, (0.0, 2.0), [2e-3, 0.0, 0.0], [1e-9, 1e-8, 1e-8], None)]
+    for system, (t0, t1), y0, atol, fires in cases:
+        mode = np.array([system], dtype=np.int64)
+        codes, params, directions = (np.array([fires[0]], np.int64), np.array([fires[1]]),
+                                     np.array([fires[2]])) if fires else (
+            np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
+        (status, t, y, fired, counts, ends, t_olds, hs, y_olds, Qs,
+         _) = kernel(t0, t1, np.array(y0), mode, data, 1e-6, np.array(atol), codes, params,
+                     directions)
+        events = None
+        if fires:
+            def g(t, y, code=fires[0], level=fires[1]):
+                return y[code] - level
+
+            g.terminal, g.direction = True, fires[2]
+            events = [g]
+        ref = solve_ivp(python(system), (t0, t1), y0, method="Radau", rtol=1e-6, atol=atol,
+                        events=events, dense_output=True)
+        assert status == (compiled_integrate.EVENT if fires else compiled_integrate.REACHED)
+        assert ref.status == (1 if fires else 0)
+        assert list(counts) == [ref.nfev, ref.njev, ref.nlu]
+        steps = ref.sol.ts[1:]
+        assert ends.size == steps.size
+        np.testing.assert_allclose(ends[:-1], steps[:-1], rtol=1e-6)
+        np.testing.assert_allclose(t, ref.t[-1], rtol=1e-12)
+        np.testing.assert_allclose(y, ref.y[:, -1], rtol=1e-7, atol=1e-12)
+        if fires:
+            assert fired == 0 and t == pytest.approx(ref.t_events[0][0], rel=1e-9)
+        else:
+            assert t == t1 and ends[-1] == t1
+        # the dense output: Radau's cubic on each step
+        dense = simulate_compiled.StepsDense(ends, t_olds, hs, y_olds, Qs)
+        times = np.linspace(t0, float(t), 101)
+        scale = np.max(np.abs(ref.y), axis=1)[:, None]
+        np.testing.assert_allclose(dense(times) / scale, ref.sol(times) / scale, rtol=0.0,
+                                   atol=1e-6)
+        assert np.allclose(dense(float(times[37])), dense(times)[:, 37], rtol=1e-14,
+                           atol=0.0)

@@ -383,7 +383,7 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         from cvtlab.solvers.simulate_compiled import compiled_segment
 
         segment = compiled_segment(model, stop_distance=experiment.until_distance,
-                                   rtol=rtol, atol=atol)
+                                   rtol=rtol, atol=atol, method=method)
     else:
         segment = reference_segment(model, stop_distance=experiment.until_distance,
                                     rtol=rtol, atol=atol, method=method)

@@ -51,6 +51,9 @@ from cvtlab.solvers.simulate_state import (
     Aux,
 )
 
+#: The integrators the compiled path has (:mod:`~cvtlab.solvers.compiled_integrate`'s DOPRI5,
+#: :mod:`~cvtlab.solvers.compiled_radau`).
+COMPILED_METHODS = ("RK45", "Radau")
 _BELT = {SLIP: 0, LOCK: 1, LIMIT: 2}
 _SHEAVE = {FREE: 0, LOW: 1, HIGH: 2, STUCK: 3, FIXED: 4}
 #: The loaded kernels (None until :func:`load`), and what loading them cost, s.
@@ -63,10 +66,9 @@ def available() -> bool:
 
 
 def load():
-    """The compiled kernels ``(compiled_rhs, compiled_integrate, compiled_output)``: numba
-    imported, the
-    kernels compiled or loaded from the disk cache on first call (its cost is
-    :func:`load_time`).
+    """The compiled kernels ``(compiled_rhs, compiled_integrate, compiled_output,
+    compiled_radau)``: numba imported, the kernels compiled or loaded from the disk cache on
+    first call (its cost is :func:`load_time`).
 
     Raises
     ------
@@ -79,9 +81,9 @@ def load():
         raise SetupError("the compiled path needs numba (pip install \"cvtlab[fast]\")",
                          key="compiled", value="compiled")
     start = time.perf_counter()
-    from cvtlab.solvers import compiled_integrate, compiled_output, compiled_rhs
+    from cvtlab.solvers import compiled_integrate, compiled_output, compiled_radau, compiled_rhs
 
-    _KERNELS["modules"] = (compiled_rhs, compiled_integrate, compiled_output)
+    _KERNELS["modules"] = (compiled_rhs, compiled_integrate, compiled_output, compiled_radau)
     _KERNELS["import_s"] = time.perf_counter() - start
     return _KERNELS["modules"]
 
@@ -95,10 +97,10 @@ def load_time() -> float | None:
 def unsupported(built, method: str, pieces: str) -> str | None:
     """Why the compiled path cannot run the model ``built`` with ``method`` and ``pieces``
     (None: it can): the configurations it does not cover run on the reference path."""
-    if method != "RK45":
-        return (f"the compiled path integrates with RK45 (its DOPRI5); {method} (the default "
-                f"for a moving-sheave mass is Radau, for the quasi-static sheave LSODA) runs "
-                f"on SciPy: give method='RK45' to compile it")
+    if method not in COMPILED_METHODS:
+        return (f"the compiled path integrates with RK45 (its DOPRI5) or Radau; {method} (the "
+                f"default for the quasi-static sheave is LSODA) runs on SciPy: give "
+                f"method='RK45' or 'Radau' to compile it")
     if pieces != "fast":
         return "pieces='model' is the modular reference path"
     if built.options.shift_model == "lag":
@@ -207,7 +209,9 @@ class CompiledModel(SimulationModel):
 class StepsDense:
     """The dense solution of a compiled segment (its steps as arrays); called like
     :class:`cvtlab.solvers.integrate.DenseSolution`: a float gives the states, an array of
-    times an (n_states, n_times) array."""
+    times an (n_states, n_times) array. DOPRI5's steps (``Qs`` m x n x 4) interpolate with
+    Shampine's quartic, Radau's (m x n x 3) with their cubic collocation polynomial
+    ``y_old + Q [x, x^2, x^3]``."""
 
     def __init__(self, ends, t_olds, hs, y_olds, Qs):
         self.ends, self.t_olds, self.hs, self.y_olds, self.Qs = ends, t_olds, hs, y_olds, Qs
@@ -220,7 +224,10 @@ class StepsDense:
         k = np.minimum(np.searchsorted(self.ends, times, side="left"), self.ends.size - 1)
         h = self.hs[k]
         x = (times - self.t_olds[k]) / h
-        Q = self.Qs[k].transpose(1, 2, 0)  # (n_states, 4, n_times)
+        Q = self.Qs[k].transpose(1, 2, 0)  # (n_states, 4 or 3, n_times)
+        if Q.shape[1] == 3:
+            x2 = x * x
+            return Q[:, 0] * x + Q[:, 1] * x2 + Q[:, 2] * (x2 * x) + self.y_olds[k].T
         return interpolate(self.t_olds[k], h, self.y_olds[k].T, Q, x)
 
 
@@ -257,10 +264,14 @@ def event_table(model, mode, stop_distance):
             np.array(directions, float))
 
 
-def compiled_segment(model: CompiledModel, *, stop_distance, rtol, atol):
+def compiled_segment(model: CompiledModel, *, stop_distance, rtol, atol, method="RK45"):
     """The segment solver of the compiled path (the interface of
-    :func:`cvtlab.solvers.simulate.reference_segment`)."""
-    integrate = load()[1]
+    :func:`cvtlab.solvers.simulate.reference_segment`): ``method`` RK45 on
+    :func:`cvtlab.solvers.compiled_integrate.segment`, Radau on
+    :func:`cvtlab.solvers.compiled_radau.segment`."""
+    kernels = load()
+    integrate = kernels[1]
+    kernel = kernels[3].segment if method == "Radau" else integrate.segment
     atol = np.asarray(atol, float) * np.ones(model.n_states)
     tables = {}
 
@@ -271,20 +282,22 @@ def compiled_segment(model: CompiledModel, *, stop_distance, rtol, atol):
         kinds, codes, params, directions = found
         try:
             (status, t_new, y_new, k, nfev, ends, t_olds, hs, y_olds, Qs,
-             detail) = integrate.segment(float(t), float(t_end), np.asarray(y, float),
-                                         model.mode_vector(current), model.data, rtol, atol,
-                                         codes, params, directions)
+             detail) = kernel(float(t), float(t_end), np.asarray(y, float),
+                              model.mode_vector(current), model.data, rtol, atol, codes,
+                              params, directions)
         except (ArithmeticError, ValueError) as exc:
             raise SolverError(f"the right-hand side failed in the segment from {t:.6g} s in "
                               f"mode {current}: {exc}") from exc
         if status == integrate.STEP_TOO_SMALL:
-            raise SolverError(f"the integrator (RK45, compiled) failed at t = {t_new:.6g} s "
+            raise SolverError(f"the integrator ({method}, compiled) failed at t = {t_new:.6g} s "
                               f"(segment from {t:.6g} s, mode {current}): the step size fell "
                               f"below {detail:.3g} s at t = {t_new:.9g} s")
         if status == integrate.NO_ROOT:
             raise SolverError(f"the event {kinds[k]!r} could not be located in the step "
                               f"ending at {detail:.9g} s (mode {current})")
         event = kinds[k] if status == integrate.EVENT else None
+        if np.ndim(nfev):  # Radau's counts: (calls, Jacobians, LU factorisations)
+            nfev = nfev[0]
         return float(t_new), y_new.tolist(), event, StepsDense(ends, t_olds, hs, y_olds,
                                                                Qs), int(nfev)
 
