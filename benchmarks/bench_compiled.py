@@ -8,13 +8,15 @@ compilation or their load from the on-disk cache (``--cold`` runs it in a fresh 
 as well). Then each side runs once untimed and the two alternate A B A B for ``--repeat``
 pairs in one process; the ratio is taken pair by pair and the medians (min-max) are quoted,
 for the whole call and for its parts (``statistics``: model build, integration, output).
-The two results are compared column by column (max |difference| / max |column|) with the
-same RHS count and mode sequence. Not a test.
+The two results are compared column by column (max |difference| / max |column|; absolute
+for a column below 1e-6 throughout), with the RHS counts and the mode sequence. Not a test.
 
     python benchmarks/bench_compiled.py [--example baja-gx9-ch440 ...] [--repeat 20] [--cold]
 
-peer-reference-b (a moving-sheave mass) runs with method RK45 on both sides: its default,
-Radau, has no compiled twin.
+Each example runs its default method on both sides: RK45 (DOPRI5) for baja-gx9-ch440 and
+thesis-arctic-cat-2004, Radau for peer-reference-b (a moving-sheave mass), whose compiled
+twin agrees to what SciPy's own rounding allows rather than bit for bit (its RHS count
+differs by a few calls).
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ def launcher(example: str):
 
     built = build_model(cvtlab.example(example))
     experiment = Experiment.launch("30 s")
-    method = "RK45" if example == "peer-reference-b" else None
+    method = None
 
     def launch(path: str):
         start = time.perf_counter()
@@ -66,12 +68,14 @@ def launcher(example: str):
 
 
 def agreement(a, b) -> tuple[float, str]:
-    """The worst column: max |a - b| / max |a| over every output column."""
+    """The worst column: max |a - b| / max |a| over every output column (absolute for a
+    column that stays below 1e-6, rounding noise about 0)."""
     worst, which = 0.0, ""
     for name, column in a.columns.items():
         x, y = np.asarray(column, float), np.asarray(b.columns[name], float)
         finite = np.isfinite(x)
-        scale = float(np.max(np.abs(x[finite]), initial=0.0)) or 1.0
+        scale = float(np.max(np.abs(x[finite]), initial=0.0))
+        scale = scale if scale >= 1e-6 else 1.0
         value = float(np.max(np.abs(x[finite] - y[finite]), initial=0.0)) / scale
         if value >= worst:
             worst, which = value, name

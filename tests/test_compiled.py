@@ -7,7 +7,10 @@ right-hand-side calls) and every output column to 1e-6 of the column's scale (ma
 they agree to ~1e-14: the right-hand sides and the integrators agree bit for bit, the
 columns differ only where the reference computes them vectorised). Where the compiled path
 does not cover a run, ``compiled="auto"`` falls back and says why, ``compiled="compiled"``
-refuses. Skipped without numba (the optional ``fast`` extra), except the fallback.
+refuses. Radau (:mod:`cvtlab.solvers.compiled_radau`, against SciPy's) takes SciPy's steps
+on stiff test systems; on the CVT model it agrees as closely as SciPy's own rounding allows
+(:data:`RADAU_AGREEMENT`). Skipped without numba (the optional ``fast`` extra), except the
+fallback.
 """
 
 from __future__ import annotations

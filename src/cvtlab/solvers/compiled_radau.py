@@ -12,11 +12,16 @@ per iteration, at most :data:`NEWTON_MAXITER`), the third-order embedded error e
 Jacobian and its LU factors kept while the step changes by less than 20 %, the Jacobian
 by forward differences with SciPy's adaptive increments, the first step of Hairer, Norsett
 and Wanner (order 3), and the cubic collocation polynomial as the dense output (``Q = Z^T
-P``). The same algorithm, the same constants and the same decisions: on the same right-hand
-side it takes SciPy's steps to rounding, with the same counts of calls and Jacobians
-(``tests/test_compiled.py``). The LU factorisations (partial pivoting, as LAPACK's getrf)
-are written out for the small real and complex systems here (n = 11 or 13), which is
-faster than numba's ``np.linalg`` (a LAPACK call with copies per solve).
+P``). The same algorithm, the same constants and the same decisions: on Robertson's
+kinetics and a stiff oscillator it takes SciPy's steps (to 1e-7 and 1e-9), with the same
+counts of calls, Jacobians and LU factorisations (``tests/test_compiled.py``). Bit for bit it
+is not: LAPACK and BLAS sum in their own order, and Radau's step control amplifies the last
+bit where its error estimate cancels or its error norm is at rounding level after an easy
+step (the next step's prediction uses it), so on the CVT model the steps drift apart as
+SciPy's own do when ``atol`` changes in the last bit. The LU factorisations (partial
+pivoting, as LAPACK's getrf) are written out for the small real and complex systems here
+(n = 11 or 13): a factorisation and four solves take 1.2 us real / 1.8 us complex, against
+5.2 / 13 us by numba's ``np.linalg.solve`` (which factors on every solve).
 
 Terminal events are located as in :mod:`cvtlab.solvers.compiled_integrate` (the same
 helpers): a sign change in the event's direction between two steps, Brent's method on the
