@@ -67,9 +67,10 @@ class SolverOptions:
         The scalar fast path, or the CvtModel's vectorised methods (reference, ~20x slower).
     compiled : {"auto", "reference", "compiled"}
         ``"auto"``: the compiled path (:mod:`cvtlab.solvers.simulate_compiled`: the same
-        right-hand side and DOPRI5 as numba kernels) where it covers the run and numba is
-        installed, else the reference path; ``"reference"``: always the Python path;
-        ``"compiled"``: the compiled path, or a SetupError saying why it cannot. The
+        right-hand side and DOPRI5 or Radau as numba kernels) where it covers the run
+        (RK45, Radau) and numba is installed, else the reference path; ``"reference"``:
+        always the Python path; ``"compiled"``: the compiled path, or a SetupError saying
+        why it cannot. The
         result's ``statistics["path"]`` says which ran (and ``meta["compiled_reason"]``
         why not the compiled one).
     """

@@ -2,28 +2,38 @@
 
 The reference path (:func:`cvtlab.solvers.simulate.reference_segment`) evaluates the
 right-hand side in Python (:meth:`SimulationModel.evaluate`) and steps with
-:func:`cvtlab.solvers.integrate.dopri5`; ~600 calls of a 30 s launch cost ~20 ms, almost all
-of it interpreter overhead. The compiled path runs the same right-hand side and the same
-DOPRI5 (tableau, error norm, step-size control, event location) as numba kernels
-(:mod:`cvtlab.solvers.compiled_rhs`, :mod:`cvtlab.solvers.compiled_integrate`), one call per
-hybrid-mode segment; the hybrid loop and the mode decisions stay the reference's own
-(:func:`cvtlab.solvers.simulate.hybrid_loop`, :class:`~cvtlab.solvers.simulate_modes.
-ModeLogic`), with the compiled right-hand side behind :meth:`CompiledModel.evaluate`. The
-two paths take the same steps and agree to rounding (``tests/test_compiled.py``).
+:func:`cvtlab.solvers.integrate.dopri5` (RK45) or :func:`scipy.integrate.solve_ivp` (the
+stiff methods); ~600 calls of an RK45 30 s launch cost ~20 ms, the ~1160 calls (and 38
+finite-difference Jacobians) of Radau's on ``peer-reference-b`` ~50 ms, almost all of it
+interpreter overhead. The compiled path runs the same right-hand side and the same
+integrators as numba kernels (:mod:`cvtlab.solvers.compiled_rhs`; DOPRI5 in
+:mod:`cvtlab.solvers.compiled_integrate`: tableau, error norm, step-size control, event
+location; Radau IIA in :mod:`cvtlab.solvers.compiled_radau`: SciPy's algorithm, its
+Newton iteration, Jacobian reuse, step control and dense output, with the same event
+location), one call per hybrid-mode segment; the hybrid loop and the mode decisions stay
+the reference's own (:func:`cvtlab.solvers.simulate.hybrid_loop`,
+:class:`~cvtlab.solvers.simulate_modes.ModeLogic`), with the compiled right-hand side
+behind :meth:`CompiledModel.evaluate`. With RK45 the two paths take the same steps and
+agree to rounding; with Radau they agree as closely as SciPy's own rounding allows (its
+step control amplifies the last bit; SciPy against itself with ``atol`` changed in the last
+bit differs more), ``tests/test_compiled.py``.
 
 numba is the optional ``fast`` extra: it is imported by :func:`load` only, the first time
 the compiled path runs in a process; the kernels compile on first use and are cached on
-disk (``cache=True``), so a later process loads them. ``SolverOptions(compiled=...)``
-chooses: ``"auto"`` the compiled path where :func:`unsupported` finds nothing against it and
-numba is installed, ``"reference"`` always Python, ``"compiled"`` the compiled path or a
+disk (``cache=True``), so a later process loads them (the Radau kernel's compilation takes
+~40 s once, its load from the cache ~1 s). ``SolverOptions(compiled=...)`` chooses:
+``"auto"`` the compiled path where :func:`unsupported` finds nothing against it and numba
+is installed, ``"reference"`` always Python, ``"compiled"`` the compiled path or a
 :class:`~cvtlab.errors.SetupError` saying why not.
 
-The compiled path is RK45's (the default of the overdamped, lag and fixed sheaves): the
-right-hand side, the integrator and the output columns. The stiff methods (Radau, the
-default for a moving-sheave mass; LSODA for the quasi-static sheave) run on the reference
-path; with ``method="RK45"`` those models compile too. (The compiled right-hand side under
-SciPy's Radau was tried: numba's per-call dispatch, ~5 us with the packed tables, costs as
-much as the Python right-hand side it replaces, so it does not pay.)
+The compiled path covers RK45 (the default of the overdamped, lag and fixed sheaves) and
+Radau (the default for a moving-sheave mass, or asked for): the right-hand side, the
+integrator and the output columns. LSODA (the quasi-static sheave's default) and the other
+SciPy methods run on the reference path; with ``method="RK45"`` or ``"Radau"`` those
+models compile too. On ``peer-reference-b`` (Radau, 5 segments, ~127 steps) a warm 30 s
+launch with its full output takes 10.5 ms compiled against 62 ms on the reference path
+(integration 1.9 ms against 52 ms, output 6.1 ms against 8.4 ms, model build 2.1 ms against
+1.1 ms; ``benchmarks/bench_compiled.py``, 10 alternated pairs, medians).
 """
 
 from __future__ import annotations
