@@ -4,7 +4,7 @@ The reference path (:func:`cvtlab.solvers.simulate.reference_segment`) evaluates
 right-hand side in Python (:meth:`SimulationModel.evaluate`) and steps with
 :func:`cvtlab.solvers.integrate.dopri5` (RK45) or :func:`scipy.integrate.solve_ivp` (the
 stiff methods); ~600 calls of an RK45 30 s launch cost ~20 ms, the ~1160 calls (and 38
-finite-difference Jacobians) of Radau's on ``peer-reference-b`` ~50 ms, almost all of it
+finite-difference Jacobians) of Radau's on ``peer-reference-b`` 50 ms, almost all of it
 interpreter overhead. The compiled path runs the same right-hand side and the same
 integrators as numba kernels (:mod:`cvtlab.solvers.compiled_rhs`; DOPRI5 in
 :mod:`cvtlab.solvers.compiled_integrate`: tableau, error norm, step-size control, event
@@ -31,9 +31,9 @@ Radau (the default for a moving-sheave mass, or asked for): the right-hand side,
 integrator and the output columns. LSODA (the quasi-static sheave's default) and the other
 SciPy methods run on the reference path; with ``method="RK45"`` or ``"Radau"`` those
 models compile too. On ``peer-reference-b`` (Radau, 5 segments, ~127 steps) a warm 30 s
-launch with its full output takes 10.5 ms compiled against 62 ms on the reference path
-(integration 1.9 ms against 52 ms, output 6.1 ms against 8.4 ms, model build 2.1 ms against
-1.1 ms; ``benchmarks/bench_compiled.py``, 10 alternated pairs, medians).
+launch with its full output takes 9.8 ms compiled against 59 ms on the reference path
+(integration 1.8 ms against 50 ms, output 5.6 ms against 7.9 ms, model build 1.8 ms against
+1.0 ms; ``benchmarks/bench_compiled.py``, 10 alternated pairs in one process, medians).
 """
 
 from __future__ import annotations
