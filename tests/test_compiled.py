@@ -294,8 +294,7 @@ def test_compiled_radau_takes_scipys_steps_on_stiff_systems():
     right-hand-side calls, Jacobians, LU factorisations and steps, the steps and the event
     to rounding (amplified where the error estimate cancels: ~1e-8 on Robertson), the same
     dense output."""
-    from scipy.integrate import solve_ivp
-
+    solve_ivp = pytest.importorskip("scipy.integrate").solve_ivp
     from cvtlab.solvers import compiled_integrate, compiled_radau
 
     simulate_compiled.load()
