@@ -73,11 +73,11 @@ class SolverOptions:
         The scalar fast path, or the CvtModel's vectorised methods (reference, ~20x slower).
     compiled : {"auto", "reference", "compiled"}
         ``"auto"``: the compiled path (:mod:`cvtlab.solvers.simulate_compiled`: the same
-        right-hand side and DOPRI5 as numba kernels) where it covers the run and numba is
-        installed, else the reference path; ``"reference"``: always the Python path;
-        ``"compiled"``: the compiled path, or a SetupError saying why it cannot. The
-        result's ``statistics["path"]`` says which ran (and ``meta["compiled_reason"]``
-        why not the compiled one).
+        right-hand side and DOPRI5 or Radau as numba kernels) where it covers the run
+        (RK45, Radau) and numba is installed, else the reference path; ``"reference"``:
+        always the Python path; ``"compiled"``: the compiled path, or a SetupError saying
+        why it cannot. The result's ``statistics["path"]`` says which ran (and
+        ``meta["compiled_reason"]`` why not the compiled one).
     """
 
     rtol: float = 1e-6
@@ -406,7 +406,7 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         from cvtlab.solvers.simulate_compiled import compiled_segment
 
         segment = compiled_segment(model, stop_distance=experiment.until_distance,
-                                   rtol=rtol, atol=atol)
+                                   rtol=rtol, atol=atol, method=method)
     else:
         segment = reference_segment(model, stop_distance=experiment.until_distance,
                                     rtol=rtol, atol=atol, method=method,
