@@ -120,6 +120,22 @@ def test_compiled_traction_limited_tyre_spins_and_grips_alike():
     assert compiled.summary["tire_slip_energy_j"] > 0.0
 
 
+#: a lagging mechanical governor (one more state) on a rigid tyre and on a spinning one
+LAGGING_GOVERNOR = {
+    "thesis-arctic-cat-2004": ["engine.governor_band=1500 rpm",
+                               "engine.governor_time_constant=0.1 s"],
+    "baja-gx9-ch440": ["engine.governor_time_constant=0.2 s"]}
+
+
+@needs_numba
+@pytest.mark.parametrize("example", sorted(LAGGING_GOVERNOR))
+def test_compiled_lagging_governor(example):
+    setup = cvtlab.example(example, LAGGING_GOVERNOR[example])
+    reference, compiled = _runs(setup, "launch", {"duration": "6 s"})
+    _assert_same_run(reference, compiled)
+    assert compiled.summary["energy_balance_residual"] < 1e-5
+
+
 @needs_numba
 @pytest.mark.parametrize("example", ["baja-gx9-ch440", "peer-reference-b"])
 def test_right_hand_side_and_events_agree_bit_for_bit(example):

@@ -129,3 +129,38 @@ def test_indexed_ramp_keys():
     with pytest.raises(SetupError, match="fittable"):
         parameter("primary.ramp[1].kind")
     assert math.isfinite(value_of(setup, "primary.ramp[1].length"))
+
+
+def test_governor_time_constant_needs_a_band():
+    with pytest.raises(SetupError, match="governor_band") as error:
+        _engine(governor_band=None, governor_time_constant=0.1)
+    assert error.value.key == "engine.governor_time_constant"
+    setup = cvtlab.example(BAJA, ["engine.governor_time_constant=150 ms"])
+    assert setup.engine.governor_time_constant == pytest.approx(0.15)
+
+
+def test_lagging_governor_is_the_open_throttle_torque_at_the_lagged_speed():
+    """A first-order lag of the engine speed, integrated here from the run's own engine
+    trace (exact for a trace linear between samples), gives the speed the governor senses;
+    the run's torque is the open-throttle curve x the governor's share at that speed, above
+    the instantaneous governor's while the engine rises into the band."""
+    tau = 0.15
+    setup = cvtlab.example(BAJA, [f"engine.governor_time_constant={tau} s"])
+    engine = setup.engine
+    run = cvtlab.simulate(setup, "launch", duration=6.0)
+    t, w = run["time_s"], run["engine_speed_rpm"] * RPM
+    lagged = np.empty_like(w)
+    lagged[0] = w[0]
+    for k in range(1, t.size):
+        h = t[k] - t[k - 1]
+        e = math.exp(-h / tau)
+        slope = (w[k] - w[k - 1]) / h
+        # omega_g' = (omega - omega_g) / tau with omega linear over the step
+        lagged[k] = w[k] - slope * tau + (lagged[k - 1] - w[k - 1] + slope * tau) * e
+    depth = np.clip(1.0 - (engine.governed_speed - lagged) / engine.governor_band, 0.0, 1.0)
+    expected = engine.torque(w, governor=False) * (1.0 - depth ** engine.governor_exponent)
+    moving = run["vehicle_speed_mps"] > 0.0
+    np.testing.assert_allclose(run["engine_torque_nm"][moving], expected[moving], atol=0.05)
+    instantaneous = engine.torque(w)
+    assert np.max(run["engine_torque_nm"] - instantaneous) > 0.5  # overshoot while rising
+    assert run.summary["energy_balance_residual"] < 1e-5

@@ -197,6 +197,14 @@ class EngineModel:
     power_peak: float
     power_band: tuple[float, float]
     inertia: float
+    #: the mechanical governor's response time (s; 0: it acts at once) and, with one, the
+    #: table without the governor's cut (``open_torques``, N m) and the governor's law
+    #: (no-load speed ``governed_speed``, ``governor_band`` rad/s, ``governor_exponent``):
+    #: the time domain then applies the cut at the speed the lagging governor senses
+    governor_time_constant: float = 0.0
+    open_torques: np.ndarray | None = None
+    governor_band: float | None = None
+    governor_exponent: float = 2.0
     #: the table's segment slopes when its speeds are evenly spaced (None otherwise): the
     #: segment of a speed is then found by arithmetic instead of a binary search
     slopes: np.ndarray | None = field(init=False, repr=False, compare=False)
@@ -225,6 +233,21 @@ class EngineModel:
         k = np.fmin((inside - low) * ((last + 1) / (high - low)), last).astype(np.intp)
         value = self.slopes[k] * (inside - speeds[k]) + self.torques[k]  # NaN: k = last
         return throttle * np.where(x > high, 0.0, value)
+
+    def governor_share(self, omega_governor):
+        """Share ``1 - x^p`` of the open-throttle torque the governor leaves when it senses
+        the speed ``omega_governor`` (rad/s; 1 without a lagging governor)."""
+        if self.open_torques is None:
+            return np.ones_like(np.asarray(omega_governor, float))
+        depth = np.clip(1.0 - (self.governed_speed - np.asarray(omega_governor, float))
+                        / self.governor_band, 0.0, 1.0)
+        return 1.0 - depth ** self.governor_exponent
+
+    def open_torque(self, omega, throttle=1.0):
+        """Torque x throttle (N m) without the governor's cut (the lagging governor's
+        time domain multiplies it by :meth:`governor_share`)."""
+        table = self.torques if self.open_torques is None else self.open_torques
+        return throttle * np.interp(omega, self.speeds, table, right=0.0)
 
 
 @dataclass(frozen=True)
@@ -333,11 +356,17 @@ class Model:
 def _engine_model(engine) -> EngineModel:
     grid = np.linspace(0.0, engine.top_speed * 1.2, TORQUE_TABLE_POINTS)
     peak_speed, peak_power = engine.power_peak()
+    lag = engine.governor_time_constant
     return EngineModel(speeds=grid, torques=np.asarray(engine.torque(grid), float),
                        idle_speed=engine.idle_speed, governed_speed=engine.top_speed,
                        max_speed=engine.max_speed, power_peak_speed=peak_speed,
                        power_peak=peak_power, power_band=engine.power_band(),
-                       inertia=engine.inertia)
+                       inertia=engine.inertia,
+                       governor_time_constant=0.0 if lag is None else float(lag),
+                       open_torques=None if lag is None else np.asarray(
+                           engine.torque(grid, governor=False), float),
+                       governor_band=engine.governor_band,
+                       governor_exponent=engine.governor_exponent)
 
 
 def _secondary_reflection(cvt) -> float:

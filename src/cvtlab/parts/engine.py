@@ -110,6 +110,13 @@ class Engine:
         "proportion to the throttle the governor leaves; p = 2: a linear governor on a "
         "throttle whose torque is flat near wide open, T/T_wot = phi (2 - phi).",
         default=2.0, minimum=0.5, maximum=4.0)
+    governor_time_constant: float | None = quantity(
+        "time", "Response time of the mechanical governor: its flyweights, linkage and "
+        "throttle follow the engine speed as a first-order lag with this time constant, "
+        "so a fast-rising engine overshoots into the band before the governor closes the "
+        "throttle (docs/physics.md, Governor). Needs governor_band. Default: none, the "
+        "governor acts at once.", minimum=0.0, exclusive_minimum=True, unit="s",
+        optional=True)
     torque_scale: float = number("Multiplies the whole torque curve (restrictor, wear, "
                                  "calibration; for the air use altitude and air_temperature).",
                                  default=1.0, minimum=0.0, exclusive_minimum=True, maximum=3.0)
@@ -154,6 +161,11 @@ class Engine:
                              "governed to (or the top of its torque curve)",
                              key="engine.idle_speed", value=f"{self.idle_speed / RPM:g} rpm")
         if self.governor_band is None:
+            if self.governor_time_constant is not None:
+                raise SetupError("a governor time constant is the response of a mechanical "
+                                 "governor: add governor_band (and governed_speed)",
+                                 key="engine.governor_time_constant",
+                                 value=f"{self.governor_time_constant:g} s")
             return
         if self.governed_speed is None:
             raise SetupError("a governor band needs the governed (no-load) speed: add "
@@ -212,22 +224,34 @@ class Engine:
             return min(self.governed_speed, fade_end)
         return min((1.0 + GOVERNOR_DROOP) * self.governed_speed, fade_end)
 
-    def torque(self, speed, throttle: float = 1.0):
+    def governor_share(self, speed):
+        """Share ``1 - x^p`` of the torque the proportional governor leaves at the speed
+        (rad/s) it senses, ``x`` the depth into its band (1 without a ``governor_band``)."""
+        speed = np.asarray(speed, dtype=float)
+        if self.governed_speed is None or self.governor_band is None:
+            return np.ones_like(speed) if speed.ndim else 1.0
+        depth = np.clip(1.0 - (self.governed_speed - speed) / self.governor_band, 0.0, 1.0)
+        share = 1.0 - depth ** self.governor_exponent
+        return float(share) if share.ndim == 0 else share
+
+    def torque(self, speed, throttle: float = 1.0, governor: bool = True):
         """Engine torque (N*m) at ``speed`` (rad/s), scaled by throttle, torque_scale and
         the air correction (:attr:`air_correction`).
 
         With a ``governor_band`` the mechanical governor takes the fraction ``x^p`` of the
         torque away, ``x`` the depth into the band below the no-load (governed) speed and
         ``p`` the ``governor_exponent``: a proportional governor, whose speed droops with
-        load (docs/physics.md, "Governor"). Without one, the torque is cut linearly
+        load (docs/physics.md, "Governor"); ``governor=False`` leaves that cut out (the
+        throttle wide open: the time domain applies it at the speed a lagging governor
+        senses, :attr:`governor_time_constant`). Without a band, the torque is cut linearly
         to zero over GOVERNOR_DROOP x the governed speed above it (a 3 % droop).
         """
         speed = np.asarray(speed, dtype=float)
         scale = throttle * self.torque_scale * self.air_correction
         torque = scale * np.asarray(self.curve.torque(speed))
         if self.governed_speed is not None and self.governor_band is not None:
-            depth = np.clip(1.0 - (self.governed_speed - speed) / self.governor_band, 0.0, 1.0)
-            torque = torque * (1.0 - depth ** self.governor_exponent)
+            if governor:
+                torque = torque * self.governor_share(speed)
         elif self.governed_speed is not None:
             band = GOVERNOR_DROOP * self.governed_speed
             torque = torque * np.clip((self.governed_speed + band - speed) / band, 0.0, 1.0)

@@ -33,7 +33,7 @@ from cvtlab.solvers.simulate_state import SHEAVE_AT_REST
  LOSS_SHARE, BELT_MASS, K_CAP, BELT_SLIP, HYSTERESIS, IDLE_SPEED, IDLE_CONTROL, MOTOR,
  HAS_MOTOR, DAMPING, SHEAVE_MASS, TYRE, TYRE_PEAK, TYRE_SLIDE, TYRE_TRANSFER, TYRE_MASS,
  TYRE_DEN_UP, TYRE_DEN_DOWN, N_STATES, ROLLING_SMOOTHING, IDLE_BAND, IDLE_THROTTLE,
- N_PAR) = range(57)
+ GOVERNOR_LAG, GOVERNED_SPEED, GOVERNOR_BAND, GOVERNOR_EXPONENT, N_PAR) = range(61)
 # mode vector: belt (SLIP, LOCK, LIMIT codes), sign, held, sheave, direction, case, engaged,
 # tyre
 BELT_SLIP_CODE, BELT_LOCK_CODE, BELT_LIMIT_CODE = 0, 1, 2
@@ -198,8 +198,10 @@ def _required_linear(direction, geo, par, helix):
 
 
 @njit(cache=True)
-def engine_torque(omega, throttle, par, engine):
-    """The idle governor, a constant motor, or the full-throttle table x throttle, N m."""
+def engine_torque(omega, throttle, par, engine, governor_speed):
+    """The idle governor, a constant motor, or the full-throttle table x throttle, N m
+    (with a lagging governor the open-throttle table x the share it leaves at the speed
+    it senses, ``governor_speed``)."""
     if par[HAS_MOTOR] != 0.0:
         return par[MOTOR]
     if par[IDLE_CONTROL] != 0.0:
@@ -207,6 +209,10 @@ def engine_torque(omega, throttle, par, engine):
             par[IDLE_BAND] * par[IDLE_SPEED])
         if idle > throttle:
             throttle = par[IDLE_THROTTLE] if idle > par[IDLE_THROTTLE] else idle
+    if par[GOVERNOR_LAG] > 0.0:
+        depth = 1.0 - (par[GOVERNED_SPEED] - governor_speed) / par[GOVERNOR_BAND]
+        depth = 0.0 if depth < 0.0 else (1.0 if depth > 1.0 else depth)
+        throttle = throttle * (1.0 - depth ** par[GOVERNOR_EXPONENT])
     if omega > par[TQ_TOP]:
         return 0.0
     if omega <= 0.0:
@@ -306,6 +312,8 @@ def evaluate(t, y, mode, data, dy, aux):
     tyre_model = par[TYRE] != 0.0
     we, ws, s, sd, integral = y[0], y[1], y[2], y[3], y[10]
     v = y[11] if tyre_model else 0.0
+    lagging = par[GOVERNOR_LAG] > 0.0
+    w_g = y[int(par[N_STATES]) - 1] if lagging else 0.0  # the governor's state is last
     belt, sign, held, sheave = mode[0], mode[1], mode[2] != 0, mode[3]
     direction, case, engaged, tyre = mode[4], mode[5], mode[6] != 0, mode[7]
     geo = geometry(s, par, travel, values, slopes)
@@ -335,7 +343,7 @@ def evaluate(t, y, mode, data, dy, aux):
     if locked:
         we = R * ws
     throttle, d_integral = throttle_at(t, v, integral, case, steps, table)
-    T_e = engine_torque(we, throttle, par, engine)
+    T_e = engine_torque(we, throttle, par, engine, w_g)
     F_av = geo[5] * we * we - geo[6]
     if not engaged and F_av > 0.0:
         F_av = 0.0  # open in its dead zone: the sheave has not reached the belt
@@ -426,6 +434,8 @@ def evaluate(t, y, mode, data, dy, aux):
             N_t = 0.0 if load < 0.0 else (upright if load > upright else load)
             margin = par[TYRE_PEAK] * N_t - abs(F_t)
         dy[11], dy[12] = dv, p_tyre
+    if lagging:
+        dy[int(par[N_STATES]) - 1] = (we - w_g) / par[GOVERNOR_LAG]
     aux[A_WE], aux[A_WS], aux[A_S], aux[A_R], aux[A_V] = we, ws, s, R, v
     aux[A_RP], aux[A_RS], aux[A_THROTTLE], aux[A_TE], aux[A_TL] = r_p, r_s, throttle, T_e, T_L
     aux[A_TL0] = road_load(0.0, case, par, cases) * par[LOAD_FACTOR]

@@ -34,6 +34,7 @@ from cvtlab.constants import MPH
 from cvtlab.errors import CvtError, SetupError, SolverError
 from cvtlab.solvers.simulate_model import SimulationModel
 from cvtlab.solvers.simulate_result import SimulationResult
+from cvtlab.solvers.simulate_state import W_E
 
 MAX_SEGMENTS = 20000
 #: Largest number of points on the output grid; longer runs get a coarser grid.
@@ -376,8 +377,9 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         model = CompiledModel(built, experiment, pieces=options.pieces)
         columns = compiled_columns
     rtol = options.rtol
+    base = BASE_ATOL[:model.n_states if model.governor_index is None else model.governor_index]
     atol = options.atol if options.atol is not None else [
-        a * rtol / 1e-6 for a in BASE_ATOL[:model.n_states]]
+        a * rtol / 1e-6 for a in base + ((BASE_ATOL[W_E],) if model.governor_index else ())]
     y0 = model.initial_state(experiment.initial_engine_speed)
     if path == "compiled":
         from cvtlab.solvers.simulate_compiled import compiled_segment

@@ -50,7 +50,7 @@ def _throttle(sim, t, v, integral, case):
     return np.interp(local, [p[0] for p in table], [p[1] for p in table])
 
 
-def _engine_torque(sim, we, throttle):
+def _engine_torque(sim, we, throttle, governor_speed=None):
     motor = sim.engine_override
     if motor is not None:
         if callable(motor):
@@ -59,6 +59,9 @@ def _engine_torque(sim, we, throttle):
     if sim.idle_control:
         idle = IDLE_THROTTLE * (sim.idle_speed - we) / (IDLE_BAND * sim.idle_speed)
         throttle = np.where(idle > throttle, np.minimum(idle, IDLE_THROTTLE), throttle)
+    if governor_speed is not None:  # a lagging governor: its cut at the speed it senses
+        engine = sim.built.engine
+        return engine.open_torque(we, throttle * engine.governor_share(governor_speed))
     return sim.built.engine.torque(we, throttle)
 
 
@@ -131,7 +134,8 @@ def segment_aux(sim, times, states, mode) -> dict | None:
     locked = belt != SLIP
     we = R * ws if locked else states[W_E]
     throttle = _throttle(sim, times, v, states[CONTROL], case)
-    T_e = _engine_torque(sim, we, throttle)
+    T_e = _engine_torque(sim, we, throttle, None if sim.governor_index is None
+                         else states[sim.governor_index])
     F_av = np.asarray(cvt.primary_available(we, s), float)
     if not engaged:
         F_av = np.minimum(F_av, 0.0)

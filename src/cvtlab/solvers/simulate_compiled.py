@@ -148,6 +148,11 @@ def pack(model: SimulationModel) -> tuple:
         rhs.SHEAVE_MASS: model.sheave_mass, rhs.TYRE: model.tyre is not None,
         rhs.N_STATES: model.n_states, rhs.ROLLING_SMOOTHING: ROLLING_SMOOTHING,
         rhs.IDLE_BAND: IDLE_BAND, rhs.IDLE_THROTTLE: IDLE_THROTTLE}
+    if model.governor_index is not None:
+        own.update({rhs.GOVERNOR_LAG: model.governor_lag,
+                    rhs.GOVERNED_SPEED: model._governed_speed,
+                    rhs.GOVERNOR_BAND: model._governor_band,
+                    rhs.GOVERNOR_EXPONENT: model._governor_exponent})
     cases = np.zeros((len(model.cases), 4))
     cases[:, :2] = pieces["cases"]
     if model.tyre is not None:

@@ -219,6 +219,18 @@ class SimulationModel(ModeLogic):
         self.tyre = None if tire is None else ScalarTyre(tire, self.vehicle_mass, [
             built.vehicle.grade if c.grade is None else c.grade for c in self.cases])
         self.n_states = N_STATES if self.tyre is None else N_STATES_TYRE
+        # a lagging mechanical governor: one more state, the speed its flyweights sense,
+        # last (d omega_g / dt = (omega_e - omega_g) / tau); the torque is the open-throttle
+        # table x the share the governor leaves at omega_g
+        engine = built.engine
+        self.governor_lag = float(engine.governor_time_constant)
+        self.governor_index = None
+        if self.governor_lag > 0.0:
+            self.governor_index = self.n_states
+            self.n_states += 1
+            self._governed_speed = float(engine.governed_speed)
+            self._governor_band = float(engine.governor_band)
+            self._governor_exponent = float(engine.governor_exponent)
         self.belt_mass = built.belt_mass
         self.k_cap = 2.0 * model.belt_friction / math.cos(model.primary_half_angle)
         # helix button friction and the moving sheave's sliding friction both make the
@@ -274,7 +286,16 @@ class SimulationModel(ModeLogic):
         f = (local - times[j]) / (times[j + 1] - times[j])
         return table[j][1] + f * (table[j + 1][1] - table[j][1]), 0.0
 
-    def engine_torque(self, we, throttle):
+    def governor_share(self, governor_speed):
+        """Share of the open-throttle torque the lagging governor leaves when it senses
+        ``governor_speed`` (rad/s)."""
+        depth = 1.0 - (self._governed_speed - governor_speed) / self._governor_band
+        depth = 0.0 if depth < 0.0 else (1.0 if depth > 1.0 else depth)
+        return 1.0 - depth ** self._governor_exponent
+
+    def engine_torque(self, we, throttle, governor_speed=None):
+        """Engine torque, N m; with a lagging governor at the speed it senses
+        (``governor_speed``; default: the engine's, its steady state)."""
         if self.engine_override is not None:
             if callable(self.engine_override):
                 return float(self.engine_override(we))
@@ -284,6 +305,9 @@ class SimulationModel(ModeLogic):
             idle = IDLE_THROTTLE * (self.idle_speed - we) / (IDLE_BAND * self.idle_speed)
             if idle > throttle:
                 throttle = IDLE_THROTTLE if idle > IDLE_THROTTLE else idle
+        if self.governor_index is not None:
+            throttle = throttle * self.governor_share(we if governor_speed is None
+                                                      else governor_speed)
         return self.pieces.engine_torque(we, throttle)
 
     def _force_stiffness(self):
@@ -406,11 +430,10 @@ class SimulationModel(ModeLogic):
 
     def evaluate(self, t, y, mode):
         """Derivatives (list) and auxiliary values (:data:`Aux`) at ``(t, y)`` in ``mode``."""
-        if self.tyre is None:
-            we, ws, s, sd, x, _, _, _, _, _, integral = y
-            v = 0.0
-        else:
-            we, ws, s, sd, x, _, _, _, _, _, integral, v, _ = y
+        we, ws, s, sd, x, _, _, _, _, _, integral = y[:N_STATES]
+        v = 0.0 if self.tyre is None else y[N_STATES]
+        governor = self.governor_index
+        w_g = None if governor is None else y[governor]
         belt, sign, held, sheave, direction, case, engaged, tyre = mode
         P = self.pieces
         geo = P.at(s)
@@ -434,7 +457,7 @@ class SimulationModel(ModeLogic):
         if locked:
             we = R * ws
         throttle, d_integral = self.throttle_at(t, v, integral, case)
-        T_e = self.engine_torque(we, throttle)
+        T_e = self.engine_torque(we, throttle, w_g)
         F_av = P.available(we, s, geo)
         if not engaged and F_av > 0.0:
             F_av = 0.0  # open in its dead zone: the sheave has not reached the belt
@@ -531,6 +554,8 @@ class SimulationModel(ModeLogic):
                 margin = self.tyre.peak * N_t - abs(F_t)
             dy = [dwe, a, sd, sdd, v, T_e * we, p_road, p_slip, p_driveline,
                   0.5 * djfw * sd * we * we, d_integral, dv, p_tyre]
+        if governor is not None:
+            dy.append((we - w_g) / self.governor_lag)
         T_L0 = P.road_load(0.0, case) * self.load_factor
         aux = Aux(we, ws, s, R, v, r_p, r_s, throttle, T_e, T_L, T_L0, F_road, F_av, cap,
                   cap_signed, tau_b, we - R * ws, sd, a, F_req, F_s, force_up, force_down,

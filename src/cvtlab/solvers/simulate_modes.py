@@ -44,6 +44,8 @@ class ModeLogic:
         y[W_E] = self.idle_speed if engine_speed is None else float(engine_speed)
         y[TRAVEL] = self.fixed_travel if self.shift_model == "fixed" else self.low
         y[CONTROL] = controller
+        if self.governor_index is not None:
+            y.append(y[W_E])  # the lagging governor starts settled at the engine's speed
         return y
 
     def decide(self, t, y, previous=None, event=None):

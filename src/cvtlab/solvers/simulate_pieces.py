@@ -143,7 +143,11 @@ class FastPieces:
         a = self._helix.a0[0]
         self._den = {d: self._r_h * math.tan(a - d * self._rho) for d in (1, -1, 0)}
         engine = built.engine
-        grid, torque = np.asarray(engine.speeds, float), np.asarray(engine.torques, float)
+        # with a lagging governor the open-throttle table: the evaluation multiplies it by
+        # the share the governor leaves at the speed it senses (a state)
+        grid = np.asarray(engine.speeds, float)
+        torque = np.asarray(engine.torques if engine.open_torques is None
+                            else engine.open_torques, float)
         self._tq = torque.tolist()
         slope = np.diff(torque) / np.diff(grid)
         self._tq_slope = slope.tolist()
@@ -313,7 +317,7 @@ class ModelPieces:
         return None
 
     def engine_torque(self, omega, throttle):
-        return float(self.built.engine.torque(omega, throttle))
+        return float(self.built.engine.open_torque(omega, throttle))
 
     def road_load(self, v, case):
         return float(self.built.road_load(np.asarray(v), self.cases[case]))

@@ -74,6 +74,9 @@ PARAMETERS = {p.key: p for p in (
               "torque the governor takes away at high rpm under load"),
     Parameter("engine.governor_exponent", "dimensionless", 0.5, 4.0, "", False,
               "shape of the governor's torque cut over its band"),
+    Parameter("engine.governor_time_constant", "time", 0.01, 0.5, "s", True,
+              "response time of the mechanical governor (flyweights, linkage, throttle): "
+              "how far a fast-rising engine overshoots into the governor's band"),
     Parameter("secondary.torsion_hole_pitch", "angle", 2 * DEG, 40 * DEG, "deg", False,
               "torsion pretension per hole (a Gaged secondary's pitch is not published)"),
     Parameter("vehicle.tire_friction", "dimensionless", 0.2, 1.5, "", False,
