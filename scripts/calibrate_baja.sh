@@ -16,13 +16,16 @@
 #   2. the traction-limited tyre at the peak the logs' accelerometer gives at the grab (0.95),
 #      with the car's estimated weight split and c.g. (vehicle.driven_load_share 0.6,
 #      cg_height 20 in, wheelbase 60 in; sources in the setup);
-#   3. everything below, with secondary.helix_friction from 0.05.
+#   3. everything below, with secondary.helix_friction from 0.05;
+#   4. everything below, with engine.governor_time_constant from 0.15 s (the governor's lag:
+#      the 28 deg tune's overshoot at the start of its shift), then once more from there.
 set -e
 OUT=${1:-src/cvtlab/examples/baja-gx9-ch440.toml}
 WORK=${TMPDIR:-/tmp}/cvtlab-baja-calibration
 FIT="primary.deadzone,vehicle.rolling_resistance,engine.torque_scale,primary.sheave_damping"
 FIT="$FIT,engine.governor_band,secondary.torsion_hole_pitch,primary.ramp[1].length"
 FIT="$FIT,primary.ramp[2].angle,belt.friction,secondary.helix_friction,vehicle.tire_friction"
+FIT="$FIT,engine.governor_time_constant"
 rm -rf "$WORK" && mkdir -p "$WORK"
 cvtlab example-logs -o "$WORK/logs" > /dev/null
 cvtlab example baja-gx9-ch440 -o "$WORK/start.toml" > /dev/null

@@ -43,7 +43,8 @@ def test_governor_cuts_torque_as_one_minus_depth_to_the_p(exponent):
 
 
 def test_without_a_band_the_limiter_droops_three_percent():
-    engine = _engine(governor_band=None, governed_speed=3800 * RPM, torque_scale=1.0)
+    engine = _engine(governor_band=None, governor_time_constant=None, governed_speed=3800 * RPM,
+                     torque_scale=1.0)
     assert engine.max_speed == pytest.approx(1.03 * 3800 * RPM)
     rpm = 3800.0 + 0.5 * 0.03 * 3800.0  # half-way down the droop
     assert engine.torque(rpm * RPM) == pytest.approx(0.5 * engine.curve.torque(rpm * RPM))
