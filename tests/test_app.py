@@ -336,8 +336,8 @@ def test_tune_and_sensitivity_jobs_give_tables_and_a_tune_to_keep(store):
 def test_a_tune_page_job_shows_progress_inside_the_call_and_cancel_stops_it(store):
     """The job's progress is the tuning's progress callable: the status shows how far the
     sensitivity table is, and Cancel raises inside it, so the call stops at its next full
-    run (hundreds were left: 13 full runs per table, 24 tables with the calibration's
-    bands) and the job is cancelled, not done."""
+    run (hundreds were left: 13 full runs per table, 2 + 2 x the calibrated parameters
+    tables with the calibration's bands) and the job is cancelled, not done."""
     import time
 
     from cvtlab.app.pages import tune
@@ -351,8 +351,9 @@ def test_a_tune_page_job_shows_progress_inside_the_call_and_cancel_stops_it(stor
         assert time.monotonic() < deadline and job.state == "running", job.message
         time.sleep(0.02)
     done, total, description = job.status()["inner"]
-    assert total == 13 * 24 and "sensitivity" in description
-    assert "of 312" in tune.running_text(job.status())
+    tables = 2 + 2 * len(cvtlab.example("baja-gx9-ch440").calibration["parameters"])
+    assert total == 13 * tables and "sensitivity" in description
+    assert f"of {13 * tables}" in tune.running_text(job.status())
     assert context.jobs.cancel(job_id)
     assert job.wait(60) and job.state == CANCELLED, job.message
     assert "cancelled during sensitivity" in job.message

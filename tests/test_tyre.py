@@ -230,7 +230,9 @@ def test_no_tire_friction_is_the_rigid_tyre_of_before():
     run = cvtlab.simulate(built, Experiment.launch(4.0))
     assert not any(name.startswith("tire_") for name in run.columns)
     assert "tire_slip_energy_j" not in run.summary
-    assert run.states_at([1.0])[0].shape[0] == 11  # no vehicle-speed or tyre-loss state
+    # no vehicle-speed or tyre-loss state (the governor's lag keeps its own, the last)
+    lag = built.engine.governor_time_constant > 0.0
+    assert run.states_at([1.0])[0].shape[0] == 11 + lag
     assert all("tyre" not in tr["mode"] for tr in run.meta["transitions"])
 
 

@@ -13,7 +13,10 @@ import json
 
 import pytest
 
+import cvtlab
 from cvtlab.cli.main import main
+from cvtlab.constants import RPM
+from cvtlab.model import build_model
 
 EXAMPLE = "baja-gx9-ch440"
 
@@ -130,12 +133,16 @@ def test_a_scenario_without_its_required_option_names_it(capsys):
 # --- runs that give a real but surprising answer say why ------------------------------------
 
 def test_a_clutch_that_never_engages_is_said_by_the_run_as_by_the_curve(capsys):
-    """55 g per arm: the flyweights balance the spring at 3860 rpm, above the 3800 rpm the
-    mechanical governor allows. shift-curve and check refuse it; the run (a real run that
-    stands still) says the same reason instead of a silent table of zeros."""
-    override = ["--set", "primary.flyweight_mass=55 g"]
+    """45 g per arm: the flyweights balance the spring at the model's closing speed, ~4270
+    rpm, above the 3800 rpm the mechanical governor settles to and above the ~4050 rpm the
+    free-revving engine flares to before the lagging governor closes the throttle.
+    shift-curve and check refuse it; the run (a real run that stands still) says the same
+    reason instead of a silent table of zeros."""
+    override = ["--set", "primary.flyweight_mass=45 g"]
+    closing = build_model(cvtlab.example(EXAMPLE, [override[1]])).engage_speed / RPM
+    assert closing > 3800
     code, _, err = _run(["shift-curve", EXAMPLE, *override], capsys)
-    assert code == 2 and "3860 rpm" in err
+    assert code == 2 and f"{closing:.0f} rpm" in err
     reason = err.split("never engages: ")[1].strip()
     code, _, err = _run(["simulate", EXAMPLE, *override, "--duration", "5 s"], capsys)
     assert code == 0 and "did not get going" in err
@@ -146,7 +153,7 @@ def test_a_clutch_that_never_engages_is_said_by_the_run_as_by_the_curve(capsys):
     (["--extra-mass", "1e6 lb", "--duration", "5 s"], "does not overcome the load"),
     (["--scenario", "hill", "--grade", "45 deg", "--duration", "10 s"], "rolled back"),
     (["--scenario", "hill", "--grade", "-20 deg", "--duration", "20 s"],
-     "above the 3800 rpm it reaches on its own power"),
+     "above the 3800 rpm it settles to on its own power"),
 ])
 def test_runs_that_stand_still_roll_back_or_over_rev_are_warned(argv, expected, capsys):
     code, _, err = _run(["simulate", EXAMPLE, *argv], capsys)

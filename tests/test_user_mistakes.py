@@ -169,8 +169,8 @@ def test_engagement_in_the_governor_droop_is_found_by_curve_and_run():
     governed = cvtlab.example(EXAMPLE, ["primary.flyweight_mass=55 g"])
     with pytest.raises(SolverError, match="never engages"):
         shift_curve(governed)
-    setup = dataclasses.replace(governed, engine=dataclasses.replace(governed.engine,
-                                                                     governor_band=None))
+    setup = dataclasses.replace(governed, engine=dataclasses.replace(
+        governed.engine, governor_band=None, governor_time_constant=None))
     curve = shift_curve(setup).summary
     run = simulate(setup, duration=6.0).summary
     assert curve["engagement_speed_rpm"] == pytest.approx(3859, abs=2)

@@ -396,7 +396,11 @@ def _engine_notes(result, model, end):
         notes.append(f"the vehicle did not get going in the {end:g} s run (top speed "
                      f"{s['max_vehicle_speed_mps']:.2g} m/s): {why}")
     elif top > 1.01 * engine.max_speed / RPM:
+        why = ("the governor's lag lets a fast-rising engine flare past it before the "
+               "throttle closes, or the vehicle drives it through the belt (downhill)"
+               if engine.governor_time_constant > 0.0 else
+               "the vehicle drives it through the belt (downhill)")
         notes.append(f"the engine reached {top:.0f} rpm, above the {engine.max_speed / RPM:.0f}"
-                     " rpm it reaches on its own power: the vehicle drives it through the belt "
-                     "(downhill), an over-rev a real engine may not survive")
+                     f" rpm it settles to on its own power: {why}, an over-rev a real engine "
+                     "may not survive")
     return notes
