@@ -17,7 +17,9 @@ VEHICLE_SPEED, E_TYRE = 11, 12
 N_STATES = 11
 N_STATES_TYRE = 13
 #: the states some derivative reads: the work and loss integrals only accumulate (no
-#: derivative depends on them), so their columns of the Jacobian are zero
+#: derivative depends on them), so their columns of the Jacobian are zero (a lagging
+#: governor's sensed speed, the last state where there is one, is read:
+#: :attr:`SimulationModel.active_states`)
 ACTIVE_STATES = (W_E, W_S, TRAVEL, SHEAVE_SPEED, DISTANCE, CONTROL)
 ACTIVE_STATES_TYRE = ACTIVE_STATES + (VEHICLE_SPEED,)
 STATE_NAMES = ("engine_speed", "secondary_speed", "sheave_travel", "sheave_speed", "distance",
