@@ -35,29 +35,64 @@ from cvtlab.solvers.compiled_rhs import (
 
 
 @njit(cache=True)
-def grid_columns(grid, index, states, modes, data):
-    """Auxiliary values (N_AUX x m) and the belt's (tight, slack) tensions (2 x m) at the
-    ``m`` times of ``grid`` with ``states`` (n_states x m) there; ``index`` the segment of
-    each time, segment ``k`` in mode ``modes[k]``."""
+def _segment_of(starts, t):
+    """The segment holding ``t``: ``searchsorted(starts, t, "right") - 1``, clipped (as
+    :func:`cvtlab.solvers.simulate_result.dense_states`)."""
+    lo, hi = 0, starts.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if starts[mid] <= t:
+            lo = mid + 1
+        else:
+            hi = mid
+    return min(max(lo - 1, 0), starts.size - 1)
+
+
+@njit(cache=True)
+def belt_tensions(a, par, helix, geo):
+    """The belt's (tight, slack) tensions at the auxiliary values ``a``: creep theory at the
+    secondary clamp (:meth:`CvtModel.belt_state`, ``solve_tensions``): the clamp the helix
+    gives the belt torque ``|tau_b|`` (upshift direction) sets the tension level, the pull
+    ``|tau_b| / r_p`` their split, plus the centrifugal tension ``m' (omega_e r_p)^2``."""
+    torque = abs(a[A_TAU])
+    r_p, r_s = geo[0], geo[1]
+    tc = par[M_PER_LENGTH] * (a[A_WE] * r_p) ** 2
+    f_s = secondary_clamp(torque * (r_s / r_p), 1, geo, par, helix)
+    u, diff, _ = creep_solve(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S])
+    slack = tc + u
+    return slack + diff, slack
+
+
+@njit(cache=True)
+def grid_output(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data):
+    """Everything of the output grid in one pass: at each of the ``m`` times of ``grid``
+    the states from the dense output of its segment (Shampine's interpolant of the step
+    holding it), the auxiliary values of the right-hand side there (the segment's mode),
+    and the belt tensions.
+
+    ``starts`` are the segments' start times, segment ``k`` in mode ``modes[k]`` with its
+    steps ``offsets[k]:offsets[k + 1]`` of the concatenated step arrays (``ends`` ...
+    ``Qs``, as :func:`cvtlab.solvers.compiled_integrate.segment` returns them). Returns
+    ``(states (n_states x m), aux (N_AUX x m), tensions (2 x m: tight, slack), index)``,
+    ``index`` the segment of each time."""
     par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
-    m, n = grid.size, states.shape[0]
-    aux, tensions = np.empty((N_AUX, m)), np.empty((2, m))
+    m, n = grid.size, y_olds.shape[1]
+    states, aux = np.empty((n, m)), np.empty((N_AUX, m))
+    tensions, index = np.empty((2, m)), np.empty(m, np.int64)
     y, dy, a = np.empty(n), np.empty(n), np.empty(N_AUX)
     for p in range(m):
-        y[:] = states[:, p]
-        evaluate(grid[p], y, modes[index[p]], data, dy, a)
+        t = grid[p]
+        k = _segment_of(starts, t)
+        index[p] = k
+        first = offsets[k]
+        j = first + step_of(ends[first:], offsets[k + 1] - first, t)
+        dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
+        states[:, p] = y
+        evaluate(t, y, modes[k], data, dy, a)
         aux[:, p] = a
-        # belt_state(|tau_b|, omega_e, s): the secondary clamp sets the tension level
-        torque = abs(a[A_TAU])
-        omega = a[A_WE]
         geo = geometry(a[A_S], par, travel, values, slopes)
-        r_p, r_s = geo[0], geo[1]
-        tc = par[M_PER_LENGTH] * (omega * r_p) ** 2
-        f_s = secondary_clamp(torque * (r_s / r_p), 1, geo, par, helix)
-        u, diff, _ = creep_solve(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S])
-        tensions[1, p] = tc + u
-        tensions[0, p] = tensions[1, p] + diff
-    return aux, tensions
+        tensions[0, p], tensions[1, p] = belt_tensions(a, par, helix, geo)
+    return states, aux, tensions, index
 
 
 @njit(cache=True)

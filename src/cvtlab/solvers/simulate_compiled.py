@@ -38,7 +38,6 @@ from cvtlab.parts.driveline import ROLLING_SMOOTHING
 from cvtlab.solvers.integrate import interpolate
 from cvtlab.solvers.simulate_columns import NAMES as COLUMN_NAMES
 from cvtlab.solvers.simulate_model import IDLE_BAND, IDLE_THROTTLE, SimulationModel
-from cvtlab.solvers.simulate_result import dense_states
 from cvtlab.solvers.simulate_state import (
     FIXED,
     FREE,
@@ -185,6 +184,11 @@ class CompiledModel(SimulationModel):
         super().__init__(built, experiment, pieces=pieces)
         self.data = pack(self)
         self._modes = {}
+        # the geometry the mode decisions and the kinetic energy look up, from the kernel
+        # (the same interpolation as FastPieces.at): the pieces' Python tables are then
+        # never built on this path
+        geometry, (par, travel, values, slopes) = _KERNELS["modules"][0].geometry, self.data[:4]
+        self.pieces.at = lambda s: geometry(float(s), par, travel, values, slopes)
 
     def mode_vector(self, mode) -> np.ndarray:
         found = self._modes.get(mode)
@@ -296,11 +300,18 @@ _AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
 
 def compiled_columns(model: CompiledModel, segments, grid):
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
-    ``(states, cols, tight, slack)`` on ``grid``, the states from the segments' dense
-    output, the rest in one kernel call."""
-    states, index = dense_states(segments, grid)
+    ``(states, cols, tight, slack)`` on ``grid``, all of it (the dense states of every
+    segment, the auxiliary values, the belt tensions) in one kernel call on the segments'
+    steps laid end to end."""
+    sols = [seg.sol for seg in segments]
+    offsets = np.zeros(len(sols) + 1, dtype=np.int64)
+    np.cumsum([sol.ends.size for sol in sols], out=offsets[1:])
+    starts = np.array([seg.t0 for seg in segments])
     modes = np.array([model.mode_vector(seg.mode) for seg in segments])
-    aux, tensions = load()[2].grid_columns(grid, index, states, modes, model.data)
+    states, aux, tensions, index = load()[2].grid_output(
+        grid, starts, offsets, *(np.concatenate([getattr(sol, name) for sol in sols])
+                                 for name in ("ends", "t_olds", "hs", "y_olds", "Qs")),
+        modes, model.data)
     cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
     flags = np.array([(seg.mode.belt != SLIP, seg.mode.held, seg.mode.tyre != 0)
                       for seg in segments], float)[index]
