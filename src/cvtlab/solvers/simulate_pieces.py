@@ -11,6 +11,7 @@ against, ~20x slower). See :mod:`cvtlab.solvers.simulate_model` for the model th
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 
 import numpy as np
@@ -118,13 +119,10 @@ class FastPieces:
                   model.spring_force, model.flyweight_inertia]
         tables = np.array([np.asarray(t, float) for t in tables])
         slopes = np.diff(tables, axis=1) / np.diff(travel)
-        self._t = travel.tolist()
         self._low, self._high = float(travel[0]), float(travel[-1])
         self._last = travel.size - 2
         self._last_width = float(travel[-1] - travel[-2])
         self._scale = (travel.size - 1) / (self._high - self._low)
-        self._values = [tuple(col) for col in tables.T.tolist()]
-        self._slopes = [tuple(col) for col in slopes.T.tolist()]
         self._arrays = (travel, np.ascontiguousarray(tables.T), np.ascontiguousarray(slopes.T))
         self.thrust_model = model.thrust_model
         self._tan_p, self._tan_s = math.tan(model.primary_half_angle), math.tan(
@@ -144,11 +142,8 @@ class FastPieces:
         self._den = {d: self._r_h * math.tan(a - d * self._rho) for d in (1, -1, 0)}
         engine = built.engine
         grid, torque = np.asarray(engine.speeds, float), np.asarray(engine.torques, float)
-        self._tq = torque.tolist()
         slope = np.diff(torque) / np.diff(grid)
-        self._tq_slope = slope.tolist()
         self._engine = np.vstack((grid, torque, np.append(slope, 0.0)))
-        self._tq_grid = grid.tolist()
         self._tq_top = float(grid[-1])
         self._tq_scale = (grid.size - 1) / self._tq_top
         self._tq_last = grid.size - 2
@@ -156,6 +151,33 @@ class FastPieces:
         self._track = vehicle.track_speed_drag
         self._aero = vehicle.drag_term
         self._cases = [vehicle.load_terms(case) for case in cases]
+
+    # the tables as Python lists for the scalar evaluation (math on floats, no numpy per
+    # call): built on first use, so a model that only exports them (the compiled path)
+    # does not pay for them
+    @functools.cached_property
+    def _t(self):
+        return self._arrays[0].tolist()
+
+    @functools.cached_property
+    def _values(self):
+        return [tuple(col) for col in self._arrays[1].tolist()]
+
+    @functools.cached_property
+    def _slopes(self):
+        return [tuple(col) for col in self._arrays[2].tolist()]
+
+    @functools.cached_property
+    def _tq_grid(self):
+        return self._engine[0].tolist()
+
+    @functools.cached_property
+    def _tq(self):
+        return self._engine[1].tolist()
+
+    @functools.cached_property
+    def _tq_slope(self):
+        return self._engine[2, :-1].tolist()
 
     def export(self) -> dict:
         """What the pieces evaluate with, as plain numbers and float arrays (for the compiled
