@@ -136,14 +136,19 @@ def moving_median(values, half: int):
     if half < 1 or x.size < 3:
         return out
     index = np.arange(x.size)
-    bad = np.concatenate(([-1], np.flatnonzero(~np.isfinite(x)), [x.size]))
+    finite = np.isfinite(x)
+    bad = np.concatenate(([-1], np.flatnonzero(~finite), [x.size]))
     pos = np.searchsorted(bad, index)
     reach = np.minimum(np.minimum(index - bad[pos - 1] - 1, bad[pos] - index - 1), half)
+    reach[~finite] = 0
     for h in range(1, half + 1):
-        sel = np.flatnonzero(np.isfinite(x) & (reach == h))
+        sel = np.flatnonzero(reach == h)
         if sel.size:
+            # a window of 2h + 1 finite samples: its median is its (h + 1)-th smallest,
+            # one of the samples exactly (what np.median returns), by a sort of each row
             windows = np.lib.stride_tricks.sliding_window_view(x, 2 * h + 1)
-            out[sel] = np.median(windows[sel - h], axis=1)
+            out[sel] = np.sort(windows[sel - h] if sel.size < windows.shape[0] else windows,
+                               axis=1)[:, h]
     return out
 
 
