@@ -211,6 +211,24 @@ def test_moving_median_keeps_monotone_traces(values, holes, half):
     assert np.array_equal(out[np.isfinite(x)], x[np.isfinite(x)])
 
 
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.one_of(st.floats(-1e4, 1e4), st.sampled_from([0.0, 1.0, np.nan, np.inf])),
+                min_size=1, max_size=60), st.integers(0, 8))
+def test_moving_median_is_the_window_median(values, half):
+    """Each finite sample becomes np.median of the widest centred window of finite samples
+    (at most 2 half + 1) around it: the definition, point by point."""
+    x = np.asarray(values, float)
+    expected = x.copy()
+    for i in np.flatnonzero(np.isfinite(x)):
+        h = 0
+        while (h < half and i - h - 1 >= 0 and i + h + 1 < x.size
+               and np.isfinite(x[i - h - 1: i + h + 2]).all()):
+            h += 1
+        if half >= 1 and x.size >= 3:
+            expected[i] = np.median(x[i - h: i + h + 1])
+    assert np.array_equal(moving_median(x, half), expected, equal_nan=True)
+
+
 #: validation/terps-2024/README.md, "What the calibration runs show", per tune: the belt
 #: grabs near 2600-2700 rpm; the engine holds about 3000 rpm (38/6) or 3200 rpm (28/4) while
 #: the ratio falls to about 0.8; 300 wheel rpm ~2.0 s (38/6) or ~2.3 s (28/4) after the
