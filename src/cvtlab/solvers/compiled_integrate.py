@@ -41,6 +41,7 @@ from cvtlab.solvers.compiled_rhs import (
     A_WS,
     N_AUX,
     evaluate,
+    leaf,
 )
 from cvtlab.solvers.integrate import A, B, C, E
 from cvtlab.solvers.integrate import P as DENSE
@@ -59,7 +60,7 @@ _A2, _A3, _A4, _A5, _A6 = A[1], A[2], A[3], A[4], A[5]
 _Q = np.array(DENSE, dtype=np.float64)
 
 
-@njit(cache=True)
+@leaf
 def event_value(code, param, aux, y):
     """``g(aux, y)`` of the event with ``code`` (its sign, level or bound in ``param``)."""
     if code == 0:
@@ -95,7 +96,7 @@ def event_value(code, param, aux, y):
     return aux[A_DOWN]
 
 
-@njit(cache=True)
+@leaf
 def dense_at(t_old, h, y_old, Q, t, out):
     """Shampine's quartic interpolant of one step at ``t`` into ``out``."""
     x = (t - t_old) / h
@@ -105,7 +106,7 @@ def dense_at(t_old, h, y_old, Q, t, out):
         out[i] = y_old[i] + h * (Q[i, 0] * x + Q[i, 1] * x2 + Q[i, 2] * x3 + Q[i, 3] * x4)
 
 
-@njit(cache=True)
+@leaf
 def step_of(ends, count, t):
     """The step holding ``t`` (``searchsorted(ends, t, "left")``, clipped)."""
     lo, hi = 0, count
@@ -118,7 +119,7 @@ def step_of(ends, count, t):
     return min(lo, count - 1)
 
 
-@njit(cache=True)
+@leaf
 def _rms(values, scale):
     total = 0.0
     for i in range(values.size):
@@ -139,7 +140,7 @@ def _grow(ends, t_olds, hs, y_olds, Qs):
     return e2, t2, h2, y2, q2
 
 
-@njit(cache=True)
+@leaf
 def _event_at(k, tt, t0, step, t_olds, hs, y_olds, Qs, mode, data, codes, params, directions,
               y, dy, aux):
     """The event function ``k`` at ``tt`` on the dense output of ``step`` (its safe side at
@@ -151,7 +152,7 @@ def _event_at(k, tt, t0, step, t_olds, hs, y_olds, Qs, mode, data, codes, params
     return event_value(codes[k], params[k], aux, y)
 
 
-@njit(cache=True)
+@leaf
 def _brent(k, a, b, t0, step, t_olds, hs, y_olds, Qs, mode, data, codes, params, directions,
            y, dy, aux):
     """:func:`cvtlab.numerics.brent` on the event ``k`` over ``[a, b]`` (xtol = rtol = 4 eps);

@@ -30,11 +30,12 @@ from cvtlab.solvers.compiled_rhs import (
     creep_solve,
     evaluate,
     geometry,
+    leaf,
     secondary_clamp,
 )
 
 
-@njit(cache=True)
+@leaf
 def _segment_of(starts, t):
     """The segment holding ``t``: ``searchsorted(starts, t, "right") - 1``, clipped (as
     :func:`cvtlab.solvers.simulate_result.dense_states`)."""
@@ -48,7 +49,7 @@ def _segment_of(starts, t):
     return min(max(lo - 1, 0), starts.size - 1)
 
 
-@njit(cache=True)
+@leaf
 def belt_tensions(a, par, helix, geo):
     """The belt's (tight, slack) tensions at the auxiliary values ``a``: creep theory at the
     secondary clamp (:meth:`CvtModel.belt_state`, ``solve_tensions``): the clamp the helix
@@ -63,6 +64,28 @@ def belt_tensions(a, par, helix, geo):
     return slack + diff, slack
 
 
+@leaf
+def _fill(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data, states, aux,
+          tensions, index, y, dy, a):
+    """The loop of :func:`grid_output` into its arrays (a kernel without reference counting:
+    the views it takes per point cost nothing)."""
+    par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
+    for p in range(grid.size):
+        t = grid[p]
+        k = _segment_of(starts, t)
+        index[p] = k
+        first = offsets[k]
+        j = first + step_of(ends[first:], offsets[k + 1] - first, t)
+        dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
+        for i in range(y.size):
+            states[i, p] = y[i]
+        evaluate(t, y, modes[k], data, dy, a)
+        for i in range(a.size):
+            aux[i, p] = a[i]
+        geo = geometry(a[A_S], par, travel, values, slopes)
+        tensions[0, p], tensions[1, p] = belt_tensions(a, par, helix, geo)
+
+
 @njit(cache=True)
 def grid_output(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data):
     """Everything of the output grid in one pass: at each of the ``m`` times of ``grid``
@@ -75,23 +98,11 @@ def grid_output(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data
     ``Qs``, as :func:`cvtlab.solvers.compiled_integrate.segment` returns them). Returns
     ``(states (n_states x m), aux (N_AUX x m), tensions (2 x m: tight, slack), index)``,
     ``index`` the segment of each time."""
-    par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
     m, n = grid.size, y_olds.shape[1]
     states, aux = np.empty((n, m)), np.empty((N_AUX, m))
     tensions, index = np.empty((2, m)), np.empty(m, np.int64)
-    y, dy, a = np.empty(n), np.empty(n), np.empty(N_AUX)
-    for p in range(m):
-        t = grid[p]
-        k = _segment_of(starts, t)
-        index[p] = k
-        first = offsets[k]
-        j = first + step_of(ends[first:], offsets[k + 1] - first, t)
-        dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
-        states[:, p] = y
-        evaluate(t, y, modes[k], data, dy, a)
-        aux[:, p] = a
-        geo = geometry(a[A_S], par, travel, values, slopes)
-        tensions[0, p], tensions[1, p] = belt_tensions(a, par, helix, geo)
+    _fill(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data, states, aux,
+          tensions, index, np.empty(n), np.empty(n), np.empty(N_AUX))
     return states, aux, tensions, index
 
 

@@ -26,6 +26,13 @@ from numba import njit
 
 from cvtlab.solvers.simulate_state import SHEAVE_AT_REST
 
+#: The decorator of the kernels that allocate no array (the right-hand side and all its
+#: pieces, the event functions, the interpolant): compiled without numba's reference
+#: counting (``_nrt=False``). With it, every array argument or view of a branchy function
+#: costs atomic increments and decrements on each call (~50 ns per call here, most of an
+#: evaluation); the arithmetic is the same either way.
+leaf = njit(cache=True, _nrt=False)
+
 # ---- the parameter vector ``par`` (pack() fills it) -----------------------------------------
 (LOW, HIGH, LAST, LAST_WIDTH, SCALE, TAN_P, TAN_S, MU_P, MU_S, M_PER_LENGTH, R_H, SHARE,
  KAPPA, PHI0, K_S, F0_S, RHO, SHEAVE_FRICTION, CREEP, HELIX_SINGLE, DEN_UP, DEN_DOWN, DEN_ZERO,
@@ -49,7 +56,7 @@ SHEAVE_FREE, SHEAVE_LOW, SHEAVE_HIGH, SHEAVE_STUCK, SHEAVE_FIXED = 0, 1, 2, 3, 4
 
 
 # ---- FastPieces ----------------------------------------------------------------------------
-@njit(cache=True)
+@leaf
 def geometry(s, par, travel, values, slopes):
     """``FastPieces.at``: (r_p, r_s, theta_p, theta_s, x_s, C, F_spring, J_fw, r_p', r_s',
     J_fw') by linear interpolation on the travel grid."""
@@ -73,7 +80,7 @@ def geometry(s, par, travel, values, slopes):
             d[0], d[1], d[7])
 
 
-@njit(cache=True)
+@leaf
 def _piece(x, helix):
     """``max(bisect_right(x0, x) - 1, 0)`` on the helix pieces' starts."""
     x0 = helix[0]
@@ -83,7 +90,7 @@ def _piece(x, helix):
     return k
 
 
-@njit(cache=True)
+@leaf
 def _cot_integral(k, dx, helix):
     """``int cot(theta_h)`` over ``dx`` from the start of piece ``k`` (angle linear in x)."""
     slope = helix[2, k]
@@ -94,7 +101,7 @@ def _cot_integral(k, dx, helix):
     return math.log1p(2.0 * math.cos(a0 + half) * math.sin(half) / math.sin(a0)) / slope
 
 
-@njit(cache=True)
+@leaf
 def _twist_length(x, par, helix):
     """``r_h * twist(x)``, m (``_ScalarHelix.twist_length``)."""
     if par[HELIX_SINGLE] != 0.0:
@@ -104,7 +111,7 @@ def _twist_length(x, par, helix):
     return helix[4, k] + inside
 
 
-@njit(cache=True)
+@leaf
 def _den_at(x, direction, par, helix):
     """``r_h tan(theta_h(x) - direction rho)``: the helix's lever against the clamp."""
     if par[HELIX_SINGLE] != 0.0:
@@ -118,7 +125,7 @@ def _den_at(x, direction, par, helix):
     return par[R_H] * math.tan(angle - direction * par[RHO])
 
 
-@njit(cache=True)
+@leaf
 def secondary_clamp(secondary_torque, direction, geo, par, helix):
     """Helix + torsion + axial spring clamp at the secondary, N."""
     x = geo[4]
@@ -129,7 +136,7 @@ def secondary_clamp(secondary_torque, direction, geo, par, helix):
     return cam / _den_at(x, direction, par, helix) + par[F0_S] + par[K_S] * x
 
 
-@njit(cache=True)
+@leaf
 def creep_solve(S, D, theta, mu_eff):
     """Creep closure at one sheave (``simulate_pieces._creep_solve``): (T2 - Tc, T1 - T2,
     alpha), the safeguarded Halley iteration of :func:`cvtlab.physics.belt.solve_tensions`."""
@@ -164,7 +171,7 @@ def creep_solve(S, D, theta, mu_eff):
     return u, diff, alpha
 
 
-@njit(cache=True)
+@leaf
 def required(torque, omega, direction, geo, par, helix):
     """``FastPieces.required``: the clamp the belt needs from the primary plus the sheave's
     sliding friction against ``direction``, N."""
@@ -182,7 +189,7 @@ def required(torque, omega, direction, geo, par, helix):
         2.0 * par[TAN_P]) + friction
 
 
-@njit(cache=True)
+@leaf
 def _required_linear(direction, geo, par, helix):
     """``(exact, A, B)`` with ``F_req = A + B max(tau, 0)`` (uniform closure, torsion >= 0)."""
     if par[CREEP] != 0.0:
@@ -197,7 +204,7 @@ def _required_linear(direction, geo, par, helix):
             + direction * par[SHEAVE_FRICTION], gain * par[SHARE] * (geo[1] / geo[0]) / den)
 
 
-@njit(cache=True)
+@leaf
 def engine_torque(omega, throttle, par, engine):
     """The idle governor, a constant motor, or the full-throttle table x throttle, N m."""
     if par[HAS_MOTOR] != 0.0:
@@ -222,7 +229,7 @@ def engine_torque(omega, throttle, par, engine):
     return throttle * (engine[2, k] * (omega - engine[0, k]) + engine[1, k])
 
 
-@njit(cache=True)
+@leaf
 def road_load(v, case, par, cases):
     """Road load, N (rolling resistance smoothed at rest, track drag, aero, grade)."""
     if v < 0.0:
@@ -231,7 +238,7 @@ def road_load(v, case, par, cases):
             + par[AERO] * v * v + cases[case, 1])
 
 
-@njit(cache=True)
+@leaf
 def throttle_at(t, v, integral, case, steps, table):
     """Throttle command and the cruise controller integral's rate (``throttle_at``)."""
     kind = steps[case, STEP_KIND]
@@ -258,7 +265,7 @@ def throttle_at(t, v, integral, case, steps, table):
 
 
 # ---- the sheave's rate (overdamped) -------------------------------------------------------
-@njit(cache=True)
+@leaf
 def _rate_nonlinear(F_av, tau0, g, we, direction, geo, par, helix):
     """``c x = F_av - F_req(tau0 + g x)`` by a Newton step then two secant steps."""
     c = par[DAMPING]
@@ -277,7 +284,7 @@ def _rate_nonlinear(F_av, tau0, g, we, direction, geo, par, helix):
     return x1
 
 
-@njit(cache=True)
+@leaf
 def rate_overdamped(F_av, tau0, g, we, geo, par, helix):
     """Sheave speed of ``c s' = F_av - F_req(tau0 + g s', sign(s'))`` (the dead band between
     the upshift and backshift clamps with helix or sheave friction), and the belt torque."""
@@ -297,7 +304,7 @@ def rate_overdamped(F_av, tau0, g, we, geo, par, helix):
 
 
 # ---- the right-hand side ------------------------------------------------------------------
-@njit(cache=True)
+@leaf
 def evaluate(t, y, mode, data, dy, aux):
     """``SimulationModel.evaluate``: the derivatives into ``dy`` and the auxiliary values
     (:data:`Aux` order) into ``aux`` at ``(t, y)`` in ``mode``. ``data`` is the tuple of
