@@ -193,3 +193,29 @@ def test_reference_is_asked_for_by_name():
     assert run.statistics["path"] == "reference"
     with pytest.raises(SetupError, match="compiled"):
         SolverOptions(compiled="fastest")
+
+
+@needs_numba
+def test_compiled_moving_median_and_grid_output_are_the_reference_ones():
+    """The summary's moving median (kernel) gives the very values of
+    :func:`cvtlab.metrics.moving_median` (NaN, inf, ties, short windows at the ends and next
+    to holes); the grid kernel's states are the segments' own dense output, bit for bit."""
+    from cvtlab.metrics import moving_median
+
+    kernels = simulate_compiled.load()[2]
+    rng = np.random.default_rng(7)
+    for _ in range(400):
+        n = int(rng.integers(1, 70))
+        x = np.round(rng.normal(size=n), int(rng.integers(0, 3)))
+        x[rng.random(n) < 0.1] = np.nan
+        x[rng.random(n) < 0.05] = rng.choice([np.inf, -np.inf])
+        half = int(rng.integers(0, 8))
+        np.testing.assert_array_equal(kernels.moving_median(x, half), moving_median(x, half))
+    run = cvtlab.simulate(cvtlab.example("baja-gx9-ch440"), "launch", duration="4 s",
+                          solver_options=SolverOptions(compiled="compiled"))
+    grid = np.asarray(run["time_s"], float)
+    distance = np.asarray(run["distance_m"], float)
+    from cvtlab.solvers.simulate_result import dense_states
+    from cvtlab.solvers.simulate_state import DISTANCE
+
+    np.testing.assert_array_equal(distance, dense_states(run._segments, grid)[0][DISTANCE])

@@ -187,7 +187,7 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
                 ratio_range=None, governed_speed_rpm=None,
                 move_threshold_rpm=MOVE_THRESHOLD_RPM,
                 ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S,
-                ratio_bin_edges=RATIO_BIN_EDGES) -> dict:
+                ratio_bin_edges=RATIO_BIN_EDGES, smoother=None) -> dict:
     """Launch metrics of a logged or simulated run (definitions: module docstring).
 
     Parameters
@@ -217,6 +217,9 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         Moving-median window (0: none).
     ratio_bin_edges : sequence of float
         Edges of the shift-shape bins (:func:`ratio_bins`).
+    smoother : callable, optional
+        ``smoother(values, half)`` in place of :func:`moving_median` (the same values: the
+        compiled path of :func:`cvtlab.simulate` passes its kernel).
 
     Returns
     -------
@@ -255,7 +258,8 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         reduction = _positive(reduction, "reduction")
     step = float(np.median(np.diff(t)))
     half = int(round(smooth_s / (2.0 * step))) if smooth_s and smooth_s > 0 else 0
-    engine, wheel = moving_median(engine, half), moving_median(wheel, half)
+    smoother = smoother or moving_median
+    engine, wheel = smoother(engine, half), smoother(wheel, half)
 
     out: dict[str, object] = {}
     t_move = _crossing(t, wheel, move_threshold_rpm)
@@ -268,7 +272,7 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         cvt_ratio[moving] = engine[moving] / (wheel[moving] * reduction)
         source = "engine / (wheel x reduction)"
     elif secondary is not None:
-        secondary = moving_median(secondary[keep], half)
+        secondary = smoother(secondary[keep], half)
         cvt_ratio[moving] = engine[moving] / secondary[moving]
         source = "engine / secondary"
     else:

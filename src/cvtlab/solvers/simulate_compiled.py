@@ -196,6 +196,11 @@ class CompiledModel(SimulationModel):
             found = self._modes[mode] = mode_vector(mode)
         return found
 
+    def moving_median(self, values, half):
+        """:func:`cvtlab.metrics.moving_median` (the summary's smoothing), compiled: the same
+        values."""
+        return _KERNELS["modules"][2].moving_median(np.asarray(values, float), int(half))
+
     def evaluate(self, t, y, mode):
         """Derivatives (array) and :data:`Aux` at ``(t, y)`` in ``mode``, compiled."""
         rhs = _KERNELS["modules"][0]

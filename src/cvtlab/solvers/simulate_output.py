@@ -222,7 +222,8 @@ def _summary(model, segments, transitions, result, last_event):
     rpm = result["engine_speed_rpm"]
     built = model.built
     metrics = run_metrics(result, reduction=model.reduction, ratio_range=(
-        built.low_ratio, built.high_ratio), governed_speed_rpm=built.engine.governed_speed / RPM)
+        built.low_ratio, built.high_ratio), governed_speed_rpm=built.engine.governed_speed / RPM,
+        smoother=getattr(model, "moving_median", None))
 
     def finite(key):
         value = metrics[key]
