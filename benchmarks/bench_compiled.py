@@ -7,7 +7,8 @@ first compiled call of the process is timed apart: it pays numba's import and th
 compilation or their load from the on-disk cache (``--cold`` runs it in a fresh interpreter
 as well). Then each side runs once untimed and the two alternate A B A B for ``--repeat``
 pairs in one process; the ratio is taken pair by pair and the medians (min-max) are quoted,
-for the whole call and for its parts (``statistics``: model build, integration, output).
+for the whole call and for its parts (``statistics``: model build, integration, output and,
+within the output, the summary).
 The two results are compared column by column (max |difference| / max |column|) with the
 same RHS count and mode sequence. Not a test.
 
@@ -31,7 +32,7 @@ from rich.console import Console
 from rich.table import Table
 
 EXAMPLES = ("baja-gx9-ch440", "thesis-arctic-cat-2004", "peer-reference-b")
-PARTS = ("build_time_s", "integration_time_s", "output_time_s")
+PARTS = ("build_time_s", "integration_time_s", "output_time_s", "summary_time_s")
 COLD = """
 import time
 start = time.perf_counter()
@@ -129,7 +130,8 @@ def main():
     table = Table(title=f"30 s launch, full output: compiled vs reference (one process, "
                         f"{args.repeat} alternated pairs; ms, median (min-max))")
     for column in ("example", "compiled", "reference", "ratio ref/compiled",
-                   "integration c / r", "output c / r", "build c / r", "first compiled call",
+                   "integration c / r", "output c / r", "of which summary c / r", "build c / r",
+                   "first compiled call",
                    "RHS c / r", "agreement"):
         table.add_column(column)
     colds = {}
@@ -139,7 +141,7 @@ def main():
         worst, which = r["agreement"]
         table.add_row(example, spread(r["compiled_s"]), spread(r["reference_s"]),
                       f"{statistics.median(r['ratios']):.1f}x ({min(r['ratios']):.1f}-"
-                      f"{max(r['ratios']):.1f})", parts[1], parts[2], parts[0],
+                      f"{max(r['ratios']):.1f})", parts[1], parts[2], parts[3], parts[0],
                       f"{r['first_s']:.2f} s", f"{r['rhs'][0]} / {r['rhs'][1]}",
                       f"{worst:.1e} ({which}); modes {'same' if r['same_modes'] else 'DIFFER'}")
         if args.cold:

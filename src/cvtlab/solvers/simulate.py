@@ -411,7 +411,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         "rhs_evaluations": int(nfev), "segments": len(segments),
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,
         "integration_time_s": integrated - build,
-        "output_time_s": _time.perf_counter() - integrated}
+        "output_time_s": _time.perf_counter() - integrated,
+        "summary_time_s": result.meta.pop("summary_time_s")}
     result.meta.update(result.statistics)  # flat copies, as before
     result._setup = built.setup
     result._model = built

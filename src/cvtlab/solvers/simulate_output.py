@@ -9,6 +9,7 @@ a drag race, a held speed, the backshift after a load step).
 from __future__ import annotations
 
 import bisect
+from time import perf_counter
 
 import numpy as np
 
@@ -165,9 +166,11 @@ def assemble(model, segments, transitions, output_step, last_event, columns=None
     columns.update(belt_pull_n=cols["tau_b"] / cols["r_p"], belt_tight_tension_n=tight,
                    belt_slack_tension_n=slack)
     result = SimulationResult(columns)
+    summarised = perf_counter()
     result.summary.update(_summary(model, segments, transitions, result, last_event))
     result.summary.update(step_summaries(model, result, last_event))
     _report(result, model, last_event)
+    result.meta["summary_time_s"] = perf_counter() - summarised
     result.meta["transitions"] = [
         {"time_s": t, "event": e, "mode": _mode_label(m)} for t, e, m in transitions]
     return result
@@ -205,11 +208,14 @@ def _summary(model, segments, transitions, result, last_event):
         reached = _first_crossing(segments, time, v, mark, W_S, scale)
         if mark in SPEED_MARKS or reached is not None:
             summary[f"time_to_{mark:g}_mps_s"] = reached
-    final_states = dense_states(segments, np.array([t_final]))[0][:, 0]
+    # the final states and the distances at the time marks from one look-up of the dense
+    # output (the same interpolation, point by point, as one look-up each)
+    marks = [mark for mark in TIME_MARKS if mark <= t_final + 1e-12]
+    found = dense_states(segments, np.array([t_final, *marks]))[0]
+    final_states = found[:, 0]
     for mark in TIME_MARKS:
         summary[f"distance_at_{mark:g}_s_m"] = (
-            float(dense_states(segments, np.array([mark]))[0][DISTANCE, 0])
-            if mark <= t_final + 1e-12 else None)
+            float(found[DISTANCE, 1 + marks.index(mark)]) if mark in marks else None)
     finished = model.experiment.until_distance is not None and last_event == "distance"
     summary["elapsed_time_s"] = t_final if finished else None
     summary["trap_speed_mps"] = float(v[-1]) if finished else None
