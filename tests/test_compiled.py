@@ -219,3 +219,17 @@ def test_compiled_moving_median_and_grid_output_are_the_reference_ones():
     from cvtlab.solvers.simulate_state import DISTANCE
 
     np.testing.assert_array_equal(distance, dense_states(run._segments, grid)[0][DISTANCE])
+
+
+@needs_numba
+def test_creep_closure_is_the_scalar_one_bit_for_bit():
+    """The compiled creep closure (which skips the Halley iteration where its result is
+    not used: gross slip, no pull) returns exactly what FastPieces' does."""
+    from cvtlab.solvers.simulate_pieces import _creep_solve
+
+    creep_solve = simulate_compiled.load()[0].creep_solve
+    rng = np.random.default_rng(11)
+    for _ in range(2000):
+        S, theta, mu = rng.uniform(0.0, 5000.0), rng.uniform(1.5, 4.0), rng.uniform(0.2, 1.5)
+        D = float(rng.choice([0.0, rng.uniform(0.0, 4000.0), mu * S * 1.5]))
+        assert creep_solve(S, D, theta, mu) == _creep_solve(S, D, theta, mu)

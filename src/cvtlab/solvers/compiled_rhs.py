@@ -142,26 +142,26 @@ def creep_solve(S, D, theta, mu_eff):
     alpha), the safeguarded Halley iteration of :func:`cvtlab.physics.belt.solve_tensions`."""
     Th = mu_eff * theta
     slips = mu_eff * S < D
-    if D == 0.0 or slips:
-        q = 1.0
-    else:
-        q = min((mu_eff * S - D) / D, 1e300)
-    p = 1.0 + q
-    x = 2.0 * Th / (p * (1.0 + math.sqrt(1.0 + 2.0 * Th * (q / p) / p)))
-    if q > 0.0:
-        x = min(x, math.log1p(Th / q))
-    for _ in range(6):
-        em = math.expm1(x)
-        f = q * em - (Th - x)
-        d1 = q * em + (q + 1.0)
-        step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
-        x = min(max(x - step, 0.0), Th)
-        if abs(step) <= 1e-7 * x:
-            break
     if slips:
-        x = Th
+        x, q = Th, 1.0  # gross slip: the whole arc is active
     elif D == 0.0:
-        x = 0.0
+        x, q = 0.0, 1.0  # no pull: no active arc
+    else:
+        # the active arc's exponent: the Halley iteration of the reference (which runs it,
+        # and then discards its result, in the two cases above as well)
+        q = min((mu_eff * S - D) / D, 1e300)
+        p = 1.0 + q
+        x = 2.0 * Th / (p * (1.0 + math.sqrt(1.0 + 2.0 * Th * (q / p) / p)))
+        if q > 0.0:
+            x = min(x, math.log1p(Th / q))
+        for _ in range(6):
+            em = math.expm1(x)
+            f = q * em - (Th - x)
+            d1 = q * em + (q + 1.0)
+            step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
+            x = min(max(x - step, 0.0), Th)
+            if abs(step) <= 1e-7 * x:
+                break
     diff = mu_eff * S if slips else D
     alpha = theta if slips else x / mu_eff
     if q >= 1.0 and not slips:
