@@ -303,7 +303,8 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
                                        else math.nan)
     held = engine[inside]
     out["held_shift_speed_rpm"] = float(np.median(held)) if held.size else math.nan
-    out["held_shift_spread_rpm"] = (float(np.percentile(held, 90) - np.percentile(held, 10))
+    # the 90th less the 10th percentile (one partition for both: the same values)
+    out["held_shift_spread_rpm"] = (float(np.subtract(*np.percentile(held, (90, 10))))
                                     if held.size else math.nan)
     out.update(held_shift_band=band, held_shift_band_source=band_source,
                held_shift_duration_s=float(np.sum(dt[inside])),
