@@ -27,7 +27,6 @@ from cvtlab.solvers.compiled_rhs import (
     A_WE,
     M_PER_LENGTH,
     MU_S,
-    N_AUX,
     TAN_S,
     creep_solve,
     evaluate,
@@ -35,20 +34,6 @@ from cvtlab.solvers.compiled_rhs import (
     leaf,
     secondary_clamp,
 )
-
-
-@leaf
-def _segment_of(starts, t):
-    """The segment holding ``t``: ``searchsorted(starts, t, "right") - 1``, clipped (as
-    :func:`cvtlab.solvers.simulate_result.dense_states`)."""
-    lo, hi = 0, starts.size
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if starts[mid] <= t:
-            lo = mid + 1
-        else:
-            hi = mid
-    return min(max(lo - 1, 0), starts.size - 1)
 
 
 @leaf
@@ -67,45 +52,27 @@ def belt_tensions(a, par, helix, geo):
 
 
 @leaf
-def _fill(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data, states, aux,
-          tensions, index, y, dy, a):
-    """The loop of :func:`grid_output` into its arrays (a kernel without reference counting:
-    the views it takes per point cost nothing)."""
+def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, states, aux,
+                 tensions, y, dy, a):
+    """The output grid's points ``lo:hi`` (those of one segment, in ``mode``; its steps
+    ``ends`` ... ``Qs`` as :func:`cvtlab.solvers.compiled_integrate.segment` returns them)
+    in one pass: at each, the states from the dense output (Shampine's interpolant of the
+    step holding it) into ``states`` (n_states x m), the right-hand side's auxiliary values
+    there into ``aux`` (N_AUX x m) and the belt's (tight, slack) tensions into
+    ``tensions`` (2 x m); ``y``, ``dy``, ``a`` are scratch. (A kernel without reference
+    counting: the views it takes per point cost nothing.)"""
     par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
-    for p in range(grid.size):
+    for p in range(lo, hi):
         t = grid[p]
-        k = _segment_of(starts, t)
-        index[p] = k
-        first = offsets[k]
-        j = first + step_of(ends[first:], offsets[k + 1] - first, t)
+        j = step_of(ends, ends.size, t)
         dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
         for i in range(y.size):
             states[i, p] = y[i]
-        evaluate(t, y, modes[k], data, dy, a)
+        evaluate(t, y, mode, data, dy, a)
         for i in range(a.size):
             aux[i, p] = a[i]
         geo = geometry(a[A_S], par, travel, values, slopes)
         tensions[0, p], tensions[1, p] = belt_tensions(a, par, helix, geo)
-
-
-@njit(cache=True)
-def grid_output(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data):
-    """Everything of the output grid in one pass: at each of the ``m`` times of ``grid``
-    the states from the dense output of its segment (Shampine's interpolant of the step
-    holding it), the auxiliary values of the right-hand side there (the segment's mode),
-    and the belt tensions.
-
-    ``starts`` are the segments' start times, segment ``k`` in mode ``modes[k]`` with its
-    steps ``offsets[k]:offsets[k + 1]`` of the concatenated step arrays (``ends`` ...
-    ``Qs``, as :func:`cvtlab.solvers.compiled_integrate.segment` returns them). Returns
-    ``(states (n_states x m), aux (N_AUX x m), tensions (2 x m: tight, slack), index)``,
-    ``index`` the segment of each time."""
-    m, n = grid.size, y_olds.shape[1]
-    states, aux = np.empty((n, m)), np.empty((N_AUX, m))
-    tensions, index = np.empty((2, m)), np.empty(m, np.int64)
-    _fill(grid, starts, offsets, ends, t_olds, hs, y_olds, Qs, modes, data, states, aux,
-          tensions, index, np.empty(n), np.empty(n), np.empty(N_AUX))
-    return states, aux, tensions, index
 
 
 @njit(cache=True)

@@ -305,18 +305,24 @@ _AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
 
 def compiled_columns(model: CompiledModel, segments, grid):
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
-    ``(states, cols, tight, slack)`` on ``grid``, all of it (the dense states of every
-    segment, the auxiliary values, the belt tensions) in one kernel call on the segments'
-    steps laid end to end."""
-    sols = [seg.sol for seg in segments]
-    offsets = np.zeros(len(sols) + 1, dtype=np.int64)
-    np.cumsum([sol.ends.size for sol in sols], out=offsets[1:])
-    starts = np.array([seg.t0 for seg in segments])
-    modes = np.array([model.mode_vector(seg.mode) for seg in segments])
-    states, aux, tensions, index = load()[2].grid_output(
-        grid, starts, offsets, *(np.concatenate([getattr(sol, name) for sol in sols])
-                                 for name in ("ends", "t_olds", "hs", "y_olds", "Qs")),
-        modes, model.data)
+    ``(states, cols, tight, slack)`` on ``grid``: the dense states, the auxiliary values
+    and the belt tensions of each segment's grid points in one kernel call on its own steps
+    (:func:`~cvtlab.solvers.compiled_output.grid_segment`; nothing is copied)."""
+    kernel = load()[2].grid_segment
+    # the segment of each time, as simulate_result.dense_states finds it (grid and starts
+    # increase, so each segment's points are one run of the grid)
+    index = np.clip(np.searchsorted([seg.t0 for seg in segments], grid, side="right") - 1,
+                    0, len(segments) - 1)
+    bounds = np.searchsorted(index, np.arange(len(segments) + 1)).tolist()
+    n, m = model.n_states, grid.size
+    states, aux, tensions = np.empty((n, m)), np.empty((len(Aux._fields), m)), np.empty((2, m))
+    scratch = (np.empty(n), np.empty(n), np.empty(len(Aux._fields)))
+    for k, seg in enumerate(segments):
+        if bounds[k + 1] > bounds[k]:
+            sol = seg.sol
+            kernel(grid, bounds[k], bounds[k + 1], sol.ends, sol.t_olds, sol.hs, sol.y_olds,
+                   sol.Qs, model.mode_vector(seg.mode), model.data, states, aux, tensions,
+                   *scratch)
     cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
     flags = np.array([(seg.mode.belt != SLIP, seg.mode.held, seg.mode.tyre != 0)
                       for seg in segments], float)[index]
