@@ -1,14 +1,17 @@
-"""The compiled output of a time-domain run: auxiliary values and belt tensions on the
-output grid (numba; the optional ``fast`` extra).
+"""The compiled output of a time-domain run: states, auxiliary values and belt tensions on
+the output grid, and the summary's moving median (numba; the optional ``fast`` extra).
 
 The twin of the reference's output assembly for the compiled path
-(:func:`cvtlab.solvers.simulate_output.reference_columns`): the auxiliary values from the
-compiled right-hand side
-(:func:`cvtlab.solvers.compiled_rhs.evaluate`, the scalar twin of the vectorised
-:func:`cvtlab.solvers.simulate_columns.segment_aux`), and the belt's tight and slack
-tensions from creep theory at the secondary clamp (:meth:`CvtModel.belt_state`'s
-``solve_tensions``, by the same safeguarded Halley iteration), in one pass over the grid;
-and a segment's states at one time (for the summary's root searches).
+(:func:`cvtlab.solvers.simulate_output.reference_columns`), one pass over each segment's
+grid points (:func:`grid_segment`): the states from the segment's dense output (Shampine's
+interpolant, as :class:`~cvtlab.solvers.integrate.DenseSolution`), the auxiliary values
+from the compiled right-hand side (:func:`cvtlab.solvers.compiled_rhs.evaluate`, the
+scalar twin of the vectorised :func:`cvtlab.solvers.simulate_columns.segment_aux`), and
+the belt's tight and slack tensions from creep theory at the secondary clamp
+(:meth:`CvtModel.belt_state`'s ``solve_tensions``, by the same safeguarded Halley
+iteration). Besides: a segment's states at one time (for the summary's root searches) and
+:func:`moving_median`, the summary's smoothing (:func:`cvtlab.metrics.moving_median`'s
+values).
 
 Only :mod:`cvtlab.solvers.simulate_compiled` imports this module (it imports numba).
 """
