@@ -19,7 +19,9 @@ numba is installed, ``"reference"`` always Python, ``"compiled"`` the compiled p
 :class:`~cvtlab.errors.SetupError` saying why not.
 
 The compiled path is RK45's (the default of the overdamped, lag and fixed sheaves): the
-right-hand side, the integrator and the output columns. The stiff methods (Radau, the
+right-hand side, the integrator, the output columns (states, auxiliary values and belt
+tensions on the grid, one kernel call per segment) and the summary's moving median; the
+rest of the summary is the reference's own code. The stiff methods (Radau, the
 default for a moving-sheave mass; LSODA for the quasi-static sheave) run on the reference
 path; with ``method="RK45"`` those models compile too. (The compiled right-hand side under
 SciPy's Radau was tried: numba's per-call dispatch, ~5 us with the packed tables, costs as
