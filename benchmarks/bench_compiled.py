@@ -125,7 +125,7 @@ def main():
     parser.add_argument("--cold", action="store_true",
                         help="also the first call in a fresh interpreter, each path")
     args = parser.parse_args()
-    console = Console() if sys.stdout.isatty() else Console(width=160)
+    console = Console() if sys.stdout.isatty() else Console(width=240)
     console.print(f"load average: {os.getloadavg()[0]:.2f} (1 min) on {os.cpu_count()} cores")
     table = Table(title=f"30 s launch, full output: compiled vs reference (one process, "
                         f"{args.repeat} alternated pairs; ms, median (min-max))")
