@@ -357,3 +357,43 @@ def test_compiled_radau_takes_scipys_steps_on_stiff_systems():
                                    atol=1e-6)
         assert np.allclose(dense(float(times[37])), dense(times)[:, 37], rtol=1e-14,
                            atol=0.0)
+
+
+@needs_numba
+def test_compiled_moving_median_and_grid_output_are_the_reference_ones():
+    """The summary's moving median (kernel) gives the very values of
+    :func:`cvtlab.metrics.moving_median` (NaN, inf, ties, short windows at the ends and next
+    to holes); the grid kernel's states are the segments' own dense output, bit for bit."""
+    from cvtlab.metrics import moving_median
+
+    kernels = simulate_compiled.load()[2]
+    rng = np.random.default_rng(7)
+    for _ in range(400):
+        n = int(rng.integers(1, 70))
+        x = np.round(rng.normal(size=n), int(rng.integers(0, 3)))
+        x[rng.random(n) < 0.1] = np.nan
+        x[rng.random(n) < 0.05] = rng.choice([np.inf, -np.inf])
+        half = int(rng.integers(0, 8))
+        np.testing.assert_array_equal(kernels.moving_median(x, half), moving_median(x, half))
+    run = cvtlab.simulate(cvtlab.example("baja-gx9-ch440"), "launch", duration="4 s",
+                          solver_options=SolverOptions(compiled="compiled"))
+    grid = np.asarray(run["time_s"], float)
+    distance = np.asarray(run["distance_m"], float)
+    from cvtlab.solvers.simulate_result import dense_states
+    from cvtlab.solvers.simulate_state import DISTANCE
+
+    np.testing.assert_array_equal(distance, dense_states(run._segments, grid)[0][DISTANCE])
+
+
+@needs_numba
+def test_creep_closure_is_the_scalar_one_bit_for_bit():
+    """The compiled creep closure (which skips the Halley iteration where its result is
+    not used: gross slip, no pull) returns exactly what FastPieces' does."""
+    from cvtlab.solvers.simulate_pieces import _creep_solve
+
+    creep_solve = simulate_compiled.load()[0].creep_solve
+    rng = np.random.default_rng(11)
+    for _ in range(2000):
+        S, theta, mu = rng.uniform(0.0, 5000.0), rng.uniform(1.5, 4.0), rng.uniform(0.2, 1.5)
+        D = float(rng.choice([0.0, rng.uniform(0.0, 4000.0), mu * S * 1.5]))
+        assert creep_solve(S, D, theta, mu) == _creep_solve(S, D, theta, mu)

@@ -136,14 +136,19 @@ def moving_median(values, half: int):
     if half < 1 or x.size < 3:
         return out
     index = np.arange(x.size)
-    bad = np.concatenate(([-1], np.flatnonzero(~np.isfinite(x)), [x.size]))
+    finite = np.isfinite(x)
+    bad = np.concatenate(([-1], np.flatnonzero(~finite), [x.size]))
     pos = np.searchsorted(bad, index)
     reach = np.minimum(np.minimum(index - bad[pos - 1] - 1, bad[pos] - index - 1), half)
+    reach[~finite] = 0
     for h in range(1, half + 1):
-        sel = np.flatnonzero(np.isfinite(x) & (reach == h))
+        sel = np.flatnonzero(reach == h)
         if sel.size:
+            # a window of 2h + 1 finite samples: its median is its (h + 1)-th smallest,
+            # one of the samples exactly (what np.median returns), by a sort of each row
             windows = np.lib.stride_tricks.sliding_window_view(x, 2 * h + 1)
-            out[sel] = np.median(windows[sel - h], axis=1)
+            out[sel] = np.sort(windows[sel - h] if sel.size < windows.shape[0] else windows,
+                               axis=1)[:, h]
     return out
 
 
@@ -182,7 +187,7 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
                 ratio_range=None, governed_speed_rpm=None,
                 move_threshold_rpm=MOVE_THRESHOLD_RPM,
                 ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S,
-                ratio_bin_edges=RATIO_BIN_EDGES) -> dict:
+                ratio_bin_edges=RATIO_BIN_EDGES, smoother=None) -> dict:
     """Launch metrics of a logged or simulated run (definitions: module docstring).
 
     Parameters
@@ -212,6 +217,9 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         Moving-median window (0: none).
     ratio_bin_edges : sequence of float
         Edges of the shift-shape bins (:func:`ratio_bins`).
+    smoother : callable, optional
+        ``smoother(values, half)`` in place of :func:`moving_median` (the same values: the
+        compiled path of :func:`cvtlab.simulate` passes its kernel).
 
     Returns
     -------
@@ -250,7 +258,8 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         reduction = _positive(reduction, "reduction")
     step = float(np.median(np.diff(t)))
     half = int(round(smooth_s / (2.0 * step))) if smooth_s and smooth_s > 0 else 0
-    engine, wheel = moving_median(engine, half), moving_median(wheel, half)
+    smoother = smoother or moving_median
+    engine, wheel = smoother(engine, half), smoother(wheel, half)
 
     out: dict[str, object] = {}
     t_move = _crossing(t, wheel, move_threshold_rpm)
@@ -263,7 +272,7 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
         cvt_ratio[moving] = engine[moving] / (wheel[moving] * reduction)
         source = "engine / (wheel x reduction)"
     elif secondary is not None:
-        secondary = moving_median(secondary[keep], half)
+        secondary = smoother(secondary[keep], half)
         cvt_ratio[moving] = engine[moving] / secondary[moving]
         source = "engine / secondary"
     else:
@@ -294,7 +303,8 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
                                        else math.nan)
     held = engine[inside]
     out["held_shift_speed_rpm"] = float(np.median(held)) if held.size else math.nan
-    out["held_shift_spread_rpm"] = (float(np.percentile(held, 90) - np.percentile(held, 10))
+    # the 90th less the 10th percentile (one partition for both: the same values)
+    out["held_shift_spread_rpm"] = (float(np.subtract(*np.percentile(held, (90, 10))))
                                     if held.size else math.nan)
     out.update(held_shift_band=band, held_shift_band_source=band_source,
                held_shift_duration_s=float(np.sum(dt[inside])),

@@ -1,19 +1,24 @@
-"""The compiled output of a time-domain run: auxiliary values and belt tensions on the
-output grid (numba; the optional ``fast`` extra).
+"""The compiled output of a time-domain run: states, auxiliary values and belt tensions on
+the output grid, and the summary's moving median (numba; the optional ``fast`` extra).
 
 The twin of the reference's output assembly for the compiled path
-(:func:`cvtlab.solvers.simulate_output.reference_columns`): the auxiliary values from the
-compiled right-hand side
-(:func:`cvtlab.solvers.compiled_rhs.evaluate`, the scalar twin of the vectorised
-:func:`cvtlab.solvers.simulate_columns.segment_aux`), and the belt's tight and slack
-tensions from creep theory at the secondary clamp (:meth:`CvtModel.belt_state`'s
-``solve_tensions``, by the same safeguarded Halley iteration), in one pass over the grid;
-and a segment's states at one time (for the summary's root searches).
+(:func:`cvtlab.solvers.simulate_output.reference_columns`), one pass over each segment's
+grid points (:func:`grid_segment`): the states from the segment's dense output (Shampine's
+interpolant, as :class:`~cvtlab.solvers.integrate.DenseSolution`), the auxiliary values
+from the compiled right-hand side (:func:`cvtlab.solvers.compiled_rhs.evaluate`, the
+scalar twin of the vectorised :func:`cvtlab.solvers.simulate_columns.segment_aux`), and
+the belt's tight and slack tensions from creep theory at the secondary clamp
+(:meth:`CvtModel.belt_state`'s ``solve_tensions``, by the same safeguarded Halley
+iteration). Besides: a segment's states at one time (for the summary's root searches) and
+:func:`moving_median`, the summary's smoothing (:func:`cvtlab.metrics.moving_median`'s
+values).
 
 Only :mod:`cvtlab.solvers.simulate_compiled` imports this module (it imports numba).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -25,39 +30,52 @@ from cvtlab.solvers.compiled_rhs import (
     A_WE,
     M_PER_LENGTH,
     MU_S,
-    N_AUX,
     TAN_S,
     creep_solve,
     evaluate,
     geometry,
+    leaf,
     secondary_clamp,
 )
 
 
-@njit(cache=True)
-def grid_columns(grid, index, states, modes, data):
-    """Auxiliary values (N_AUX x m) and the belt's (tight, slack) tensions (2 x m) at the
-    ``m`` times of ``grid`` with ``states`` (n_states x m) there; ``index`` the segment of
-    each time, segment ``k`` in mode ``modes[k]``."""
+@leaf
+def belt_tensions(a, par, helix, geo):
+    """The belt's (tight, slack) tensions at the auxiliary values ``a``: creep theory at the
+    secondary clamp (:meth:`CvtModel.belt_state`, ``solve_tensions``): the clamp the helix
+    gives the belt torque ``|tau_b|`` (upshift direction) sets the tension level, the pull
+    ``|tau_b| / r_p`` their split, plus the centrifugal tension ``m' (omega_e r_p)^2``."""
+    torque = abs(a[A_TAU])
+    r_p, r_s = geo[0], geo[1]
+    tc = par[M_PER_LENGTH] * (a[A_WE] * r_p) ** 2
+    f_s = secondary_clamp(torque * (r_s / r_p), 1, geo, par, helix)
+    u, diff, _ = creep_solve(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S])
+    slack = tc + u
+    return slack + diff, slack
+
+
+@leaf
+def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, states, aux,
+                 tensions, y, dy, a):
+    """The output grid's points ``lo:hi`` (those of one segment, in ``mode``; its steps
+    ``ends`` ... ``Qs`` as :func:`cvtlab.solvers.compiled_integrate.segment` returns them)
+    in one pass: at each, the states from the dense output (Shampine's interpolant of the
+    step holding it) into ``states`` (n_states x m), the right-hand side's auxiliary values
+    there into ``aux`` (N_AUX x m) and the belt's (tight, slack) tensions into
+    ``tensions`` (2 x m); ``y``, ``dy``, ``a`` are scratch. (A kernel without reference
+    counting: the views it takes per point cost nothing.)"""
     par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
-    m, n = grid.size, states.shape[0]
-    aux, tensions = np.empty((N_AUX, m)), np.empty((2, m))
-    y, dy, a = np.empty(n), np.empty(n), np.empty(N_AUX)
-    for p in range(m):
-        y[:] = states[:, p]
-        evaluate(grid[p], y, modes[index[p]], data, dy, a)
-        aux[:, p] = a
-        # belt_state(|tau_b|, omega_e, s): the secondary clamp sets the tension level
-        torque = abs(a[A_TAU])
-        omega = a[A_WE]
+    for p in range(lo, hi):
+        t = grid[p]
+        j = step_of(ends, ends.size, t)
+        dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
+        for i in range(y.size):
+            states[i, p] = y[i]
+        evaluate(t, y, mode, data, dy, a)
+        for i in range(a.size):
+            aux[i, p] = a[i]
         geo = geometry(a[A_S], par, travel, values, slopes)
-        r_p, r_s = geo[0], geo[1]
-        tc = par[M_PER_LENGTH] * (omega * r_p) ** 2
-        f_s = secondary_clamp(torque * (r_s / r_p), 1, geo, par, helix)
-        u, diff, _ = creep_solve(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S])
-        tensions[1, p] = tc + u
-        tensions[0, p] = tensions[1, p] + diff
-    return aux, tensions
+        tensions[0, p], tensions[1, p] = belt_tensions(a, par, helix, geo)
 
 
 @njit(cache=True)
@@ -67,3 +85,59 @@ def dense_value(ends, t_olds, hs, y_olds, Qs, t):
     y = np.empty(y_olds.shape[1])
     dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
     return y
+
+
+@njit(cache=True)
+def moving_median(x, half):
+    """:func:`cvtlab.metrics.moving_median` compiled: the centred moving median over
+    ``2 half + 1`` samples, the window shrinking symmetrically at the ends and next to a
+    non-finite sample (which stays as it is). Each window's median is its middle order
+    statistic, found by an insertion sort of the window: the very sample the reference
+    takes."""
+    n = x.size
+    out = x.copy()
+    if half < 1 or n < 3:
+        return out
+    # the distance to the nearest non-finite sample (or the end) on either side, less one
+    before, after = np.empty(n, np.int64), np.empty(n, np.int64)
+    last = -1
+    for i in range(n):
+        if not math.isfinite(x[i]):
+            last = i
+        before[i] = i - last - 1
+    last = n
+    for i in range(n - 1, -1, -1):
+        if not math.isfinite(x[i]):
+            last = i
+        after[i] = last - i - 1
+    window = np.empty(2 * half + 1)  # the current window, sorted
+    size = 0  # its length (0: none yet)
+    for i in range(n):
+        h = min(before[i], after[i], half)
+        if h < 1 or not math.isfinite(x[i]):
+            size = 0
+            continue
+        if size == 2 * h + 1:
+            # the window slides by one: drop x[i - h - 1], insert x[i + h] (sorted)
+            old, new = x[i - h - 1], x[i + h]
+            m = 0
+            while window[m] != old:
+                m += 1
+            while m + 1 < size and window[m + 1] < new:
+                window[m] = window[m + 1]
+                m += 1
+            while m > 0 and window[m - 1] > new:
+                window[m] = window[m - 1]
+                m -= 1
+            window[m] = new
+        else:
+            size = 2 * h + 1
+            for j in range(size):  # insertion sort of x[i - h .. i + h]
+                value = x[i - h + j]
+                m = j
+                while m > 0 and window[m - 1] > value:
+                    window[m] = window[m - 1]
+                    m -= 1
+                window[m] = value
+        out[i] = window[h]
+    return out

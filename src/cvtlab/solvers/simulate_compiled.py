@@ -28,12 +28,11 @@ is installed, ``"reference"`` always Python, ``"compiled"`` the compiled path or
 
 The compiled path covers RK45 (the default of the overdamped, lag and fixed sheaves) and
 Radau (the default for a moving-sheave mass, or asked for): the right-hand side, the
-integrator and the output columns. LSODA (the quasi-static sheave's default) and the other
-SciPy methods run on the reference path; with ``method="RK45"`` or ``"Radau"`` those
-models compile too. On ``peer-reference-b`` (Radau, 5 segments, ~127 steps) a warm 30 s
-launch with its full output takes 9.8 ms compiled against 59 ms on the reference path
-(integration 1.8 ms against 50 ms, output 5.6 ms against 7.9 ms, model build 1.8 ms against
-1.0 ms; ``benchmarks/bench_compiled.py``, 10 alternated pairs in one process, medians).
+integrator, the output columns (states, auxiliary values and belt tensions on the grid, one
+kernel call per segment) and the summary's moving median; the rest of the summary is the
+reference's own code. LSODA (the quasi-static sheave's default) and the other SciPy
+methods run on the reference path; with ``method="RK45"`` or ``"Radau"`` those models
+compile too. ``benchmarks/bench_compiled.py`` measures both paths.
 """
 
 from __future__ import annotations
@@ -48,7 +47,6 @@ from cvtlab.parts.driveline import ROLLING_SMOOTHING
 from cvtlab.solvers.integrate import interpolate
 from cvtlab.solvers.simulate_columns import NAMES as COLUMN_NAMES
 from cvtlab.solvers.simulate_model import IDLE_BAND, IDLE_THROTTLE, SimulationModel
-from cvtlab.solvers.simulate_result import dense_states
 from cvtlab.solvers.simulate_state import (
     FIXED,
     FREE,
@@ -202,12 +200,22 @@ class CompiledModel(SimulationModel):
         super().__init__(built, experiment, pieces=pieces)
         self.data = pack(self)
         self._modes = {}
+        # the geometry the mode decisions and the kinetic energy look up, from the kernel
+        # (the same interpolation as FastPieces.at): the pieces' Python tables are then
+        # never built on this path
+        geometry, (par, travel, values, slopes) = _KERNELS["modules"][0].geometry, self.data[:4]
+        self.pieces.at = lambda s: geometry(float(s), par, travel, values, slopes)
 
     def mode_vector(self, mode) -> np.ndarray:
         found = self._modes.get(mode)
         if found is None:
             found = self._modes[mode] = mode_vector(mode)
         return found
+
+    def moving_median(self, values, half):
+        """:func:`cvtlab.metrics.moving_median` (the summary's smoothing), compiled: the same
+        values."""
+        return _KERNELS["modules"][2].moving_median(np.asarray(values, float), int(half))
 
     def evaluate(self, t, y, mode):
         """Derivatives (array) and :data:`Aux` at ``(t, y)`` in ``mode``, compiled."""
@@ -324,11 +332,24 @@ _AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
 
 def compiled_columns(model: CompiledModel, segments, grid):
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
-    ``(states, cols, tight, slack)`` on ``grid``, the states from the segments' dense
-    output, the rest in one kernel call."""
-    states, index = dense_states(segments, grid)
-    modes = np.array([model.mode_vector(seg.mode) for seg in segments])
-    aux, tensions = load()[2].grid_columns(grid, index, states, modes, model.data)
+    ``(states, cols, tight, slack)`` on ``grid``: the dense states, the auxiliary values
+    and the belt tensions of each segment's grid points in one kernel call on its own steps
+    (:func:`~cvtlab.solvers.compiled_output.grid_segment`; nothing is copied)."""
+    kernel = load()[2].grid_segment
+    # the segment of each time, as simulate_result.dense_states finds it (grid and starts
+    # increase, so each segment's points are one run of the grid)
+    index = np.clip(np.searchsorted([seg.t0 for seg in segments], grid, side="right") - 1,
+                    0, len(segments) - 1)
+    bounds = np.searchsorted(index, np.arange(len(segments) + 1)).tolist()
+    n, m = model.n_states, grid.size
+    states, aux, tensions = np.empty((n, m)), np.empty((len(Aux._fields), m)), np.empty((2, m))
+    scratch = (np.empty(n), np.empty(n), np.empty(len(Aux._fields)))
+    for k, seg in enumerate(segments):
+        if bounds[k + 1] > bounds[k]:
+            sol = seg.sol
+            kernel(grid, bounds[k], bounds[k + 1], sol.ends, sol.t_olds, sol.hs, sol.y_olds,
+                   sol.Qs, model.mode_vector(seg.mode), model.data, states, aux, tensions,
+                   *scratch)
     cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
     flags = np.array([(seg.mode.belt != SLIP, seg.mode.held, seg.mode.tyre != 0)
                       for seg in segments], float)[index]
