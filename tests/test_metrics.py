@@ -334,3 +334,13 @@ def test_plain_band_held_is_the_median_over_ratio_1_to_3():
         ratio = e / (w * REDUCTION)
     inside = (w >= 50.0) & (ratio > 1.0) & (ratio < 3.0)  # the 50 rpm ratio floor
     assert m["held_shift_1_3_speed_rpm"] == pytest.approx(float(np.median(e[inside])))
+
+
+def test_finite_median_is_numpys_median():
+    from cvtlab.metrics import finite_median
+
+    rng = np.random.default_rng(5)
+    for _ in range(500):
+        n = int(rng.integers(1, 60))
+        values = np.round(rng.normal(3000.0, 200.0, n), int(rng.integers(0, 3)))  # ties
+        assert finite_median(values) == float(np.median(values))

@@ -101,9 +101,24 @@ def ratio_bins(engine, ratio, edges=RATIO_BIN_EDGES) -> dict[str, float]:
     out = {}
     for key, high, low in zip(ratio_bin_keys(edges), edges[:-1], edges[1:], strict=True):
         inside = ok & (ratio <= high) & (ratio > low)
-        out[key] = (float(np.median(engine[inside])) if inside.sum() >= RATIO_BIN_MIN_SAMPLES
+        out[key] = (finite_median(engine[inside]) if inside.sum() >= RATIO_BIN_MIN_SAMPLES
                     else math.nan)
     return out
+
+
+def finite_median(values) -> float:
+    """:func:`numpy.median` of a non-empty array of finite values, the same number, by one
+    partition without NaN checks (a dozen medians per run make its overhead count).
+
+    >>> finite_median(np.array([3.0, 1.0, 2.0, 10.0]))
+    2.5
+    """
+    n = values.size
+    k = n // 2
+    if n % 2:
+        return float(np.partition(values, k)[k])
+    part = np.partition(values, (k - 1, k))
+    return float((part[k - 1] + part[k]) / 2.0)
 
 
 def _column(run, name: str, required: bool = True):
@@ -256,7 +271,7 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
                          key="time_s")
     if reduction is not None:
         reduction = _positive(reduction, "reduction")
-    step = float(np.median(np.diff(t)))
+    step = finite_median(np.diff(t))
     half = int(round(smooth_s / (2.0 * step))) if smooth_s and smooth_s > 0 else 0
     smoother = smoother or moving_median
     engine, wheel = smoother(engine, half), smoother(wheel, half)
@@ -299,10 +314,10 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
     inside = in_band & ~governed
     plain = (np.isfinite(ratio) & (ratio > PLAIN_BAND[0]) & (ratio < PLAIN_BAND[1])
              & np.isfinite(engine) & ~governed)
-    out["held_shift_1_3_speed_rpm"] = (float(np.median(engine[plain])) if plain.any()
+    out["held_shift_1_3_speed_rpm"] = (finite_median(engine[plain]) if plain.any()
                                        else math.nan)
     held = engine[inside]
-    out["held_shift_speed_rpm"] = float(np.median(held)) if held.size else math.nan
+    out["held_shift_speed_rpm"] = finite_median(held) if held.size else math.nan
     # the 90th less the 10th percentile (one partition for both: the same values)
     out["held_shift_spread_rpm"] = (float(np.subtract(*np.percentile(held, (90, 10))))
                                     if held.size else math.nan)
