@@ -4,7 +4,9 @@ Both sides are the same call with the same full output: ``simulate(setup, durati
 of a 30 s full-throttle launch (model build, integration, the 10 ms output grid of every
 column, the summary), on a setup loaded once. The baseline evaluates the right-hand side
 with the vectorised CvtModel / Drive methods (``pieces="model"``), the default with the
-tabulated scalar pieces (``pieces="fast"``). Each side runs once untimed (tables built,
+tabulated scalar pieces (``pieces="fast"``), both on the reference (Python) path
+(``compiled="reference"``: the compiled path has its own benchmark, ``bench_compiled.py``,
+and runs the fast pieces only). Each side runs once untimed (tables built,
 caches warm), then the two alternate A B A B for ``--repeat`` pairs in one process; the
 ratio is taken pair by pair and the medians (min-max) are quoted. The two trajectories
 are compared on the output grid (same model and tolerances: they agree to the integration
@@ -37,7 +39,8 @@ def cvtlab_launcher(example: str):
     def launch(pieces: str) -> dict:
         start = time.perf_counter()
         result = cvtlab.simulate(setup, "launch", duration=30.0,
-                                 solver_options=cvtlab.SolverOptions(pieces=pieces))
+                                 solver_options=cvtlab.SolverOptions(pieces=pieces,
+                                                                     compiled="reference"))
         wall = time.perf_counter() - start
         columns = result.columns
         return {"wall_s": wall, "rhs_evaluations": result.meta["rhs_evaluations"],
