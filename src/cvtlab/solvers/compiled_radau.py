@@ -54,34 +54,30 @@ from cvtlab.solvers.compiled_integrate import (
     step_of,
 )
 from cvtlab.solvers.compiled_rhs import N_AUX, evaluate
+from cvtlab.solvers.integrate_radau import (
+    JAC_DIFF_BIG,
+    JAC_DIFF_REJECT,
+    JAC_DIFF_SMALL,
+    JAC_FACTOR_DECREASE,
+    JAC_FACTOR_INCREASE,
+    JAC_MIN_FACTOR,
+    MAX_FACTOR,
+    MIN_FACTOR,
+    MU_COMPLEX,
+    MU_REAL,
+    NEWTON_MAXITER,
+    TI,
+    C,
+    E,
+    P,
+    T,
+)
 
-# ---- scipy.integrate._ivp.radau's constants, by its expressions --------------------------
-S6 = 6 ** 0.5
-C = np.array([(4 - S6) / 10, (4 + S6) / 10, 1])
-E = np.array([-13 - 7 * S6, -13 + 7 * S6, -1]) / 3
-MU_REAL = 3 + 3 ** (2 / 3) - 3 ** (1 / 3)
-MU_COMPLEX = (3 + 0.5 * (3 ** (1 / 3) - 3 ** (2 / 3))
-              - 0.5j * (3 ** (5 / 6) + 3 ** (7 / 6)))
-T = np.array([
-    [0.09443876248897524, -0.14125529502095421, 0.03002919410514742],
-    [0.25021312296533332, 0.20412935229379994, -0.38294211275726192],
-    [1, 1, 0]])
-TI = np.array([
-    [4.17871859155190428, 0.32768282076106237, 0.52337644549944951],
-    [-4.17871859155190428, -0.32768282076106237, 0.47662355450055044],
-    [0.50287263494578682, -2.57192694985560522, 0.59603920482822492]])
+# SciPy's constants, shared with the reference path's port
 TI_REAL = TI[0].copy()
 #: TI_COMPLEX = TI[1] + 1j TI[2], kept as its real and imaginary parts
 TI_RE, TI_IM = TI[1].copy(), TI[2].copy()
-P = np.array([
-    [13 / 3 + 7 * S6 / 3, -23 / 3 - 22 * S6 / 3, 10 / 3 + 5 * S6],
-    [13 / 3 - 7 * S6 / 3, -23 / 3 + 22 * S6 / 3, 10 / 3 - 5 * S6],
-    [1 / 3, -8 / 3, 10 / 3]])
-NEWTON_MAXITER = 6
-MIN_FACTOR, MAX_FACTOR = 0.2, 10.0
-# num_jac's increments (scipy.integrate._ivp.common)
-JAC_DIFF_REJECT, JAC_DIFF_SMALL, JAC_DIFF_BIG = EPS ** 0.875, EPS ** 0.75, EPS ** 0.25
-JAC_MIN_FACTOR, JAC_INCREASE, JAC_DECREASE = 1e3 * EPS, 10.0, 0.1
+JAC_INCREASE, JAC_DECREASE = JAC_FACTOR_INCREASE, JAC_FACTOR_DECREASE
 _MR, _MI = MU_COMPLEX.real, MU_COMPLEX.imag
 _FAST = dict(cache=True, error_model="numpy")
 
