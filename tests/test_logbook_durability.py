@@ -209,8 +209,12 @@ def test_two_writers_at_once_both_succeed_or_one_is_told_busy(db, tmp_path):  # 
     if not db.startswith("postgresql"):
         assert integrity(db) == "ok"
     # BEGIN IMMEDIATE (SQLite) and row locks (PostgreSQL) with a 5 s busy timeout: adds of a
-    # few ms queue, so in practice neither writer has to give up
-    assert [len(result["added"]) for result in results.values()] == [20, 20]
+    # few ms queue, so at least one writer adds all twenty; the other does too unless the
+    # first one's migration of the new database outlasts the timeout (a loaded machine: the
+    # CI pass once saw it), and then it was told so above, in those words
+    counts = sorted(len(result["added"]) for result in results.values())
+    assert counts[-1] == 20
+    assert counts[0] == 20 or any(result["busy"] for result in results.values())
 
 
 @pytest.mark.parametrize("bad", [garbage_log, wrong_channel_log])
