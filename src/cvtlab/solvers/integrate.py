@@ -97,6 +97,11 @@ class DenseSolution:
         t_old, h, y_old, Q = self.steps[k]
         return interpolate(t_old, h, y_old, Q, (t - t_old) / h)
 
+    def _on_step(self, k, times):
+        """The states (n_states x len(times)) at ``times`` on step ``k``'s interpolant."""
+        t_old, h, y_old, Q = self.steps[k]
+        return interpolate(t_old, h, y_old[:, None], Q[:, :, None], (times - t_old) / h)
+
     def __call__(self, t):
         if np.ndim(t) == 0:
             k = min(int(np.searchsorted(self.ends, t, side="left")), len(self.steps) - 1)
@@ -107,9 +112,7 @@ class DenseSolution:
         out = np.empty((self.steps[0][2].size, times.size))
         for k in np.unique(index):
             sel = index == k
-            t_old, h, y_old, Q = self.steps[k]
-            x = (times[sel] - t_old) / h
-            out[:, sel] = interpolate(t_old, h, y_old[:, None], Q[:, :, None], x)
+            out[:, sel] = self._on_step(k, times[sel])
         return out
 
 

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from cvtlab.solvers.integrate import Solution, initial_step, locate_events
+from cvtlab.solvers.integrate import DenseSolution, Solution, initial_step, locate_events
 
 S6 = 6.0 ** 0.5
 #: collocation nodes, and the error estimator's weights
@@ -188,15 +188,10 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old) -> float:
     return min(1.0, multiplier) * error_norm ** -0.25
 
 
-class RadauDense:
+class RadauDense(DenseSolution):
     """The solution between the steps: each step's collocation cubic
-    ``y_old + Q (x, x^2, x^3)``, ``x`` the fraction of the step. Called like
-    :class:`cvtlab.solvers.integrate.DenseSolution`: a float gives the states, an array of
-    times an (n_states, n_times) array."""
-
-    def __init__(self):
-        self.ends: list[float] = []
-        self.steps: list[tuple] = []  # (t_old, h, y_old, Q (n, 3))
+    ``y_old + Q (x, x^2, x^3)``, ``x`` the fraction of the step; called as
+    :class:`cvtlab.solvers.integrate.DenseSolution` is."""
 
     def add(self, t_old, t_new, y_old, Q):
         self.steps.append((t_old, t_new - t_old, y_old, Q))
@@ -213,19 +208,6 @@ class RadauDense:
         t_old, h, y_old, Q = self.steps[k]
         x = (times - t_old) / h
         return Q.dot(np.vstack((x, x * x, x * x * x))) + y_old[:, None]
-
-    def __call__(self, t):
-        if np.ndim(t) == 0:
-            k = min(int(np.searchsorted(self.ends, t, side="left")), len(self.steps) - 1)
-            return self._at(k, float(t))
-        times = np.asarray(t, float)
-        index = np.minimum(np.searchsorted(self.ends, times, side="left"),
-                           len(self.steps) - 1)
-        out = np.empty((self.steps[0][2].size, times.size))
-        for k in np.unique(index):
-            sel = index == k
-            out[:, sel] = self._on_step(k, times[sel])
-        return out
 
 
 def radau5(fun, t0: float, t_bound: float, y0, *, rtol: float, atol, events=(),
