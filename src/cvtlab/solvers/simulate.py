@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +46,9 @@ MAX_OUTPUT_POINTS = 100_001
 BASE_ATOL = (1e-4, 1e-4, 1e-9, 1e-6, 1e-5, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-5, 1e-6, 1e-3)
 #: A distance step without a duration lasts at least this long, s.
 MIN_DISTANCE_DURATION = 120.0
+#: Runs prepared per built model and kept for its next run (:func:`_prepared`).
+PREPARED_PER_MODEL = 8
+_PREPARED: dict = {}
 
 
 @dataclass(frozen=True)
@@ -334,6 +338,51 @@ def _path(built, options, method):
     return "reference", reason
 
 
+def _memo(built) -> dict:
+    """The dict of runs prepared on ``built``, alive as long as ``built`` is (kept beside
+    it, not in it: the model stays plain data that pickles to a Dask worker)."""
+    key = id(built)
+    entry = _PREPARED.get(key)
+    if entry is not None and entry[0]() is built:
+        return entry[1]
+
+    def forget(ref, key=key):
+        if _PREPARED.get(key, (None,))[0] is ref:
+            del _PREPARED[key]
+
+    memo = {}
+    _PREPARED[key] = (weakref.ref(built, forget), memo)
+    return memo
+
+
+def _prepared(built, experiment, path, pieces):
+    """``(experiment, model)``: the experiment with its durations resolved and the
+    :class:`SimulationModel` (or :class:`~cvtlab.solvers.simulate_compiled.CompiledModel`)
+    of ``built`` under it. Both are pure functions of their inputs and the model holds no
+    state of a run, so a repeated run of the same built model and experiment reuses them
+    (a sweep's warm launch then spends nothing on them); an experiment that cannot be a
+    dict key is prepared afresh."""
+    try:
+        key = (experiment, path, pieces)
+        hash(key)
+    except TypeError:
+        key = None
+    memo = _memo(built) if key is not None else {}
+    found = memo.get(key)
+    if found is None:
+        resolved = _resolved(built, experiment)
+        if path == "reference":
+            model = SimulationModel(built, resolved, pieces=pieces)
+        else:
+            from cvtlab.solvers.simulate_compiled import CompiledModel
+
+            model = CompiledModel(built, resolved, pieces=pieces)
+        if len(memo) >= PREPARED_PER_MODEL:
+            del memo[next(iter(memo))]
+        found = memo[key] = (resolved, model)
+    return found
+
+
 def simulate(built, experiment, options: SolverOptions | None = None) -> SimulationResult:
     """Run ``experiment`` on the model ``built`` from rest (engine at idle, sheave open or on
     its low stop, the throttle opening at time 0).
@@ -384,20 +433,17 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
 
     wall = _time.perf_counter()
     options = options or SolverOptions()
-    experiment = _resolved(built, experiment)
+    method = options.method or _default_method(built)
+    path, reason = _path(built, options, method)
+    experiment, model = _prepared(built, experiment, path, options.pieces)
     duration = experiment.duration
     output_step = options.output_step
     if duration / output_step > MAX_OUTPUT_POINTS:
         output_step = duration / MAX_OUTPUT_POINTS  # long runs: memory stays bounded
-    method = options.method or _default_method(built)
-    path, reason = _path(built, options, method)
     columns = None
-    if path == "reference":
-        model = SimulationModel(built, experiment, pieces=options.pieces)
-    else:
-        from cvtlab.solvers.simulate_compiled import CompiledModel, compiled_columns
+    if path == "compiled":
+        from cvtlab.solvers.simulate_compiled import compiled_columns
 
-        model = CompiledModel(built, experiment, pieces=options.pieces)
         columns = compiled_columns
     rtol = options.rtol
     base = BASE_ATOL[:model.n_states if model.governor_index is None else model.governor_index]
@@ -448,15 +494,23 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
 
 
 def _experiment_record(experiment) -> dict:
-    """The experiment as plain data for ``meta`` (and JSON)."""
+    """The experiment as plain data for ``meta`` (and JSON): a step's fields are numbers,
+    strings and tuples (a throttle table as a list of ``[time, throttle]``)."""
     import dataclasses
 
+    steps = []
+    for step in experiment.steps:
+        record = {}
+        for field in dataclasses.fields(step):
+            value = getattr(step, field.name)
+            if value is None:
+                continue
+            if isinstance(value, tuple) and value and isinstance(value[0], tuple):
+                value = [list(row) for row in value]
+            record[field.name] = value
+        steps.append(record)
     return {"name": experiment.name, "extra_mass_kg": experiment.extra_mass,
-            "extra_inertia_kg_m2": experiment.extra_inertia,
-            "steps": [{k: (list(map(list, v)) if isinstance(v, tuple) and v and
-                           isinstance(v[0], tuple) else v)
-                       for k, v in dataclasses.asdict(step).items() if v is not None}
-                      for step in experiment.steps]}
+            "extra_inertia_kg_m2": experiment.extra_inertia, "steps": steps}
 
 
 __all__ = ["SimulationModel", "SimulationResult", "SolverOptions", "simulate"]

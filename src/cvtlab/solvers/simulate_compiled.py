@@ -69,8 +69,10 @@ _KERNELS = {}
 
 
 def available() -> bool:
-    """Whether numba is installed (without importing it)."""
-    return importlib.util.find_spec("numba") is not None
+    """Whether numba is installed (without importing it; looked up once per process)."""
+    if "available" not in _KERNELS:
+        _KERNELS["available"] = importlib.util.find_spec("numba") is not None
+    return _KERNELS["available"]
 
 
 def load():
@@ -200,6 +202,7 @@ class CompiledModel(SimulationModel):
         super().__init__(built, experiment, pieces=pieces)
         self.data = pack(self)
         self._modes = {}
+        self._event_tables = {}  # (mode, stop distance) -> event_table(...)
         # the geometry the mode decisions and the kinetic energy look up, from the kernel
         # (the same interpolation as FastPieces.at): the pieces' Python tables are then
         # never built on this path
@@ -220,9 +223,11 @@ class CompiledModel(SimulationModel):
     def evaluate(self, t, y, mode):
         """Derivatives (array) and :data:`Aux` at ``(t, y)`` in ``mode``, compiled."""
         rhs = _KERNELS["modules"][0]
+        y = np.asarray(y, float)
+        dy, aux = np.empty(y.size), np.empty(rhs.N_AUX)
         try:
-            dy, aux = rhs.evaluate_one(float(t), np.asarray(y, float), self.mode_vector(mode),
-                                       self.data)
+            # the kernel itself, into new arrays (a leaf kernel: its call costs ~0.7 us)
+            rhs.evaluate(float(t), y, self.mode_vector(mode), self.data, dy, aux)
         except (ArithmeticError, ValueError) as exc:
             raise SolverError(f"the right-hand side failed at t = {t:.6g} s in mode "
                               f"{mode}: {exc}") from exc
@@ -296,12 +301,13 @@ def compiled_segment(model: CompiledModel, *, stop_distance, rtol, atol, method=
     integrate = kernels[1]
     kernel = kernels[3].segment if method == "Radau" else integrate.segment
     atol = np.asarray(atol, float) * np.ones(model.n_states)
-    tables = {}
+    tables = model._event_tables
 
     def solve(t, t_end, y, current):
-        found = tables.get(current)
+        found = tables.get((current, stop_distance))
         if found is None:
-            found = tables[current] = event_table(model, current, stop_distance)
+            found = tables[current, stop_distance] = event_table(model, current,
+                                                                 stop_distance)
         kinds, codes, params, directions = found
         try:
             (status, t_new, y_new, k, nfev, ends, t_olds, hs, y_olds, Qs,
