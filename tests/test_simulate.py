@@ -552,3 +552,31 @@ def test_vectorised_output_equals_the_right_hand_side(name, shift_model, extra):
                     key, segment.mode, t)
             checked += 1
     assert checked >= 10
+
+
+def test_a_repeated_run_reuses_its_preparation_and_the_model_stays_plain_data():
+    """A second run of the same built model and experiment reuses the prepared model (a
+    sweep's warm launch spends nothing on it) and gives the same result; another experiment
+    is prepared afresh; the memo goes with the model and is not part of its state."""
+    import gc
+    import weakref
+
+    from cvtlab.solvers import simulate as simulate_module
+    from cvtlab.solvers.simulate import simulate
+
+    built = build_model(cvtlab.example("baja-gx9-ch440"))
+    short, longer = Experiment.launch("1 s"), Experiment.launch("2 s")
+    options = SolverOptions(compiled="reference")
+    first = simulate(built, short, options)
+    prepared = simulate_module._prepared(built, short, "reference", "fast")
+    second = simulate(built, short, options)
+    assert simulate_module._prepared(built, short, "reference", "fast")[1] is prepared[1]
+    assert simulate_module._prepared(built, longer, "reference", "fast")[1] is not prepared[1]
+    for name in first.columns:
+        np.testing.assert_array_equal(first[name], second[name], err_msg=name)
+    assert simulate_module.MEMO not in built.__getstate__()
+    assert built == dataclasses.replace(built)
+    reference = weakref.ref(built)
+    del built, prepared, first, second
+    gc.collect()
+    assert reference() is None

@@ -318,6 +318,12 @@ class Model:
     secondary_sheave_mass: float  #: its part of sheave_mass, reflected by (dx_s/ds)^2
     engage_speed: float | None  #: closing speed of an open clutch (dead zone), rad/s
 
+    def __getstate__(self):
+        """The fields (the solvers' memo of prepared runs,
+        :func:`cvtlab.solvers.simulate._prepared`, stays behind)."""
+        return {name: value for name, value in self.__dict__.items()
+                if not name.startswith("_prepared")}
+
     @property
     def torque_per_throttle(self):
         """The engine's full-throttle torque function ``f(omega, throttle)``."""

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import time as _time
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,7 +47,8 @@ BASE_ATOL = (1e-4, 1e-4, 1e-9, 1e-6, 1e-5, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-5, 1
 MIN_DISTANCE_DURATION = 120.0
 #: Runs prepared per built model and kept for its next run (:func:`_prepared`).
 PREPARED_PER_MODEL = 8
-_PREPARED: dict = {}
+#: The name of that memo in the model's instance dict.
+MEMO = "_prepared_runs"
 
 
 @dataclass(frozen=True)
@@ -339,19 +339,12 @@ def _path(built, options, method):
 
 
 def _memo(built) -> dict:
-    """The dict of runs prepared on ``built``, alive as long as ``built`` is (kept beside
-    it, not in it: the model stays plain data that pickles to a Dask worker)."""
-    key = id(built)
-    entry = _PREPARED.get(key)
-    if entry is not None and entry[0]() is built:
-        return entry[1]
-
-    def forget(ref, key=key):
-        if _PREPARED.get(key, (None,))[0] is ref:
-            del _PREPARED[key]
-
-    memo = {}
-    _PREPARED[key] = (weakref.ref(built, forget), memo)
+    """The dict of runs prepared on ``built``: kept in the model's instance dict beside its
+    fields (a frozen dataclass compares, hashes and copies by its fields only; its
+    ``__getstate__`` leaves the memo out), so it lives and dies with the model."""
+    memo = built.__dict__.get(MEMO)
+    if memo is None:
+        memo = built.__dict__[MEMO] = {}
     return memo
 
 
@@ -369,7 +362,7 @@ def _prepared(built, experiment, path, pieces):
         key = None
     memo = _memo(built) if key is not None else {}
     found = memo.get(key)
-    if found is None:
+    if found is None or found[1].built is not built:  # (a shallow copy shares the dict)
         resolved = _resolved(built, experiment)
         if path == "reference":
             model = SimulationModel(built, resolved, pieces=pieces)
