@@ -397,3 +397,104 @@ def test_creep_closure_is_the_scalar_one_bit_for_bit():
         S, theta, mu = rng.uniform(0.0, 5000.0), rng.uniform(1.5, 4.0), rng.uniform(0.2, 1.5)
         D = float(rng.choice([0.0, rng.uniform(0.0, 4000.0), mu * S * 1.5]))
         assert creep_solve(S, D, theta, mu) == _creep_solve(S, D, theta, mu)
+
+
+def _kernel_mode_logic(model, stop_distance):
+    """The compiled decide and events of ``model`` as Python-callable functions."""
+    hybrid = simulate_compiled.load()[4]
+    config = simulate_compiled.config_vector(model, stop_distance)
+    schedule = np.asarray(model.schedule, float)
+    n = model.n_states + (model.governor_index is not None)
+
+    def decide(t, y, previous, event):
+        y = np.array(y, float)
+        vector = (simulate_compiled.mode_vector(previous) if previous is not None
+                  else np.zeros(8, np.int64))
+        mode = np.zeros(8, np.int64)
+        kind = hybrid.KINDS.index(event) if event is not None else hybrid.NONE
+        hybrid.decide(t, y, previous is not None, vector, kind, config, schedule, model.data,
+                      mode, np.empty(n), np.empty(hybrid.N_AUX), np.zeros(8, np.int64))
+        return simulate_compiled.mode_of(mode), y.tolist()
+
+    def events(mode):
+        kinds, codes = np.empty(12, np.int64), np.empty(12, np.int64)
+        params, directions = np.empty(12), np.empty(12)
+        count = hybrid.events(simulate_compiled.mode_vector(mode), config, kinds, codes,
+                              params, directions)
+        return ([hybrid.KINDS[k] for k in kinds[:count]], codes[:count], params[:count],
+                directions[:count])
+
+    return decide, events
+
+
+def _outcome(decide, *arguments):
+    """``decide(*arguments)``, or the kind of arithmetic error it raises (a state of one
+    mode paired with another mode's event can divide by zero: both paths must then fail)."""
+    try:
+        return decide(*arguments)
+    except ArithmeticError as exc:
+        return "raises", type(exc).__name__
+
+
+@needs_numba
+@pytest.mark.parametrize("example, options", [
+    ("baja-gx9-ch440", None), ("thesis-arctic-cat-2004", None),
+    ("peer-reference-b", None), ("baja-gx9-ch440", ModelOptions(belt_slip=False)),
+    ("thesis-arctic-cat-2004", ModelOptions(shift_model="fixed"))])
+def test_compiled_mode_decisions_and_events_are_the_reference_ones(example, options):
+    """The compiled hybrid loop's mode logic (:mod:`cvtlab.solvers.compiled_hybrid`) against
+    :class:`~cvtlab.solvers.simulate_modes.ModeLogic` at states of a run, after every event
+    kind from every mode the run visits (and with no previous mode): the same mode, the
+    same state with its jumps, the same events in the same order."""
+    built = build_model(cvtlab.example(example), options)
+    experiment = Experiment.launch("3 s")
+    run = simulate(built, experiment, SolverOptions(compiled="reference", method="RK45"))
+    python = SimulationModel(built, experiment)
+    kernel = simulate_compiled.CompiledModel(built, experiment)
+    decide, events = _kernel_mode_logic(kernel, 10.0)
+    modes = {segment.mode for segment in run._segments}
+    checked = 0
+    for segment in run._segments:
+        for t in np.linspace(segment.t0, segment.t1, 4):
+            y = segment.sol(t).tolist()
+            assert decide(t, y, None, None) == python.decide(t, y, None, None)
+            for previous in modes:
+                # after an input breakpoint or any event of the previous mode
+                for event in (None, *(kind for kind, _, _ in python.events(previous, 10.0))):
+                    assert _outcome(decide, t, y, previous, event) == _outcome(
+                        python.decide, t, y, previous, event), (previous, event)
+                    checked += 1
+    assert checked >= 20
+    for mode in modes | {mode._replace(sheave=sheave) for mode in modes
+                         for sheave in ("free", "low", "high", "stuck")}:
+        names, codes, params, directions = events(mode)
+        reference = simulate_compiled.event_table(kernel, mode, 10.0)
+        assert names == [kind for kind, _, _ in python.events(mode, 10.0)]
+        np.testing.assert_array_equal(codes, reference[1])
+        np.testing.assert_array_equal(params, reference[2])
+        np.testing.assert_array_equal(directions, reference[3])
+
+
+@needs_numba
+def test_compiled_loop_failures_are_solver_errors():
+    """The compiled loop's own limits raise the reference loop's errors, not a traceback
+    from the kernel."""
+    from cvtlab.errors import SolverError
+
+    built = build_model(cvtlab.example("baja-gx9-ch440"))
+    experiment = Experiment.launch("5 s")
+    model = simulate_compiled.CompiledModel(built, experiment)
+    y0 = model.initial_state()
+    with pytest.raises(SolverError, match="more than 2 mode segments"):
+        simulate_compiled.compiled_hybrid_loop(model, y0, 5.0, stop_distance=None,
+                                               rtol=1e-6, atol=1e-6, max_segments=2)
+    # an absolute tolerance no step can meet: both paths fail with a SolverError
+    for path in ("reference", "compiled"):
+        with pytest.raises(SolverError, match="failed"):
+            simulate(built, experiment, SolverOptions(compiled=path, atol=1e-300))
+
+
+@pytest.mark.parametrize("atol", [-1e-6, 0.0, float("nan"), "1e-6", [1e-6, float("inf")], True])
+def test_absolute_tolerances_are_checked(atol):
+    with pytest.raises(SetupError, match="absolute tolerances"):
+        SolverOptions(atol=atol)

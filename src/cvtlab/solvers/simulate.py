@@ -99,6 +99,12 @@ class SolverOptions:
             raise SetupError("expected a relative tolerance in (0, 0.1)", key="rtol",
                              value=self.rtol)
         object.__setattr__(self, "output_step", condition("output_step", self.output_step))
+        if self.atol is not None:
+            values = np.atleast_1d(np.asarray(self.atol, dtype=object))
+            if not all(isinstance(a, int | float) and not isinstance(a, bool)
+                       and math.isfinite(a) and a > 0 for a in values.tolist()):
+                raise SetupError("expected absolute tolerances > 0 (a number, or one per "
+                                 "state)", key="atol", value=self.atol)
         if self.pieces not in ("fast", "model"):
             raise SetupError("expected 'fast' or 'model'", key="pieces", value=self.pieces)
         if self.compiled not in ("auto", "reference", "compiled"):
@@ -112,7 +118,7 @@ class SolverOptions:
                              "LSODA)", key="method", value=self.method)
 
 
-class _Segment:
+class Segment:
     __slots__ = ("t0", "t1", "sol", "mode")
 
     def __init__(self, t0, t1, sol, mode):
@@ -172,7 +178,13 @@ def reference_segment(model, *, stop_distance, rtol, atol, method, integrator="c
         for kind, g, direction in model.events(current, stop_distance):
             kinds.append(kind)
             functions.append(_event(g, direction, t, evaluate))
-        sol = run(fun, (t, t_end), y, functions)
+        try:
+            sol = run(fun, (t, t_end), y, functions)
+        except CvtError:
+            raise
+        except (ArithmeticError, ValueError) as exc:
+            raise SolverError(f"the integrator ({method}) failed in the segment from "
+                              f"{t:.6g} s (mode {current}): {exc}") from exc
         if sol.status == -1:
             raise SolverError(f"the integrator ({method}) failed at t = {sol.t[-1]:.6g} s "
                               f"(segment from {t:.6g} s, mode {current}): {sol.message}")
@@ -206,7 +218,7 @@ def hybrid_loop(model, y0, duration, solve):
         current = mode
         t_new, y_new, event, dense, count = solve(t, t_end, y, current)
         nfev += count
-        segments.append(_Segment(t, t_new, dense, current))
+        segments.append(Segment(t, t_new, dense, current))
         model.check_finite(t_new, y_new, current)
         stalls = stalls + 1 if t_new - t <= 1e-12 * max(1.0, t) else 0
         if stalls > 50:
@@ -443,17 +455,18 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
     atol = options.atol if options.atol is not None else [
         a * rtol / 1e-6 for a in base + ((BASE_ATOL[W_E],) if model.governor_index else ())]
     y0 = model.initial_state(experiment.initial_engine_speed)
+    build = _time.perf_counter()
     if path == "compiled":
-        from cvtlab.solvers.simulate_compiled import compiled_segment
+        from cvtlab.solvers.simulate_compiled import compiled_hybrid_loop
 
-        segment = compiled_segment(model, stop_distance=experiment.until_distance,
-                                   rtol=rtol, atol=atol, method=method)
+        segments, transitions, nfev, last_event = compiled_hybrid_loop(
+            model, y0, duration, stop_distance=experiment.until_distance, rtol=rtol,
+            atol=atol, method=method, max_segments=MAX_SEGMENTS)
     else:
         segment = reference_segment(model, stop_distance=experiment.until_distance,
                                     rtol=rtol, atol=atol, method=method,
                                     integrator=options.integrator)
-    build = _time.perf_counter()
-    segments, transitions, nfev, last_event = hybrid_loop(model, y0, duration, segment)
+        segments, transitions, nfev, last_event = hybrid_loop(model, y0, duration, segment)
     integrated = _time.perf_counter()
     result = assemble(model, segments, transitions, output_step, last_event, columns)
     mo = built.options

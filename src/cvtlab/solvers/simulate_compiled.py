@@ -57,6 +57,7 @@ from cvtlab.solvers.simulate_state import (
     SLIP,
     STUCK,
     Aux,
+    Mode,
 )
 
 #: The integrators the compiled path has (:mod:`~cvtlab.solvers.compiled_integrate`'s DOPRI5,
@@ -64,6 +65,8 @@ from cvtlab.solvers.simulate_state import (
 COMPILED_METHODS = ("RK45", "Radau")
 _BELT = {SLIP: 0, LOCK: 1, LIMIT: 2}
 _SHEAVE = {FREE: 0, LOW: 1, HIGH: 2, STUCK: 3, FIXED: 4}
+_BELT_NAMES = {code: name for name, code in _BELT.items()}
+_SHEAVE_NAMES = {code: name for name, code in _SHEAVE.items()}
 #: The loaded kernels (None until :func:`load`), and what loading them cost, s.
 _KERNELS = {}
 
@@ -77,8 +80,8 @@ def available() -> bool:
 
 def load():
     """The compiled kernels ``(compiled_rhs, compiled_integrate, compiled_output,
-    compiled_radau)``: numba imported, the kernels compiled or loaded from the disk cache on
-    first call (its cost is :func:`load_time`).
+    compiled_radau, compiled_hybrid)``: numba imported, the kernels compiled or loaded from
+    the disk cache on first call (its cost is :func:`load_time`).
 
     Raises
     ------
@@ -91,9 +94,16 @@ def load():
         raise SetupError("the compiled path needs numba (pip install \"cvtlab[fast]\")",
                          key="compiled", value="compiled")
     start = time.perf_counter()
-    from cvtlab.solvers import compiled_integrate, compiled_output, compiled_radau, compiled_rhs
+    from cvtlab.solvers import (
+        compiled_hybrid,
+        compiled_integrate,
+        compiled_output,
+        compiled_radau,
+        compiled_rhs,
+    )
 
-    _KERNELS["modules"] = (compiled_rhs, compiled_integrate, compiled_output, compiled_radau)
+    _KERNELS["modules"] = (compiled_rhs, compiled_integrate, compiled_output, compiled_radau,
+                           compiled_hybrid)
     _KERNELS["import_s"] = time.perf_counter() - start
     return _KERNELS["modules"]
 
@@ -202,7 +212,8 @@ class CompiledModel(SimulationModel):
         super().__init__(built, experiment, pieces=pieces)
         self.data = pack(self)
         self._modes = {}
-        self._event_tables = {}  # (mode, stop distance) -> event_table(...)
+        self._event_tables = {}  # what a run's loop reads, by stop distance
+        self._mode_names = {}  # a kernel's mode vector (bytes) -> Mode
         # the geometry the mode decisions and the kinetic energy look up, from the kernel
         # (the same interpolation as FastPieces.at): the pieces' Python tables are then
         # never built on this path
@@ -292,45 +303,94 @@ def event_table(model, mode, stop_distance):
             np.array(directions, float))
 
 
-def compiled_segment(model: CompiledModel, *, stop_distance, rtol, atol, method="RK45"):
-    """The segment solver of the compiled path (the interface of
-    :func:`cvtlab.solvers.simulate.reference_segment`): ``method`` RK45 on
-    :func:`cvtlab.solvers.compiled_integrate.segment`, Radau on
-    :func:`cvtlab.solvers.compiled_radau.segment`."""
-    kernels = load()
-    integrate = kernels[1]
-    kernel = kernels[3].segment if method == "Radau" else integrate.segment
-    atol = np.asarray(atol, float) * np.ones(model.n_states)
-    tables = model._event_tables
+def config_vector(model: CompiledModel, stop_distance) -> np.ndarray:
+    """What the compiled mode logic reads of ``model`` besides the right-hand side's
+    parameters (the layout of :mod:`cvtlab.solvers.compiled_hybrid`)."""
+    hybrid = load()[4]
+    config = np.zeros(hybrid.N_CONFIG)
+    config[hybrid.C_LOW], config[hybrid.C_HIGH] = model.low, model.high
+    config[hybrid.C_TOLERANCE] = model.travel_tolerance
+    config[hybrid.C_SHEAVE_MASS] = model.sheave_mass
+    config[hybrid.C_BELT_SLIP] = model.belt_slip
+    config[hybrid.C_HAS_ENGAGE] = model.engage_speed is not None
+    config[hybrid.C_ENGAGE] = model.engage_speed or 0.0
+    config[hybrid.C_SHIFT_MODEL] = hybrid.SHIFT_MODELS.index(model.shift_model)
+    config[hybrid.C_HYSTERESIS] = model.hysteresis
+    config[hybrid.C_TYRE] = model.tyre is not None
+    config[hybrid.C_TYRE_PEAK] = model.tyre.peak if model.tyre is not None else 0.0
+    config[hybrid.C_RW_OVER_G] = model.rw_over_G
+    config[hybrid.C_HAS_STOP] = stop_distance is not None
+    config[hybrid.C_STOP] = stop_distance or 0.0
+    return config
 
-    def solve(t, t_end, y, current):
-        found = tables.get((current, stop_distance))
-        if found is None:
-            found = tables[current, stop_distance] = event_table(model, current,
-                                                                 stop_distance)
-        kinds, codes, params, directions = found
-        try:
-            (status, t_new, y_new, k, nfev, ends, t_olds, hs, y_olds, Qs,
-             detail) = kernel(float(t), float(t_end), np.asarray(y, float),
-                              model.mode_vector(current), model.data, rtol, atol, codes,
-                              params, directions)
-        except (ArithmeticError, ValueError) as exc:
-            raise SolverError(f"the right-hand side failed in the segment from {t:.6g} s in "
-                              f"mode {current}: {exc}") from exc
+
+def mode_of(vector) -> Mode:
+    """The :class:`Mode` of a kernel's mode vector (:func:`mode_vector`'s inverse)."""
+    belt, sign, held, sheave, direction, case, engaged, tyre = (int(v) for v in vector)
+    return Mode(_BELT_NAMES[belt], sign, bool(held), _SHEAVE_NAMES[sheave], direction, case,
+                bool(engaged), tyre)
+
+
+def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, rtol, atol,
+                         method="RK45", max_segments=20000):
+    """The compiled path's :func:`cvtlab.solvers.simulate.hybrid_loop`: the whole loop
+    (mode decisions, segments on DOPRI5 or Radau, events) in one kernel call
+    (:func:`cvtlab.solvers.compiled_hybrid.run`). Returns the same
+    ``(segments, transitions, nfev, last_event)``; raises the reference loop's errors."""
+    from cvtlab.solvers.simulate import Segment
+
+    hybrid, integrate = load()[4], load()[1]
+    key = ("loop", stop_distance)
+    prepared = model._event_tables.get(key)
+    if prepared is None:
+        breakpoints = np.array([b for b in model.breakpoints if b < duration], float)
+        prepared = model._event_tables[key] = (
+            config_vector(model, stop_distance), np.asarray(model.schedule, float),
+            breakpoints)
+    config, schedule, breakpoints = prepared
+    atol = np.asarray(atol, float) * np.ones(len(y0))
+    try:
+        (status, detail, last, t_end, y_end, counts, seg_t, seg_modes, seg_first, ends, t_olds,
+         hs, y_olds, Qs, tr_t, tr_kind, tr_modes) = hybrid.run(
+            method == "Radau", np.asarray(y0, float), float(duration), breakpoints, config,
+            schedule, model.data, float(rtol), atol, max_segments)
+    except (ArithmeticError, ValueError) as exc:
+        raise SolverError(f"the right-hand side failed in the run: {exc}") from exc
+    modes = model._mode_names
+    segments = []
+    for k in range(seg_t.shape[0]):
+        key = seg_modes[k].tobytes()
+        mode = modes.get(key)
+        if mode is None:
+            mode = modes[key] = mode_of(seg_modes[k])
+        a, b = seg_first[k], seg_first[k + 1]
+        segments.append(Segment(float(seg_t[k, 0]), float(seg_t[k, 1]),
+                                StepsDense(ends[a:b], t_olds[a:b], hs[a:b], y_olds[a:b],
+                                           Qs[a:b]), mode))
+    if status < 0:
+        start, current = segments[-1].t0, segments[-1].mode
         if status == integrate.STEP_TOO_SMALL:
-            raise SolverError(f"the integrator ({method}, compiled) failed at t = {t_new:.6g} s "
-                              f"(segment from {t:.6g} s, mode {current}): the step size fell "
-                              f"below {detail:.3g} s at t = {t_new:.9g} s")
+            raise SolverError(f"the integrator ({method}, compiled) failed at t = {t_end:.6g} "
+                              f"s (segment from {start:.6g} s, mode {current}): the step size "
+                              f"fell below {detail:.3g} s at t = {t_end:.9g} s")
         if status == integrate.NO_ROOT:
-            raise SolverError(f"the event {kinds[k]!r} could not be located in the step "
-                              f"ending at {detail:.9g} s (mode {current})")
-        event = kinds[k] if status == integrate.EVENT else None
-        if np.ndim(nfev):  # Radau's counts: (calls, Jacobians, LU factorisations)
-            nfev = nfev[0]
-        return float(t_new), y_new.tolist(), event, StepsDense(ends, t_olds, hs, y_olds,
-                                                               Qs), int(nfev)
-
-    return solve
+            raise SolverError(f"the event {hybrid.KINDS[last]!r} could not be located in the "
+                              f"step ending at {detail:.9g} s (mode {current})")
+        if status == hybrid.NOT_FINITE:
+            model.check_finite(t_end, y_end.tolist(), current)
+        if status == hybrid.CHATTER:
+            raise SolverError(f"the hybrid model chatters at t = {detail:.9g} s: 50 mode "
+                              f"changes without progress (mode {current})")
+        raise SolverError(f"more than {max_segments} mode segments by t = {detail:.6g} s")
+    transitions = [(0.0, "start", segments[0].mode)]
+    for t, kind, vector in zip(tr_t[1:].tolist(), tr_kind[1:].tolist(), tr_modes[1:],
+                               strict=True):
+        key = vector.tobytes()
+        mode = modes.get(key)
+        if mode is None:
+            mode = modes[key] = mode_of(vector)
+        transitions.append((t, hybrid.KINDS[kind] if kind >= 0 else "input", mode))
+    return segments, transitions, int(counts[0]), (hybrid.KINDS[last] if last >= 0 else None)
 
 
 _AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
