@@ -498,3 +498,26 @@ def test_compiled_loop_failures_are_solver_errors():
 def test_absolute_tolerances_are_checked(atol):
     with pytest.raises(SetupError, match="absolute tolerances"):
         SolverOptions(atol=atol)
+
+
+@needs_numba
+def test_warm_started_creep_closure_agrees_with_the_cold_one():
+    """The output tensions' creep closure, its Halley iteration started from a guess (the
+    previous grid points' exponent), returns the cold one's (u, diff, alpha) to rounding,
+    from near and far guesses alike, and the exponent it converged to."""
+    rhs = simulate_compiled.load()[0]
+    rng = np.random.default_rng(12)
+    for _ in range(3000):
+        S, theta, mu = rng.uniform(0.0, 5000.0), rng.uniform(1.5, 4.0), rng.uniform(0.2, 1.5)
+        D = float(rng.choice([0.0, rng.uniform(0.0, 4000.0), mu * S * 1.5,
+                              mu * S * rng.uniform(0.0, 1e-3), mu * S * rng.uniform(0.9, 1.0)]))
+        cold = rhs.creep_solve(S, D, theta, mu)
+        x = cold[2] * mu
+        for guess in (-1.0, x, x * (1.0 + rng.normal(0.0, 1e-3)), x * rng.uniform(0.0, 3.0),
+                      rng.uniform(0.0, 2.0 * mu * theta), 0.0):
+            *warm, exponent = rhs.creep_solve_from(S, D, theta, mu, guess)
+            np.testing.assert_allclose(warm, cold, rtol=1e-12, atol=0.0)
+            if mu * S < D or D == 0.0:
+                assert exponent == -1.0
+            else:
+                assert exponent == pytest.approx(x, rel=1e-12)

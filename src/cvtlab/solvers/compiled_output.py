@@ -9,9 +9,10 @@ from the compiled right-hand side (:func:`cvtlab.solvers.compiled_rhs.evaluate`,
 scalar twin of the vectorised :func:`cvtlab.solvers.simulate_columns.segment_aux`), and
 the belt's tight and slack tensions from creep theory at the secondary clamp
 (:meth:`CvtModel.belt_state`'s ``solve_tensions``, by the same safeguarded Halley
-iteration). Besides: a segment's states at one time (for the summary's root searches) and
-:func:`moving_median`, the summary's smoothing (:func:`cvtlab.metrics.moving_median`'s
-values).
+iteration, started from the previous grid points' exponent:
+:func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`). Besides: a segment's states at
+one time (for the summary's root searches) and :func:`moving_median`, the summary's
+smoothing (:func:`cvtlab.metrics.moving_median`'s values).
 
 Only :mod:`cvtlab.solvers.simulate_compiled` imports this module (it imports numba).
 """
@@ -31,7 +32,7 @@ from cvtlab.solvers.compiled_rhs import (
     M_PER_LENGTH,
     MU_S,
     TAN_S,
-    creep_solve,
+    creep_solve_from,
     evaluate,
     geometry,
     leaf,
@@ -40,18 +41,22 @@ from cvtlab.solvers.compiled_rhs import (
 
 
 @leaf
-def belt_tensions(a, par, helix, geo):
+def belt_tensions(a, par, helix, geo, guess):
     """The belt's (tight, slack) tensions at the auxiliary values ``a``: creep theory at the
     secondary clamp (:meth:`CvtModel.belt_state`, ``solve_tensions``): the clamp the helix
     gives the belt torque ``|tau_b|`` (upshift direction) sets the tension level, the pull
-    ``|tau_b| / r_p`` their split, plus the centrifugal tension ``m' (omega_e r_p)^2``."""
+    ``|tau_b| / r_p`` their split, plus the centrifugal tension ``m' (omega_e r_p)^2``.
+    Also the active arc's exponent, the next point's ``guess`` (the creep closure's Halley
+    iteration starts there: :func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`; < 0:
+    from scratch)."""
     torque = abs(a[A_TAU])
     r_p, r_s = geo[0], geo[1]
     tc = par[M_PER_LENGTH] * (a[A_WE] * r_p) ** 2
     f_s = secondary_clamp(torque * (r_s / r_p), 1, geo, par, helix)
-    u, diff, _ = creep_solve(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S])
+    u, diff, _, x = creep_solve_from(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S],
+                                     guess)
     slack = tc + u
-    return slack + diff, slack
+    return slack + diff, slack, x
 
 
 @leaf
@@ -62,9 +67,12 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, states,
     in one pass: at each, the states from the dense output (Shampine's interpolant of the
     step holding it) into ``states`` (n_states x m), the right-hand side's auxiliary values
     there into ``aux`` (N_AUX x m) and the belt's (tight, slack) tensions into
-    ``tensions`` (2 x m); ``y``, ``dy``, ``a`` are scratch. (A kernel without reference
-    counting: the views it takes per point cost nothing.)"""
+    ``tensions`` (2 x m), the creep closure started from the exponent extrapolated
+    linearly from the previous two points' (the previous one's when it is the first or the
+    extrapolation is negative); ``y``, ``dy``, ``a`` are scratch. (A kernel without
+    reference counting: the views it takes per point cost nothing.)"""
     par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
+    last = before = -1.0  # the previous two points' exponents (< 0: none)
     for p in range(lo, hi):
         t = grid[p]
         j = step_of(ends, ends.size, t)
@@ -75,7 +83,11 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, states,
         for i in range(a.size):
             aux[i, p] = a[i]
         geo = geometry(a[A_S], par, travel, values, slopes)
-        tensions[0, p], tensions[1, p] = belt_tensions(a, par, helix, geo)
+        guess = last
+        if before >= 0.0 and last >= 0.0 and 2.0 * last - before >= 0.0:
+            guess = 2.0 * last - before
+        before = last
+        tensions[0, p], tensions[1, p], last = belt_tensions(a, par, helix, geo, guess)
 
 
 @njit(cache=True)

@@ -172,6 +172,50 @@ def creep_solve(S, D, theta, mu_eff):
 
 
 @leaf
+def creep_solve_from(S, D, theta, mu_eff, guess):
+    """:func:`creep_solve` with the Halley iteration started from ``guess`` (the active
+    arc's exponent at a nearby point, e.g. the previous output grid point's; < 0: none),
+    for the output tensions (not the right-hand side): ``(u, diff, alpha, x)``, ``x`` the
+    converged exponent to pass on (-1 where there is no iteration: gross slip, no pull).
+
+    The same iteration and stopping rule from a better start: it converges cubically, so
+    the result agrees with :func:`creep_solve`'s to rounding, in one or two steps instead
+    of three (and no start-up sqrt and log1p). The last step's ``expm1`` is carried over to
+    the converged exponent (``expm1(x - h) = expm1(x) + (expm1(x) + 1) expm1(-h)``, the
+    latter by its series: ``|h| <= 1e-7 x``) instead of evaluated again. Where the warm
+    iteration does not converge in 4 steps, :func:`creep_solve` itself is run."""
+    Th = mu_eff * theta
+    if mu_eff * S < D or D == 0.0 or not guess >= 0.0:
+        u, diff, alpha = creep_solve(S, D, theta, mu_eff)
+        if mu_eff * S < D or D == 0.0:
+            return u, diff, alpha, -1.0
+        return u, diff, alpha, alpha * mu_eff
+    q = min((mu_eff * S - D) / D, 1e300)
+    x = guess if guess < Th else Th
+    for _ in range(4):
+        em = math.expm1(x)
+        f = q * em - (Th - x)
+        d1 = q * em + (q + 1.0)
+        step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
+        moved = x - step
+        x = min(max(moved, 0.0), Th)
+        if abs(step) <= 1e-7 * x:
+            alpha = x / mu_eff
+            if q >= 1.0:
+                u = (S - D / mu_eff) / (theta - alpha)
+            else:
+                if x == moved:
+                    h = -step
+                    em = em + (em + 1.0) * (h * (1.0 + h * (0.5 + h * (1.0 / 6.0))))
+                else:
+                    em = math.expm1(x)
+                u = D / em
+            return u, D, alpha, x
+    u, diff, alpha = creep_solve(S, D, theta, mu_eff)
+    return u, diff, alpha, alpha * mu_eff
+
+
+@leaf
 def required(torque, omega, direction, geo, par, helix):
     """``FastPieces.required``: the clamp the belt needs from the primary plus the sheave's
     sliding friction against ``direction``, N."""
