@@ -165,6 +165,49 @@ def test_right_hand_side_and_events_agree_bit_for_bit(example):
                     kind
 
 
+def _clamp_variants():
+    """Setups whose clamps the examples do not exercise: the creep closure, a two-piece
+    helix with helix friction (different levers up and down), sheave friction."""
+    import dataclasses
+
+    baja = cvtlab.example("baja-gx9-ch440")
+    deg = np.pi / 180.0
+    helix = dataclasses.replace(baja.secondary, helix_angle=None, helix_friction=0.08,
+                                helix_segments=((40 * deg, 0.006), (33 * deg, None)),
+                                helix_transition=0.002)
+    return {"creep": baja.replace(belt=dataclasses.replace(baja.belt, thrust_model="creep")),
+            "multi-helix": baja.replace(secondary=helix),
+            "multi-helix-creep": baja.replace(secondary=helix, belt=dataclasses.replace(
+                baja.belt, thrust_model="creep")),
+            "sheave-friction": baja.replace(primary=dataclasses.replace(
+                baja.primary, sheave_friction=90.0))}
+
+
+@needs_numba
+@pytest.mark.parametrize("variant", ["creep", "multi-helix", "multi-helix-creep",
+                                     "sheave-friction"])
+def test_right_hand_side_agrees_bit_for_bit_on_every_clamp(variant):
+    """The right-hand side with the creep closure, a helix of pieces, helix and sheave
+    friction: at points of a run, in its mode and with the sheave free, on either stop or
+    stuck and either direction, the same derivatives and auxiliary values from
+    :meth:`SimulationModel.evaluate` and the kernel."""
+    built = build_model(_clamp_variants()[variant])
+    experiment = Experiment.launch("2 s")
+    run = simulate(built, experiment, SolverOptions(compiled="reference", method="RK45"))
+    python = SimulationModel(built, experiment)
+    kernel = simulate_compiled.CompiledModel(built, experiment)
+    for segment in run._segments:
+        for t in np.linspace(segment.t0, segment.t1, 4):
+            y = segment.sol(t).tolist()
+            for sheave in ("free", "low", "high", "stuck"):
+                for direction in (1, -1):
+                    mode = segment.mode._replace(sheave=sheave, direction=direction)
+                    dy_p, aux_p = python.evaluate(t, y, mode)
+                    dy_k, aux_k = kernel.evaluate(t, y, mode)
+                    assert list(dy_k) == dy_p
+                    np.testing.assert_array_equal(np.array(aux_k), np.array(aux_p))
+
+
 @needs_numba
 def test_a_second_run_loads_nothing_and_statistics_say_the_path():
     simulate_compiled.load()

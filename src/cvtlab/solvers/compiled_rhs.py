@@ -126,14 +126,28 @@ def _den_at(x, direction, par, helix):
 
 
 @leaf
+def _torsion(x, par, helix):
+    """The torsion spring's share of the cam force at travel ``x``: it and the helix's
+    levers (:func:`_den_at`) depend on ``x`` alone, so :func:`evaluate` computes them once
+    and hands them to the clamps (:func:`_clamp`, :func:`_required`) it needs."""
+    return par[KAPPA] * (par[PHI0] + _twist_length(x, par, helix) / par[R_H])
+
+
+@leaf
+def _clamp(secondary_torque, torsion, den, x, par):
+    """:func:`secondary_clamp` with its torsion term and lever at ``x`` given."""
+    cam = par[SHARE] * (secondary_torque if secondary_torque > 0.0 else 0.0) + torsion
+    if cam < 0.0:
+        cam = 0.0
+    return cam / den + par[F0_S] + par[K_S] * x
+
+
+@leaf
 def secondary_clamp(secondary_torque, direction, geo, par, helix):
     """Helix + torsion + axial spring clamp at the secondary, N."""
     x = geo[4]
-    cam = (par[SHARE] * (secondary_torque if secondary_torque > 0.0 else 0.0)
-           + par[KAPPA] * (par[PHI0] + _twist_length(x, par, helix) / par[R_H]))
-    if cam < 0.0:
-        cam = 0.0
-    return cam / _den_at(x, direction, par, helix) + par[F0_S] + par[K_S] * x
+    return _clamp(secondary_torque, _torsion(x, par, helix), _den_at(x, direction, par, helix),
+                  x, par)
 
 
 @leaf
@@ -216,33 +230,41 @@ def creep_solve_from(S, D, theta, mu_eff, guess):
 
 
 @leaf
-def required(torque, omega, direction, geo, par, helix):
-    """``FastPieces.required``: the clamp the belt needs from the primary plus the sheave's
-    sliding friction against ``direction``, N."""
+def _required(torque, omega, direction, torsion, den, geo, par):
+    """:func:`required` with the torsion term and the lever in ``direction`` given (see
+    :func:`_torsion`), and the secondary clamp it took: ``(F_req, F_s)``."""
     r_p, r_s, th_p, th_s = geo[0], geo[1], geo[2], geo[3]
     tau = torque if torque > 0.0 else 0.0
-    f_s = secondary_clamp(tau * (r_s / r_p), direction, geo, par, helix)
+    f_s = _clamp(tau * (r_s / r_p), torsion, den, geo[4], par)
     friction = direction * par[SHEAVE_FRICTION]
     if par[CREEP] == 0.0:
-        return f_s * par[TAN_S] / th_s * th_p / par[TAN_P] + friction
+        return f_s * par[TAN_S] / th_s * th_p / par[TAN_P] + friction, f_s
     tc = par[M_PER_LENGTH] * (omega * r_p) ** 2
     u, diff, alpha = creep_solve(2.0 * par[TAN_S] * f_s, tau / r_p, th_s, par[MU_S])
     t2 = tc + u
     t1 = t2 + diff
     return ((t1 - tc) * (th_p - min(alpha, th_p)) + (t1 - t2) / par[MU_P]) / (
-        2.0 * par[TAN_P]) + friction
+        2.0 * par[TAN_P]) + friction, f_s
 
 
 @leaf
-def _required_linear(direction, geo, par, helix):
-    """``(exact, A, B)`` with ``F_req = A + B max(tau, 0)`` (uniform closure, torsion >= 0)."""
+def required(torque, omega, direction, geo, par, helix):
+    """``FastPieces.required``: the clamp the belt needs from the primary plus the sheave's
+    sliding friction against ``direction``, N."""
+    x = geo[4]
+    return _required(torque, omega, direction, _torsion(x, par, helix),
+                     _den_at(x, direction, par, helix), geo, par)[0]
+
+
+@leaf
+def _required_linear(direction, torsion, den, geo, par):
+    """``(exact, A, B)`` with ``F_req = A + B max(tau, 0)`` (uniform closure, torsion >= 0;
+    the torsion term and the lever in ``direction`` given, see :func:`_torsion`)."""
     if par[CREEP] != 0.0:
         return False, 0.0, 0.0
     x = geo[4]
-    torsion = par[KAPPA] * (par[PHI0] + _twist_length(x, par, helix) / par[R_H])
     if torsion < 0.0:
         return False, 0.0, 0.0
-    den = _den_at(x, direction, par, helix)
     gain = par[TAN_S] / geo[3] * geo[2] / par[TAN_P]
     return (True, gain * (torsion / den + par[F0_S] + par[K_S] * x)
             + direction * par[SHEAVE_FRICTION], gain * par[SHARE] * (geo[1] / geo[0]) / den)
@@ -316,18 +338,18 @@ def throttle_at(t, v, integral, case, steps, table):
 
 # ---- the sheave's rate (overdamped) -------------------------------------------------------
 @leaf
-def _rate_nonlinear(F_av, tau0, g, we, direction, geo, par, helix):
+def _rate_nonlinear(F_av, tau0, g, we, direction, torsion, den, geo, par):
     """``c x = F_av - F_req(tau0 + g x)`` by a Newton step then two secant steps."""
     c = par[DAMPING]
-    f0 = required(tau0, we, direction, geo, par, helix)
+    f0 = _required(tau0, we, direction, torsion, den, geo, par)[0]
     if g == 0.0:
         return (F_av - f0) / c
     delta = 1e-6 * max(abs(tau0), 1.0)
-    slope = (required(tau0 + delta, we, direction, geo, par, helix) - f0) / delta
+    slope = (_required(tau0 + delta, we, direction, torsion, den, geo, par)[0] - f0) / delta
     x0, h0 = 0.0, f0 - F_av
     x1 = -h0 / (c + g * slope)
     for _ in range(2):
-        h1 = c * x1 + required(tau0 + g * x1, we, direction, geo, par, helix) - F_av
+        h1 = c * x1 + _required(tau0 + g * x1, we, direction, torsion, den, geo, par)[0] - F_av
         if h1 == h0 or x1 == x0:
             break
         x0, x1, h0 = x1, x1 - h1 * (x1 - x0) / (h1 - h0), h1
@@ -335,19 +357,21 @@ def _rate_nonlinear(F_av, tau0, g, we, direction, geo, par, helix):
 
 
 @leaf
-def rate_overdamped(F_av, tau0, g, we, geo, par, helix):
+def rate_overdamped(F_av, tau0, g, we, torsion, den_up, den_down, geo, par):
     """Sheave speed of ``c s' = F_av - F_req(tau0 + g s', sign(s'))`` (the dead band between
-    the upshift and backshift clamps with helix or sheave friction), and the belt torque."""
+    the upshift and backshift clamps with helix or sheave friction), and the belt torque
+    (the torsion term and the levers up and down given, see :func:`_torsion`)."""
     c = par[DAMPING]
     hysteresis = par[HYSTERESIS] != 0.0
     for direction in (1, -1):
-        exact, A, B = _required_linear(direction, geo, par, helix)
+        den = den_up if direction == 1 else den_down
+        exact, A, B = _required_linear(direction, torsion, den, geo, par)
         if exact:
             sd = (F_av - A - B * tau0) / (c + B * g)
             if tau0 + g * sd < 0.0:  # on the torque < 0 piece F_req = A
                 sd = (F_av - A) / c
         else:
-            sd = _rate_nonlinear(F_av, tau0, g, we, direction, geo, par, helix)
+            sd = _rate_nonlinear(F_av, tau0, g, we, direction, torsion, den, geo, par)
         if direction * sd > 0.0 or not hysteresis:
             return sd, tau0 + g * sd
     return 0.0, tau0
@@ -371,6 +395,10 @@ def evaluate(t, y, mode, data, dy, aux):
     r_p, r_s, jfw, drp, drs, djfw = geo[0], geo[1], geo[7], geo[8], geo[9], geo[10]
     R = r_s / r_p
     dR = (drs * r_p - r_s * drp) / (r_p * r_p)
+    # the clamps' parts that depend on the travel alone, once (every call needs them)
+    x_s = geo[4]
+    torsion = _torsion(x_s, par, helix)
+    den_up, den_down = _den_at(x_s, 1, par, helix), _den_at(x_s, -1, par, helix)
     rw_over_G = par[RW_OVER_G]
     u = ws * rw_over_G  # the driven wheels' rolling (tread) speed
     F_t = N_t = 0.0
@@ -417,7 +445,8 @@ def evaluate(t, y, mode, data, dy, aux):
     if not locked:
         tau_b = sign * cap
         if not known:
-            sd = rate_overdamped(F_av, tau_b, 0.0, we, geo, par, helix)[0]
+            sd = rate_overdamped(F_av, tau_b, 0.0, we, torsion, den_up, den_down, geo,
+                                 par)[0]
         dwe = (T_e - tau_b - djfw * sd * we) / J_e
         if not held:
             a = (R * tau_b - T_L - m_b * r_s * drs * sd * ws) / (Jv + m_b * r_s * r_s)
@@ -437,13 +466,15 @@ def evaluate(t, y, mode, data, dy, aux):
             tau0 = Q * rhs0 / Pm + T_L / R  # belt torque at s' = 0
             g = W - Q * K / Pm  # d tau_b / d s' through the engine's inertia
             if not known:
-                sd = rate_overdamped(F_av, tau0, g, we, geo, par, helix)[0]
+                sd = rate_overdamped(F_av, tau0, g, we, torsion, den_up, den_down, geo,
+                                     par)[0]
             if belt == BELT_LIMIT_CODE:
                 # zero slip with the belt at its capacity: the ratio moves as fast as the
                 # capacity lets it; the demanded rate (and torque) decide when to relock
                 tau_demand = tau0 + g * sd
                 sd = (sign * cap - tau0) / g
-                alt = rate_overdamped(F_av, sign * cap, 0.0, we, geo, par, helix)[0]
+                alt = rate_overdamped(F_av, sign * cap, 0.0, we, torsion, den_up, den_down,
+                                      geo, par)[0]
                 dslip = ((T_e - sign * cap - djfw * alt * we) / J_e
                          - R * (R * sign * cap - T_L - m_b * r_s * drs * alt * ws)
                          / (Jv + m_b * r_s * r_s) - dR * alt * ws)
@@ -453,15 +484,21 @@ def evaluate(t, y, mode, data, dy, aux):
         p_slip = 0.0
     d_req = (direction if mass > 0.0 or abs(sd) <= SHEAVE_AT_REST
              else (1 if sd > 0.0 else -1))
-    F_req = required(tau_b, we, d_req, geo, par, helix)
+    den_req = den_up if d_req == 1 else (den_down if d_req == -1 else
+                                         _den_at(x_s, d_req, par, helix))
+    F_req, F_s = _required(tau_b, we, d_req, torsion, den_req, geo, par)
     if mass > 0.0 and not frozen:
         sdd = (F_av - F_req - c * sd) / mass
     if sheave == SHEAVE_LOW or sheave == SHEAVE_STUCK:
-        force_up = F_av - (F_req if d_req == 1 else required(tau_b, we, 1, geo, par, helix))
+        force_up = F_av - (F_req if d_req == 1 else
+                           _required(tau_b, we, 1, torsion, den_up, geo, par)[0])
     if sheave == SHEAVE_HIGH or sheave == SHEAVE_STUCK:
-        force_down = F_av - (F_req if d_req == -1 else required(tau_b, we, -1, geo, par,
-                                                                helix))
-    F_s = secondary_clamp(R * tau_b, d_req, geo, par, helix)
+        force_down = F_av - (F_req if d_req == -1 else
+                             _required(tau_b, we, -1, torsion, den_down, geo, par)[0])
+    if not tau_b > 0.0:
+        # the clamp _required took is at max(tau_b, 0) (r_s / r_p), the same bits as
+        # R tau_b where tau_b > 0; elsewhere the helix's secondary torque is R tau_b's
+        F_s = _clamp(R * tau_b, torsion, den_req, x_s, par)
     p_road = F_road * v
     margin = math.nan
     dy[0], dy[1], dy[2], dy[3], dy[4] = dwe, a, sd, sdd, v
