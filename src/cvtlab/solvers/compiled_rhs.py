@@ -285,7 +285,16 @@ def engine_torque(omega, throttle, par, engine, governor_speed):
     if par[GOVERNOR_LAG] > 0.0:
         depth = 1.0 - (par[GOVERNED_SPEED] - governor_speed) / par[GOVERNOR_BAND]
         depth = 0.0 if depth < 0.0 else (1.0 if depth > 1.0 else depth)
-        throttle = throttle * (1.0 - depth ** par[GOVERNOR_EXPONENT])
+        exponent = par[GOVERNOR_EXPONENT]
+        # pow(1, e) = 1 and pow(+-0, e > 0) = +-0 exactly (1 - power is the same): the
+        # governor fully closed or not acting costs no pow
+        if depth == 1.0:
+            power = 1.0
+        elif depth == 0.0 and exponent > 0.0:
+            power = 0.0
+        else:
+            power = depth ** exponent
+        throttle = throttle * (1.0 - power)
     if omega > par[TQ_TOP]:
         return 0.0
     if omega <= 0.0:
@@ -306,8 +315,10 @@ def road_load(v, case, par, cases):
     """Road load, N (rolling resistance smoothed at rest, track drag, aero, grade)."""
     if v < 0.0:
         v = 0.0
-    return (cases[case, 0] * math.tanh(v / par[ROLLING_SMOOTHING]) + par[TRACK] * v
-            + par[AERO] * v * v + cases[case, 1])
+    z = v / par[ROLLING_SMOOTHING]
+    if z != 0.0:  # tanh(+-0) = +-0 exactly: at rest no tanh
+        z = math.tanh(z)
+    return cases[case, 0] * z + par[TRACK] * v + par[AERO] * v * v + cases[case, 1]
 
 
 @leaf
