@@ -165,6 +165,49 @@ def test_right_hand_side_and_events_agree_bit_for_bit(example):
                     kind
 
 
+def _clamp_variants():
+    """Setups whose clamps the examples do not exercise: the creep closure, a two-piece
+    helix with helix friction (different levers up and down), sheave friction."""
+    import dataclasses
+
+    baja = cvtlab.example("baja-gx9-ch440")
+    deg = np.pi / 180.0
+    helix = dataclasses.replace(baja.secondary, helix_angle=None, helix_friction=0.08,
+                                helix_segments=((40 * deg, 0.006), (33 * deg, None)),
+                                helix_transition=0.002)
+    return {"creep": baja.replace(belt=dataclasses.replace(baja.belt, thrust_model="creep")),
+            "multi-helix": baja.replace(secondary=helix),
+            "multi-helix-creep": baja.replace(secondary=helix, belt=dataclasses.replace(
+                baja.belt, thrust_model="creep")),
+            "sheave-friction": baja.replace(primary=dataclasses.replace(
+                baja.primary, sheave_friction=90.0))}
+
+
+@needs_numba
+@pytest.mark.parametrize("variant", ["creep", "multi-helix", "multi-helix-creep",
+                                     "sheave-friction"])
+def test_right_hand_side_agrees_bit_for_bit_on_every_clamp(variant):
+    """The right-hand side with the creep closure, a helix of pieces, helix and sheave
+    friction: at points of a run, in its mode and with the sheave free, on either stop or
+    stuck and either direction, the same derivatives and auxiliary values from
+    :meth:`SimulationModel.evaluate` and the kernel."""
+    built = build_model(_clamp_variants()[variant])
+    experiment = Experiment.launch("2 s")
+    run = simulate(built, experiment, SolverOptions(compiled="reference", method="RK45"))
+    python = SimulationModel(built, experiment)
+    kernel = simulate_compiled.CompiledModel(built, experiment)
+    for segment in run._segments:
+        for t in np.linspace(segment.t0, segment.t1, 4):
+            y = segment.sol(t).tolist()
+            for sheave in ("free", "low", "high", "stuck"):
+                for direction in (1, -1):
+                    mode = segment.mode._replace(sheave=sheave, direction=direction)
+                    dy_p, aux_p = python.evaluate(t, y, mode)
+                    dy_k, aux_k = kernel.evaluate(t, y, mode)
+                    assert list(dy_k) == dy_p
+                    np.testing.assert_array_equal(np.array(aux_k), np.array(aux_p))
+
+
 @needs_numba
 def test_a_second_run_loads_nothing_and_statistics_say_the_path():
     simulate_compiled.load()
@@ -498,3 +541,26 @@ def test_compiled_loop_failures_are_solver_errors():
 def test_absolute_tolerances_are_checked(atol):
     with pytest.raises(SetupError, match="absolute tolerances"):
         SolverOptions(atol=atol)
+
+
+@needs_numba
+def test_warm_started_creep_closure_agrees_with_the_cold_one():
+    """The output tensions' creep closure, its Halley iteration started from a guess (the
+    previous grid points' exponent), returns the cold one's (u, diff, alpha) to rounding,
+    from near and far guesses alike, and the exponent it converged to."""
+    rhs = simulate_compiled.load()[0]
+    rng = np.random.default_rng(12)
+    for _ in range(3000):
+        S, theta, mu = rng.uniform(0.0, 5000.0), rng.uniform(1.5, 4.0), rng.uniform(0.2, 1.5)
+        D = float(rng.choice([0.0, rng.uniform(0.0, 4000.0), mu * S * 1.5,
+                              mu * S * rng.uniform(0.0, 1e-3), mu * S * rng.uniform(0.9, 1.0)]))
+        cold = rhs.creep_solve(S, D, theta, mu)
+        x = cold[2] * mu
+        for guess in (-1.0, x, x * (1.0 + rng.normal(0.0, 1e-3)), x * rng.uniform(0.0, 3.0),
+                      rng.uniform(0.0, 2.0 * mu * theta), 0.0):
+            *warm, exponent = rhs.creep_solve_from(S, D, theta, mu, guess)
+            np.testing.assert_allclose(warm, cold, rtol=1e-12, atol=0.0)
+            if mu * S < D or D == 0.0:
+                assert exponent == -1.0
+            else:
+                assert exponent == pytest.approx(x, rel=1e-12)
