@@ -29,6 +29,7 @@ from cvtlab.solvers.compiled_rhs import (
     A_S,
     A_TAU,
     A_WE,
+    BELT_SLIP_CODE,
     M_PER_LENGTH,
     MU_S,
     TAN_S,
@@ -88,6 +89,36 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, states,
             guess = 2.0 * last - before
         before = last
         tensions[0, p], tensions[1, p], last = belt_tensions(a, par, helix, geo, guess)
+
+
+@leaf
+def grid_run(grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data, states, aux,
+             tensions, flags, y, dy, a):
+    """:func:`grid_segment` over a whole run in one call: the segments (their start times
+    ``starts``, modes ``modes``, steps ``first[k]:first[k + 1]`` of the run's ``ends`` ...
+    ``Qs``, as :func:`cvtlab.solvers.compiled_hybrid.run` returns them) each take the grid
+    points from their start to the next one's (``searchsorted(starts, t, "right") - 1``,
+    as :func:`cvtlab.solvers.simulate_result.dense_states` finds them), with the same
+    per-segment warm start of the creep closure; ``flags`` (3 x m) gets the belt locked,
+    the vehicle held and the tyre spinning of each point's mode."""
+    n_seg, m = starts.size, grid.size
+    k = start = 0
+    while start < m:
+        while k + 1 < n_seg and starts[k + 1] <= grid[start]:
+            k += 1  # the last segment starting at or before the point
+        stop = start + 1
+        while stop < m and (k + 1 >= n_seg or starts[k + 1] > grid[stop]):
+            stop += 1
+        lo, hi = first[k], first[k + 1]
+        mode = modes[k]
+        grid_segment(grid, start, stop, ends[lo:hi], t_olds[lo:hi], hs[lo:hi], y_olds[lo:hi],
+                     Qs[lo:hi], mode, data, states, aux, tensions, y, dy, a)
+        locked = 1.0 if mode[0] != BELT_SLIP_CODE else 0.0
+        held = 1.0 if mode[2] != 0 else 0.0
+        spinning = 1.0 if mode[7] != 0 else 0.0
+        for q in range(start, stop):
+            flags[0, q], flags[1, q], flags[2, q] = locked, held, spinning
+        start = stop
 
 
 @njit(cache=True)

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from cvtlab.solvers.simulate_state import SHEAVE_AT_REST
@@ -543,12 +542,3 @@ def evaluate(t, y, mode, data, dy, aux):
     aux[A_FREQ], aux[A_FS], aux[A_UP], aux[A_DOWN] = F_req, F_s, force_up, force_down
     aux[A_DEMAND], aux[A_DSLIP], aux[A_FT], aux[A_NT] = tau_demand, dslip, F_t, N_t
     aux[A_MARGIN], aux[A_TYRE_SLIP] = margin, u - v
-
-
-@njit(cache=True)
-def evaluate_one(t, y, mode, data):
-    """:func:`evaluate` into new arrays (for the mode decisions, called from Python)."""
-    dy = np.empty(y.size)
-    aux = np.empty(N_AUX)
-    evaluate(t, y, mode, data, dy, aux)
-    return dy, aux

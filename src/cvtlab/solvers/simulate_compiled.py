@@ -252,8 +252,10 @@ class StepsDense:
     Shampine's quartic, Radau's (m x n x 3) with their cubic collocation polynomial
     ``y_old + Q [x, x^2, x^3]``."""
 
-    def __init__(self, ends, t_olds, hs, y_olds, Qs):
+    def __init__(self, ends, t_olds, hs, y_olds, Qs, run=None):
         self.ends, self.t_olds, self.hs, self.y_olds, self.Qs = ends, t_olds, hs, y_olds, Qs
+        #: the whole run's segments and steps (``compiled_output.grid_run``'s arguments)
+        self.run = run
 
     def __call__(self, t):
         if np.ndim(t) == 0:
@@ -358,6 +360,8 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
         raise SolverError(f"the right-hand side failed in the run: {exc}") from exc
     modes = model._mode_names
     segments = []
+    run = (np.ascontiguousarray(seg_t[:, 0]), seg_first, seg_modes, ends, t_olds, hs, y_olds,
+           Qs)
     for k in range(seg_t.shape[0]):
         key = seg_modes[k].tobytes()
         mode = modes.get(key)
@@ -366,7 +370,7 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
         a, b = seg_first[k], seg_first[k + 1]
         segments.append(Segment(float(seg_t[k, 0]), float(seg_t[k, 1]),
                                 StepsDense(ends[a:b], t_olds[a:b], hs[a:b], y_olds[a:b],
-                                           Qs[a:b]), mode))
+                                           Qs[a:b], run), mode))
     if status < 0:
         start, current = segments[-1].t0, segments[-1].mode
         if status == integrate.STEP_TOO_SMALL:
@@ -398,26 +402,15 @@ _AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
 
 def compiled_columns(model: CompiledModel, segments, grid):
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
-    ``(states, cols, tight, slack)`` on ``grid``: the dense states, the auxiliary values
-    and the belt tensions of each segment's grid points in one kernel call on its own steps
-    (:func:`~cvtlab.solvers.compiled_output.grid_segment`; nothing is copied)."""
-    kernel = load()[2].grid_segment
-    # the segment of each time, as simulate_result.dense_states finds it (grid and starts
-    # increase, so each segment's points are one run of the grid)
-    index = np.clip(np.searchsorted([seg.t0 for seg in segments], grid, side="right") - 1,
-                    0, len(segments) - 1)
-    bounds = np.searchsorted(index, np.arange(len(segments) + 1)).tolist()
+    ``(states, cols, tight, slack)`` on ``grid``: the dense states, the auxiliary values,
+    the belt tensions and the mode flags of every grid point in one kernel call on the
+    run's steps (:func:`~cvtlab.solvers.compiled_output.grid_run`; nothing is copied)."""
+    run = segments[0].sol.run
     n, m = model.n_states, grid.size
     states, aux, tensions = np.empty((n, m)), np.empty((len(Aux._fields), m)), np.empty((2, m))
-    scratch = (np.empty(n), np.empty(n), np.empty(len(Aux._fields)))
-    for k, seg in enumerate(segments):
-        if bounds[k + 1] > bounds[k]:
-            sol = seg.sol
-            kernel(grid, bounds[k], bounds[k + 1], sol.ends, sol.t_olds, sol.hs, sol.y_olds,
-                   sol.Qs, model.mode_vector(seg.mode), model.data, states, aux, tensions,
-                   *scratch)
+    flags = np.empty((3, m))
+    load()[2].grid_run(grid, *run, model.data, states, aux, tensions, flags, np.empty(n),
+                       np.empty(n), np.empty(len(Aux._fields)))
     cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
-    flags = np.array([(seg.mode.belt != SLIP, seg.mode.held, seg.mode.tyre != 0)
-                      for seg in segments], float)[index]
-    cols["locked"], cols["held"], cols["spinning"] = flags.T
+    cols["locked"], cols["held"], cols["spinning"] = flags
     return states, cols, tensions[0], tensions[1]
