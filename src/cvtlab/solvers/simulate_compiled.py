@@ -410,7 +410,7 @@ def compiled_columns(model: CompiledModel, segments, grid):
     states, aux, tensions = np.empty((n, m)), np.empty((len(Aux._fields), m)), np.empty((2, m))
     flags = np.empty((3, m))
     load()[2].grid_run(grid, *run, model.data, states, aux, tensions, flags, np.empty(n),
-                       np.empty(n), np.empty(len(Aux._fields)))
+                       np.empty(n), np.empty(len(Aux._fields)), True)
     cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
     cols["locked"], cols["held"], cols["spinning"] = flags
     return states, cols, tensions[0], tensions[1]
