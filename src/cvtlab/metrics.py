@@ -197,6 +197,71 @@ def _positive(value, key: str) -> float:
     return number
 
 
+def _band(ratio_range, source):
+    """The held-shift band 10 % inside ``ratio_range`` (either order), and its source."""
+    low, high = sorted(float(r) for r in ratio_range)
+    return ((1.0 + BAND_MARGIN) * low, (1.0 - BAND_MARGIN) * high), source
+
+
+def _given_band(shift_band, ratio_range):
+    """The held-shift band and its source from the options, or None (the observed range)."""
+    if shift_band is not None:
+        return tuple(sorted(float(b) for b in shift_band)), "given"
+    if ratio_range is not None:
+        return _band(ratio_range, "ratio_range")
+    return None
+
+
+#: The keys of :func:`launch_metrics` (those of :func:`run_metrics` it computes).
+LAUNCH_KEYS = ("launch_speed_rpm", "move_time_s", "held_shift_speed_rpm",
+               "held_shift_spread_rpm", "held_shift_band", "held_shift_band_source",
+               "held_shift_duration_s", "held_shift_on_governor_s")
+
+
+def launch_metrics(run, *, reduction=None, shift_band=None, ratio_range=None,
+                   governed_speed_rpm=None, move_threshold_rpm=MOVE_THRESHOLD_RPM,
+                   ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S, smoother=None,
+                   kernel=None) -> dict:
+    """The launch and held-shift metrics of :func:`run_metrics` only (:data:`LAUNCH_KEYS`,
+    the same values): what a simulation's summary reports of them.
+
+    ``kernel`` is their compiled twin (:func:`cvtlab.solvers.compiled_summary.
+    launch_metrics`, which the compiled path of :func:`cvtlab.simulate` passes): used with a
+    ``reduction`` and a band from ``shift_band`` or ``ratio_range``; otherwise, or without
+    it, the values are :func:`run_metrics`' own (the other parameters are its own).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 4.0, 401)
+    >>> m = launch_metrics({"time_s": t, "engine_speed_rpm": np.full_like(t, 3000.0),
+    ...                     "wheel_speed_rpm": np.clip(200.0 * (t - 0.5), 0.0, None)},
+    ...                    reduction=8.32)
+    >>> round(m["move_time_s"], 6), m["launch_speed_rpm"]
+    (0.6, 3000.0)
+    """
+    given = _given_band(shift_band, ratio_range)
+    if kernel is not None and reduction is not None and given is not None:
+        governed = (math.inf if governed_speed_rpm is None else
+                    _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9))
+        (band_low, band_high), source = given
+        status, *values = kernel(
+            _column(run, "time_s"), _column(run, "engine_speed_rpm"),
+            _column(run, "wheel_speed_rpm"), float(smooth_s) if smooth_s else 0.0,
+            float(move_threshold_rpm), float(ratio_floor_rpm),
+            _positive(reduction, "reduction"), band_low, band_high, governed)
+        if status == 0:
+            launch, move, held, spread, duration, on_governor = values
+            return {"launch_speed_rpm": launch, "move_time_s": move,
+                    "held_shift_speed_rpm": held, "held_shift_spread_rpm": spread,
+                    "held_shift_band": (band_low, band_high), "held_shift_band_source": source,
+                    "held_shift_duration_s": duration, "held_shift_on_governor_s": on_governor}
+    found = run_metrics(run, reduction=reduction, shift_band=shift_band,
+                        ratio_range=ratio_range, governed_speed_rpm=governed_speed_rpm,
+                        move_threshold_rpm=move_threshold_rpm, ratio_floor_rpm=ratio_floor_rpm,
+                        smooth_s=smooth_s, smoother=smoother)
+    return {key: found[key] for key in LAUNCH_KEYS}
+
+
 def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400),
                 distance_times_s=(1, 2, 3, 5), wheel_radius=None, shift_band=None,
                 ratio_range=None, governed_speed_rpm=None,
@@ -297,15 +362,9 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
     ratio = np.where(np.isfinite(wheel) & (wheel >= ratio_floor_rpm), cvt_ratio, np.nan)
     has_ratio = bool(np.isfinite(ratio).any())
 
-    if shift_band is not None:
-        band, band_source = tuple(sorted(float(b) for b in shift_band)), "given"
-    else:
-        low, high, band_source = math.nan, math.nan, "none"
-        if ratio_range is not None:
-            low, high, band_source = *sorted(float(r) for r in ratio_range), "ratio_range"
-        elif has_ratio:
-            low, high, band_source = float(np.nanmin(ratio)), float(np.nanmax(ratio)), "observed"
-        band = ((1.0 + BAND_MARGIN) * low, (1.0 - BAND_MARGIN) * high)
+    band, band_source = _given_band(shift_band, ratio_range) or _band(
+        (float(np.nanmin(ratio)), float(np.nanmax(ratio))) if has_ratio else (math.nan, math.nan),
+        "observed" if has_ratio else "none")
     in_band = np.isfinite(ratio) & (ratio > band[0]) & (ratio < band[1]) & np.isfinite(engine)
     dt = np.diff(t, append=t[-1])
     governed = np.zeros(t.shape, bool)

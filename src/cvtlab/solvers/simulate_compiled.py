@@ -228,6 +228,26 @@ class CompiledModel(SimulationModel):
                               f"{mode}: {exc}") from exc
         return dy, Aux(*aux.tolist())
 
+    def launch_metrics(self, *arguments):
+        """:func:`cvtlab.metrics.launch_metrics`' kernel (the summary's launch and held-shift
+        metrics), compiled: :func:`cvtlab.solvers.compiled_summary.launch_metrics`."""
+        from cvtlab.solvers import compiled_summary
+
+        return compiled_summary.launch_metrics(*arguments)
+
+    def dense_crossing(self, sol, component, scale, level, lo, hi, xtol):
+        """The first time in ``[lo, hi]`` that ``sol``'s ``component`` x ``scale`` reaches
+        ``level`` (the summary's root search, :func:`cvtlab.solvers.compiled_summary.
+        crossing_root`); NaN where the kernel has no answer (not a compiled segment's
+        dense output, no convergence)."""
+        if not isinstance(sol, StepsDense):
+            return float("nan")
+        from cvtlab.solvers import compiled_summary
+
+        return compiled_summary.crossing_root(sol.ends, sol.t_olds, sol.hs, sol.y_olds,
+                                              sol.Qs, component, float(scale), float(level),
+                                              float(lo), float(hi), float(xtol))
+
 
 class StepsDense:
     """The dense solution of a compiled segment (its steps as arrays); called like

@@ -9,6 +9,7 @@ a drag race, a held speed, the backshift after a load step).
 from __future__ import annotations
 
 import bisect
+import math
 from time import perf_counter
 
 import numpy as np
@@ -176,16 +177,26 @@ def assemble(model, segments, transitions, output_step, last_event, columns=None
     return result
 
 
-def _first_crossing(segments, times, values, level, component, scale=1.0):
-    """First time the dense ``component`` (x ``scale``) reaches ``level``, or None."""
-    above = np.flatnonzero(values >= level)
-    if above.size == 0:
+def _first_crossing(segments, times, values, level, component, scale=1.0, starts=None,
+                    crossing=None):
+    """First time the dense ``component`` (x ``scale``) reaches ``level``, or None: by
+    Brent's method on the dense output between the grid samples that bracket it
+    (``crossing(sol, component, scale, level, lo, hi, xtol)``, the compiled path's kernel,
+    where the bracket lies in one segment and it has an answer; ``starts``: the segments'
+    start times)."""
+    i = int(np.argmax(values >= level))
+    if not values[i] >= level:
         return None
-    i = int(above[0])
     if i == 0:
         return float(times[0])
     lo, hi = float(times[i - 1]), float(times[i])
-    starts = [seg.t0 for seg in segments]
+    starts = [seg.t0 for seg in segments] if starts is None else starts
+    if crossing is not None:
+        k = max(bisect.bisect_right(starts, lo) - 1, 0)
+        if k == max(bisect.bisect_right(starts, hi) - 1, 0):
+            found = crossing(segments[k].sol, component, scale, level, lo, hi, 1e-9)
+            if found == found:
+                return found
 
     def f(t):
         k = max(bisect.bisect_right(starts, t) - 1, 0)
@@ -199,41 +210,54 @@ def _first_crossing(segments, times, values, level, component, scale=1.0):
 
 
 def _summary(model, segments, transitions, result, last_event):
-    time = result["time_s"]
-    v = result["vehicle_speed_mps"]
+    columns = result.columns
+    time = columns["time_s"]
+    v = columns["vehicle_speed_mps"]
+    rpm = columns["engine_speed_rpm"]
     t_final = float(time[-1])
     summary = {}
     scale = model.rw_over_G
+    starts = [seg.t0 for seg in segments]
+    crossing = getattr(model, "dense_crossing", None)
+    v_max = float(v.max())
     for mark in SPEED_MARKS + EXTRA_SPEED_MARKS:
-        reached = _first_crossing(segments, time, v, mark, W_S, scale)
+        # v.max() >= mark: the only runs where a first sample at or above mark exists
+        reached = (_first_crossing(segments, time, v, mark, W_S, scale, starts, crossing)
+                   if v_max >= mark else None)
         if mark in SPEED_MARKS or reached is not None:
             summary[f"time_to_{mark:g}_mps_s"] = reached
-    # the final states and the distances at the time marks from one look-up of the dense
-    # output (the same interpolation, point by point, as one look-up each)
+    # the distances at the time marks and the final states: the grid's own values where the
+    # mark is a grid time (the columns are the dense output there), else a look-up of the
+    # dense output (the same interpolation)
     marks = [mark for mark in TIME_MARKS if mark <= t_final + 1e-12]
-    found = dense_states(segments, np.array([t_final, *marks]))[0]
-    final_states = found[:, 0]
+    index = np.minimum(np.searchsorted(time, marks), time.size - 1).tolist()
+    distance = columns["distance_m"]
+    off_grid = [mark for mark, i in zip(marks, index, strict=True) if time[i] != mark]
+    found = dense_states(segments, np.array(off_grid))[0] if off_grid else None
     for mark in TIME_MARKS:
-        summary[f"distance_at_{mark:g}_s_m"] = (
-            float(found[DISTANCE, 1 + marks.index(mark)]) if mark in marks else None)
+        if mark not in marks:
+            value = None
+        elif mark in off_grid:
+            value = float(found[DISTANCE, off_grid.index(mark)])
+        else:
+            value = float(distance[index[marks.index(mark)]])
+        summary[f"distance_at_{mark:g}_s_m"] = value
     finished = model.experiment.until_distance is not None and last_event == "distance"
     summary["elapsed_time_s"] = t_final if finished else None
     summary["trap_speed_mps"] = float(v[-1]) if finished else None
     # held shift: the one definition of cvtlab.metrics (median engine speed while the ratio
     # is inside the band 10 % within its range), so a run and a log compare like for like
-    from cvtlab.metrics import run_metrics
+    from cvtlab.metrics import launch_metrics
 
-    s = result["sheave_travel_mm"] / 1e3
-    margin = 1e-4 * (model.high - model.low)
-    rpm = result["engine_speed_rpm"]
     built = model.built
-    metrics = run_metrics(result, reduction=model.reduction, ratio_range=(
+    metrics = launch_metrics(result, reduction=model.reduction, ratio_range=(
         built.low_ratio, built.high_ratio), governed_speed_rpm=built.engine.governed_speed / RPM,
-        smoother=getattr(model, "moving_median", None))
+        smoother=getattr(model, "moving_median", None),
+        kernel=getattr(model, "launch_metrics", None))
 
     def finite(key):
         value = metrics[key]
-        return value if np.isfinite(value) else None
+        return value if math.isfinite(value) else None
 
     summary["held_shift_speed_rpm"] = finite("held_shift_speed_rpm")
     summary["held_shift_spread_rpm"] = finite("held_shift_spread_rpm")
@@ -244,14 +268,17 @@ def _summary(model, segments, transitions, result, last_event):
     start = next(((t, m) for t, _, m in transitions if not m.held), None)
     summary["vehicle_start_time_s"] = start[0] if start else None
     if start:
-        k = max(bisect.bisect_right([seg.t0 for seg in segments], start[0]) - 1, 0)
+        k = max(bisect.bisect_right(starts, start[0]) - 1, 0)
         y = segments[k].sol(start[0]).tolist()
         summary["engagement_speed_rpm"] = model.evaluate(start[0], y, segments[k].mode)[
             1].we / RPM
     else:
         summary["engagement_speed_rpm"] = None
     summary["lock_up_time_s"] = next((t for t, _, m in transitions if m.belt != SLIP), None)
+    travel = columns["sheave_travel_mm"]
     if model.shift_model == "lag":
+        s = travel / 1e3
+        margin = 1e-4 * (model.high - model.low)
         off = np.flatnonzero(s > model.low + margin)
         top = np.flatnonzero(s > model.high - margin)
         summary["shift_out_time_s"] = float(time[off[0]]) if off.size else None
@@ -262,33 +289,34 @@ def _summary(model, segments, transitions, result, last_event):
              if p.sheave == LOW and m.sheave == FREE), None)
         summary["shift_end_time_s"] = next((t for t, _, m in transitions if m.sheave == HIGH),
                                            None)
-    clamped = result["primary_capacity_nm"] > 0
-    slip = np.abs(result["slip_speed_mps"]) * (result["belt_locked"] == 0)
+    clamped = columns["primary_capacity_nm"] > 0
+    slip = np.abs(columns["slip_speed_mps"]) * (columns["belt_locked"] == 0)
     summary["max_slip_speed_mps"] = float(slip[clamped].max()) if clamped.any() else 0.0
     y0 = segments[0].sol(0.0)
     ke0 = model.kinetic_energy(*_initial_speeds(model, segments), y0[TRAVEL],
                                float(y0[VEHICLE_SPEED]) if model.tyre is not None else None)
-    we_f, ws_f = float(result["engine_speed_rpm"][-1] * RPM), float(
-        result["secondary_speed_rpm"][-1] * RPM)
-    ke = model.kinetic_energy(we_f, ws_f, float(s[-1]), float(v[-1]))
-    engine = float(final_states[E_ENGINE])
-    parts = {"slip_energy_j": float(final_states[E_SLIP]),
+    we_f, ws_f = float(rpm[-1] * RPM), float(columns["secondary_speed_rpm"][-1] * RPM)
+    ke = model.kinetic_energy(we_f, ws_f, float(travel[-1] / 1e3), float(v[-1]))
+    # the final states: the grid's last column (t_final is its last time; the energy
+    # columns are the states on the grid)
+    engine = float(columns["engine_work_j"][-1])
+    parts = {"slip_energy_j": float(columns["slip_loss_j"][-1]),
              "engine_work_j": engine, "kinetic_energy_j": ke - ke0,
-             "road_work_j": float(final_states[E_ROAD]),
-             "driveline_loss_j": float(final_states[E_DRIVELINE]),
-             "shift_work_j": float(final_states[E_SHIFT])}
+             "road_work_j": float(columns["road_work_j"][-1]),
+             "driveline_loss_j": float(columns["driveline_loss_j"][-1]),
+             "shift_work_j": float(columns["shift_work_j"][-1])}
     if model.tyre is not None:
-        parts["tire_slip_energy_j"] = float(final_states[E_TYRE])
+        parts["tire_slip_energy_j"] = float(columns["tire_slip_loss_j"][-1])
     summary.update(parts)
     misfit = engine - parts["kinetic_energy_j"] - parts["road_work_j"] - parts[
         "slip_energy_j"] - parts["driveline_loss_j"] - parts["shift_work_j"] - parts.get(
         "tire_slip_energy_j", 0.0)
     summary["energy_balance_residual"] = abs(misfit) / engine if engine > 0 else None
-    summary["max_vehicle_speed_mps"] = float(v.max())
+    summary["max_vehicle_speed_mps"] = v_max
     summary["final_vehicle_speed_mps"] = float(v[-1])
-    summary["final_distance_m"] = float(result["distance_m"][-1])
+    summary["final_distance_m"] = float(distance[-1])
     summary["final_engine_speed_rpm"] = float(rpm[-1])
-    summary["final_cvt_ratio"] = float(result["cvt_ratio"][-1])
+    summary["final_cvt_ratio"] = float(columns["cvt_ratio"][-1])
     summary["max_engine_speed_rpm"] = float(rpm.max())
     summary["final_time_s"] = t_final
     return summary

@@ -1,0 +1,372 @@
+"""The compiled summary of a time-domain run (numba; the optional ``fast`` extra).
+
+Two kernels of :func:`cvtlab.solvers.simulate_output._summary` on the compiled path, each
+the twin of the reference's numpy or Python code, the same operations in the same order,
+hence the same numbers bit for bit (``tests/test_compiled.py``):
+
+* :func:`launch_metrics`: the launch and held-shift metrics of
+  :func:`cvtlab.metrics.run_metrics` (what the summary reports of them) in one pass over
+  the columns: the time filter, the moving median, the threshold crossing, the CVT ratio,
+  the shift band, the median and the percentiles of the held engine speed (by one sort of
+  the held samples: the order statistics numpy's partition finds), the sums of the held
+  time (numpy's pairwise summation, :func:`pairwise_sum`).
+* :func:`crossing_root`: :func:`cvtlab.numerics.brent` on one component of a segment's
+  dense output (:func:`cvtlab.solvers.compiled_integrate.dense_at`), the root search of
+  ``_first_crossing`` in one call instead of ~10 Python-level dense evaluations.
+
+Only :class:`cvtlab.solvers.simulate_compiled.CompiledModel` imports this module (it
+imports numba), when the compiled path's summary first runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cvtlab.solvers.compiled_integrate import dense_at, step_of
+
+#: :func:`launch_metrics`' status: the metrics are there; the time column does not increase
+#: (or has fewer than two samples at t >= 0: the reference raises its error)
+OK, BAD_TIME = 0, 1
+
+
+@njit(cache=True)
+def _block_sum(x, lo, n):
+    """numpy's pairwise sum of a block of ``n <= 128`` samples from ``x[lo]``: 8
+    accumulators (fewer than 8 samples: one)."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += x[i]
+        return res
+    r0, r1, r2, r3 = x[lo], x[lo + 1], x[lo + 2], x[lo + 3]
+    r4, r5, r6, r7 = x[lo + 4], x[lo + 5], x[lo + 6], x[lo + 7]
+    i = 8
+    stop = n - n % 8
+    while i < stop:
+        j = lo + i
+        r0 += x[j]
+        r1 += x[j + 1]
+        r2 += x[j + 2]
+        r3 += x[j + 3]
+        r4 += x[j + 4]
+        r5 += x[j + 5]
+        r6 += x[j + 6]
+        r7 += x[j + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += x[lo + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def pairwise_sum(x, lo, n):
+    """``np.sum(x[lo:lo + n])`` with numpy's own pairwise summation (blocks of up to 128
+    samples, :func:`_block_sum`; longer runs split in halves of a multiple of 8, summed
+    left + right), hence its rounding. The recursion is unrolled into a stack (a recursive
+    kernel does not survive numba's disk cache)."""
+    if n <= 128:
+        return _block_sum(x, lo, n)
+    # frames: start, length, stage (0 new, 1 left half pending, 2 right half pending) and
+    # the left half's sum
+    starts, lengths = np.empty(64, np.int64), np.empty(64, np.int64)
+    stages, lefts = np.zeros(64, np.int64), np.empty(64)
+    starts[0], lengths[0], stages[0] = lo, n, 0
+    top = 0
+    value = 0.0
+    returning = False
+    while True:
+        if returning:
+            if top < 0:
+                return value
+            if stages[top] == 1:
+                lefts[top], stages[top] = value, 2
+                half = lengths[top] // 2
+                half -= half % 8
+                top += 1
+                starts[top], lengths[top] = starts[top - 1] + half, lengths[top - 1] - half
+                stages[top] = 0
+                returning = False
+            else:
+                value = lefts[top] + value
+                top -= 1
+            continue
+        if lengths[top] <= 128:
+            value = _block_sum(x, starts[top], lengths[top])
+            top -= 1
+            returning = True
+            continue
+        half = lengths[top] // 2
+        half -= half % 8
+        stages[top] = 1
+        top += 1
+        starts[top], lengths[top], stages[top] = starts[top - 1], half, 0
+
+
+@njit(cache=True)
+def _median_sorted(x, n):
+    """:func:`cvtlab.metrics.finite_median` of the sorted ``x[:n]``."""
+    k = n // 2
+    if n % 2:
+        return x[k]
+    return (x[k - 1] + x[k]) / 2.0
+
+
+@njit(cache=True)
+def _percentile_sorted(x, n, q):
+    """``np.percentile`` (linear) of the sorted ``x[:n]`` at the fraction ``q`` (the very
+    arithmetic of numpy's ``_lerp``)."""
+    v = (n - 1) * q
+    if v >= n - 1:
+        return x[n - 1]
+    below = math.floor(v)
+    i = int(below)
+    a, b = x[i], x[i + 1]
+    gamma = v - below
+    diff = b - a
+    if gamma >= 0.5:
+        return b - diff * (1.0 - gamma)
+    return a + diff * gamma
+
+
+@njit(cache=True)
+def smooth(x, half):
+    """:func:`cvtlab.metrics.moving_median` (the values of
+    :func:`cvtlab.solvers.compiled_output.moving_median`): the centred moving median over
+    ``2 half + 1`` samples, shrinking symmetrically at the ends and next to a non-finite
+    sample (which stays). A window that is monotone (as a simulated trace's mostly are)
+    is its own sorted order, its median its middle sample; any other window is sorted."""
+    n = x.size
+    out = x.copy()
+    if half < 1 or n < 3:
+        return out
+    before, after = np.empty(n, np.int64), np.empty(n, np.int64)
+    last = -1
+    for i in range(n):
+        if not math.isfinite(x[i]):
+            last = i
+        before[i] = i - last - 1
+    last = n
+    for i in range(n - 1, -1, -1):
+        if not math.isfinite(x[i]):
+            last = i
+        after[i] = last - i - 1
+    window = np.empty(2 * half + 1)
+    # the signs of the steps x[j + 1] - x[j] (1 rising, -1 falling, 0 level)
+    sign = np.zeros(n, np.int64)
+    for j in range(n - 1):
+        if x[j + 1] > x[j]:
+            sign[j] = 1
+        elif x[j + 1] < x[j]:
+            sign[j] = -1
+    for i in range(n):
+        h = min(before[i], after[i], half)
+        if h < 1:
+            continue
+        rising = falling = True
+        for j in range(i - h, i + h):
+            s = sign[j]
+            if s > 0:
+                falling = False
+            elif s < 0:
+                rising = False
+        if rising or falling:
+            continue  # out[i] = x[i], the middle of the sorted window
+        size = 2 * h + 1
+        for j in range(size):  # insertion sort of x[i - h .. i + h]
+            value = x[i - h + j]
+            m = j
+            while m > 0 and window[m - 1] > value:
+                window[m] = window[m - 1]
+                m -= 1
+            window[m] = value
+        out[i] = window[h]
+    return out
+
+
+@njit(cache=True)
+def _crossing(t, x, level):
+    """:func:`cvtlab.metrics._crossing`: the first time ``x`` reaches ``level``,
+    interpolated from the last finite sample below (NaN if never)."""
+    for i in range(x.size):
+        if x[i] >= level:
+            for j in range(i - 1, -1, -1):
+                if math.isfinite(x[j]):
+                    return t[j] + (level - x[j]) / (x[i] - x[j]) * (t[i] - t[j])
+            return t[i]
+    return math.nan
+
+
+@njit(cache=True)
+def _interp_finite(when, t, x):
+    """:func:`cvtlab.metrics._at`: ``np.interp(when, t[ok], x[ok])`` over the finite
+    ``x`` (NaN if none or ``when`` is not finite), numpy's arithmetic."""
+    if not math.isfinite(when):
+        return math.nan
+    first = last = -1
+    for i in range(x.size):
+        if math.isfinite(x[i]):
+            if first < 0:
+                first = i
+            last = i
+    if first < 0:
+        return math.nan
+    if when < t[first]:
+        return x[first]
+    if when >= t[last]:
+        return x[last]
+    # j: the last finite sample at or before ``when``, k the next finite one
+    j = first
+    for i in range(first, last + 1):
+        if math.isfinite(x[i]):
+            if t[i] <= when:
+                j = i
+            else:
+                break
+    if t[j] == when:
+        return x[j]
+    k = j + 1
+    while not math.isfinite(x[k]):
+        k += 1
+    slope = (x[k] - x[j]) / (t[k] - t[j])
+    value = slope * (when - t[j]) + x[j]
+    if math.isnan(value):
+        value = slope * (when - t[k]) + x[k]
+        if math.isnan(value) and x[j] == x[k]:
+            value = x[j]
+    return value
+
+
+@njit(cache=True)
+def launch_metrics(time, engine_rpm, wheel_rpm, smooth_s, move_threshold, ratio_floor,
+                   reduction, band_low, band_high, governed):
+    """The launch and held-shift metrics of :func:`cvtlab.metrics.run_metrics` with a
+    ``reduction`` and a known band ``(band_low, band_high)``, ``governed`` the engine speed
+    (rpm, already less the 1e-9 margin; inf: none) from which a sample is governed.
+
+    Returns ``(status, launch_speed_rpm, move_time_s, held_shift_speed_rpm,
+    held_shift_spread_rpm, held_shift_duration_s, held_shift_on_governor_s)`` (NaN where
+    run_metrics has NaN; ``status`` :data:`BAD_TIME`: nothing computed)."""
+    nan = math.nan
+    n = 0
+    for i in range(time.size):
+        if math.isfinite(time[i]) and time[i] >= 0.0:
+            n += 1
+    t, engine, wheel = np.empty(n), np.empty(n), np.empty(n)
+    m = 0
+    for i in range(time.size):
+        if math.isfinite(time[i]) and time[i] >= 0.0:
+            t[m], engine[m], wheel[m] = time[i], engine_rpm[i], wheel_rpm[i]
+            m += 1
+    if n < 2:
+        return BAD_TIME, nan, nan, nan, nan, nan, nan
+    dt = np.empty(n)  # np.diff(t, append=t[-1])
+    for i in range(n - 1):
+        dt[i] = t[i + 1] - t[i]
+        if not dt[i] > 0.0:
+            return BAD_TIME, nan, nan, nan, nan, nan, nan
+    dt[n - 1] = 0.0
+    half = 0
+    if smooth_s > 0.0:
+        step = np.median(dt[:n - 1])
+        x = smooth_s / (2.0 * step)
+        r = math.floor(x)  # round half to even, as Python's round
+        if x - r > 0.5 or (x - r == 0.5 and r % 2.0 != 0.0):
+            r += 1.0
+        half = int(r)
+    engine, wheel = smooth(engine, half), smooth(wheel, half)
+    t_move = _crossing(t, wheel, move_threshold)
+    launch = _interp_finite(t_move, t, engine)
+    held = np.empty(n)
+    inside = np.empty(n)
+    on_governor = np.empty(n)
+    n_held = n_inside = n_governor = 0
+    for i in range(n):
+        w = wheel[i]
+        if not (math.isfinite(w) and w > move_threshold and w >= ratio_floor):
+            continue
+        ratio = engine[i] / (w * reduction)
+        if not (math.isfinite(ratio) and ratio > 0.0):
+            continue
+        e = engine[i]
+        if not (ratio > band_low and ratio < band_high and math.isfinite(e)):
+            continue
+        if e >= governed:
+            on_governor[n_governor] = dt[i]
+            n_governor += 1
+        else:
+            held[n_held] = e
+            inside[n_inside] = dt[i]
+            n_held += 1
+            n_inside += 1
+    median = spread = nan
+    if n_held:
+        held = np.sort(held[:n_held])
+        median = _median_sorted(held, n_held)
+        spread = (_percentile_sorted(held, n_held, 90 / 100)
+                  - _percentile_sorted(held, n_held, 10 / 100))
+    return (OK, launch, t_move, median, spread, pairwise_sum(inside, 0, n_inside),
+            pairwise_sum(on_governor, 0, n_governor))
+
+
+@njit(cache=True)
+def crossing_root(ends, t_olds, hs, y_olds, Qs, component, scale, level, lo, hi, xtol):
+    """The first time in ``[lo, hi]`` that the dense ``component`` (x ``scale``) reaches
+    ``level``, as ``_first_crossing`` finds it: ``lo`` if it is there already, ``hi`` if
+    not yet, else :func:`cvtlab.numerics.brent` (its defaults but ``xtol``); NaN when
+    Brent does not converge (the caller's Python search then says so)."""
+    y = np.empty(y_olds.shape[1])
+    j = step_of(ends, ends.size, lo)
+    dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], lo, y)
+    fa = y[component] * scale - level
+    if fa >= 0.0:
+        return lo
+    j = step_of(ends, ends.size, hi)
+    dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], hi, y)
+    fb = y[component] * scale - level
+    if fb < 0.0:
+        return hi
+    if fb == 0.0:
+        return hi
+    rtol = 4.0 * np.finfo(np.float64).eps
+    a, b = lo, hi
+    c, fc = a, fa
+    d = e = b - a
+    for _ in range(200):
+        if (fb > 0) == (fc > 0):
+            c, fc = a, fa
+            d = e = b - a
+        if abs(fc) < abs(fb):
+            a, b, c = b, c, b
+            fa, fb, fc = fb, fc, fb
+        tol = 2.0 * rtol * abs(b) + 0.5 * xtol
+        m = 0.5 * (c - b)
+        if abs(m) <= tol or fb == 0.0:
+            return b
+        if abs(e) >= tol and abs(fa) > abs(fb):
+            s = fb / fa
+            if a == c:  # secant
+                p, q = 2.0 * m * s, 1.0 - s
+            else:  # inverse quadratic interpolation
+                q, r = fa / fc, fb / fc
+                p = s * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0))
+                q = (q - 1.0) * (r - 1.0) * (s - 1.0)
+            if p > 0:
+                q = -q
+            p = abs(p)
+            if 2.0 * p < min(3.0 * m * q - abs(tol * q), abs(e * q)):
+                e, d = d, p / q
+            else:
+                d = e = m
+        else:
+            d = e = m
+        a, fa = b, fb
+        b += d if abs(d) > tol else math.copysign(tol, m)
+        j = step_of(ends, ends.size, b)
+        dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], b, y)
+        fb = y[component] * scale - level
+    return math.nan
