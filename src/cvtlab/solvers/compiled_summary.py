@@ -117,6 +117,16 @@ def _median_sorted(x, n):
 
 
 @njit(cache=True)
+def _half_window(smooth_s, step):
+    """``int(round(smooth_s / (2 step)))`` (Python's round: half to even)."""
+    x = smooth_s / (2.0 * step)
+    r = math.floor(x)
+    if x - r > 0.5 or (x - r == 0.5 and r % 2.0 != 0.0):
+        r += 1.0
+    return int(r)
+
+
+@njit(cache=True)
 def _percentile_sorted(x, n, q):
     """``np.percentile`` (linear) of the sorted ``x[:n]`` at the fraction ``q`` (the very
     arithmetic of numpy's ``_lerp``)."""
@@ -144,46 +154,65 @@ def smooth(x, half):
     out = x.copy()
     if half < 1 or n < 3:
         return out
-    before, after = np.empty(n, np.int64), np.empty(n, np.int64)
-    last = -1
-    for i in range(n):
-        if not math.isfinite(x[i]):
-            last = i
-        before[i] = i - last - 1
-    last = n
-    for i in range(n - 1, -1, -1):
-        if not math.isfinite(x[i]):
-            last = i
-        after[i] = last - i - 1
     window = np.empty(2 * half + 1)
-    # the signs of the steps x[j + 1] - x[j] (1 rising, -1 falling, 0 level)
-    sign = np.zeros(n, np.int64)
-    for j in range(n - 1):
-        if x[j + 1] > x[j]:
-            sign[j] = 1
-        elif x[j + 1] < x[j]:
-            sign[j] = -1
+    finite = True
     for i in range(n):
-        h = min(before[i], after[i], half)
+        finite &= math.isfinite(x[i])
+    # the reach of each window: to the ends, and to the nearest non-finite sample
+    if finite:
+        before = after = np.empty(0, np.int64)
+    else:
+        before, after = np.empty(n, np.int64), np.empty(n, np.int64)
+        last = -1
+        for i in range(n):
+            if not math.isfinite(x[i]):
+                last = i
+            before[i] = i - last - 1
+        last = n
+        for i in range(n - 1, -1, -1):
+            if not math.isfinite(x[i]):
+                last = i
+            after[i] = last - i - 1
+    size = 0  # the length of the sorted window of the previous sample (0: none)
+    # the last rising and the last falling step x[j + 1] - x[j] of those j < scanned
+    rise = fall = -1
+    scanned = 0
+    for i in range(n):
+        h = min(i, n - 1 - i, half) if finite else min(before[i], after[i], half)
         if h < 1:
+            size = 0
             continue
-        rising = falling = True
-        for j in range(i - h, i + h):
-            s = sign[j]
-            if s > 0:
-                falling = False
-            elif s < 0:
-                rising = False
-        if rising or falling:
+        while scanned < i + h:  # the window's steps: j = i - h ... i + h - 1
+            if x[scanned + 1] > x[scanned]:
+                rise = scanned
+            elif x[scanned + 1] < x[scanned]:
+                fall = scanned
+            scanned += 1
+        if rise < i - h or fall < i - h:
+            size = 0
             continue  # out[i] = x[i], the middle of the sorted window
-        size = 2 * h + 1
-        for j in range(size):  # insertion sort of x[i - h .. i + h]
-            value = x[i - h + j]
-            m = j
-            while m > 0 and window[m - 1] > value:
+        if size == 2 * h + 1:
+            # the window slides by one: drop x[i - h - 1], insert x[i + h] (sorted)
+            old, new = x[i - h - 1], x[i + h]
+            m = 0
+            while window[m] != old:
+                m += 1
+            while m + 1 < size and window[m + 1] < new:
+                window[m] = window[m + 1]
+                m += 1
+            while m > 0 and window[m - 1] > new:
                 window[m] = window[m - 1]
                 m -= 1
-            window[m] = value
+            window[m] = new
+        else:
+            size = 2 * h + 1
+            for j in range(size):  # insertion sort of x[i - h .. i + h]
+                value = x[i - h + j]
+                m = j
+                while m > 0 and window[m - 1] > value:
+                    window[m] = window[m - 1]
+                    m -= 1
+                window[m] = value
         out[i] = window[h]
     return out
 
@@ -207,29 +236,31 @@ def _interp_finite(when, t, x):
     ``x`` (NaN if none or ``when`` is not finite), numpy's arithmetic."""
     if not math.isfinite(when):
         return math.nan
-    first = last = -1
-    for i in range(x.size):
-        if math.isfinite(x[i]):
-            if first < 0:
-                first = i
-            last = i
-    if first < 0:
+    first, last = 0, x.size - 1
+    while first <= last and not math.isfinite(x[first]):
+        first += 1
+    if first > last:
         return math.nan
+    while not math.isfinite(x[last]):
+        last -= 1
     if when < t[first]:
         return x[first]
     if when >= t[last]:
         return x[last]
     # j: the last finite sample at or before ``when``, k the next finite one
-    j = first
-    for i in range(first, last + 1):
-        if math.isfinite(x[i]):
-            if t[i] <= when:
-                j = i
-            else:
-                break
+    lo, hi = first, last  # t[lo] <= when < t[hi]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if t[mid] <= when:
+            lo = mid
+        else:
+            hi = mid
+    j = lo
+    while not math.isfinite(x[j]):
+        j -= 1
     if t[j] == when:
         return x[j]
-    k = j + 1
+    k = lo + 1
     while not math.isfinite(x[k]):
         k += 1
     slope = (x[k] - x[j]) / (t[k] - t[j])
@@ -254,30 +285,34 @@ def launch_metrics(time, engine_rpm, wheel_rpm, smooth_s, move_threshold, ratio_
     nan = math.nan
     n = 0
     for i in range(time.size):
-        if math.isfinite(time[i]) and time[i] >= 0.0:
-            n += 1
-    t, engine, wheel = np.empty(n), np.empty(n), np.empty(n)
-    m = 0
-    for i in range(time.size):
-        if math.isfinite(time[i]) and time[i] >= 0.0:
-            t[m], engine[m], wheel[m] = time[i], engine_rpm[i], wheel_rpm[i]
-            m += 1
+        n += math.isfinite(time[i]) and time[i] >= 0.0
     if n < 2:
         return BAD_TIME, nan, nan, nan, nan, nan, nan
+    if n == time.size:
+        t, engine, wheel = time, engine_rpm, wheel_rpm
+    else:  # the samples at t >= 0
+        t, engine, wheel = np.empty(n), np.empty(n), np.empty(n)
+        m = 0
+        for i in range(time.size):
+            if math.isfinite(time[i]) and time[i] >= 0.0:
+                t[m], engine[m], wheel[m] = time[i], engine_rpm[i], wheel_rpm[i]
+                m += 1
     dt = np.empty(n)  # np.diff(t, append=t[-1])
+    shortest, longest = math.inf, -math.inf
     for i in range(n - 1):
-        dt[i] = t[i + 1] - t[i]
-        if not dt[i] > 0.0:
+        step = t[i + 1] - t[i]
+        if not step > 0.0:
             return BAD_TIME, nan, nan, nan, nan, nan, nan
+        dt[i] = step
+        shortest, longest = min(shortest, step), max(longest, step)
     dt[n - 1] = 0.0
     half = 0
     if smooth_s > 0.0:
-        step = np.median(dt[:n - 1])
-        x = smooth_s / (2.0 * step)
-        r = math.floor(x)  # round half to even, as Python's round
-        if x - r > 0.5 or (x - r == 0.5 and r % 2.0 != 0.0):
-            r += 1.0
-        half = int(r)
+        # the window of the median step: that of the shortest and of the longest step
+        # where they agree (it is monotone in the step), else the median's own
+        half = _half_window(smooth_s, shortest)
+        if _half_window(smooth_s, longest) != half:
+            half = _half_window(smooth_s, np.median(dt[:n - 1]))
     engine, wheel = smooth(engine, half), smooth(wheel, half)
     t_move = _crossing(t, wheel, move_threshold)
     launch = _interp_finite(t_move, t, engine)
@@ -370,3 +405,40 @@ def crossing_root(ends, t_olds, hs, y_olds, Qs, component, scale, level, lo, hi,
         dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], b, y)
         fb = y[component] * scale - level
     return math.nan
+
+
+@njit(cache=True)
+def _nan_max(x):
+    """``np.max(x)``: NaN if any sample is."""
+    top = -math.inf
+    nan = False
+    for i in range(x.size):
+        top = max(top, x[i])
+        nan |= x[i] != x[i]
+    return math.nan if nan else top
+
+
+@njit(cache=True)
+def column_scan(v, rpm, capacity, slip_speed, locked, levels):
+    """:func:`cvtlab.solvers.simulate_output.column_scan`: ``(max v, max rpm, max |slip
+    speed| x (not locked) where the capacity is > 0 (0: never), the first sample with
+    ``v >= level`` of each of the increasing levels (-1: none))``; NaN propagates to the
+    maxima."""
+    firsts = np.full(levels.size, -1, np.int64)
+    k = 0
+    for i in range(v.size):
+        while k < levels.size and v[i] >= levels[k]:
+            firsts[k] = i
+            k += 1
+        if k == levels.size:
+            break
+    slip_max = -math.inf
+    nan = clamped = False
+    for i in range(v.size):
+        if capacity[i] > 0:
+            clamped = True
+            slip = abs(slip_speed[i]) * (1.0 if locked[i] == 0 else 0.0)
+            slip_max = max(slip_max, slip)
+            nan |= slip != slip
+    slip_max = (math.nan if nan else slip_max) if clamped else 0.0
+    return _nan_max(v), _nan_max(rpm), slip_max, firsts

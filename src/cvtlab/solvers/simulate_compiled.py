@@ -248,6 +248,15 @@ class CompiledModel(SimulationModel):
                                               sol.Qs, component, float(scale), float(level),
                                               float(lo), float(hi), float(xtol))
 
+    def column_scan(self, v, rpm, capacity, slip_speed, locked, levels):
+        """:func:`cvtlab.solvers.simulate_output.column_scan` (the summary's maxima and
+        first crossings of the columns), compiled: the same values."""
+        from cvtlab.solvers import compiled_summary
+
+        v_max, rpm_max, slip_max, firsts = compiled_summary.column_scan(
+            v, rpm, capacity, slip_speed, locked, levels)
+        return v_max, rpm_max, slip_max, firsts.tolist()
+
 
 class StepsDense:
     """The dense solution of a compiled segment (its steps as arrays); called like

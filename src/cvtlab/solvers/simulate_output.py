@@ -41,6 +41,7 @@ from cvtlab.solvers.simulate_state import (
 #: not reached) and further ones reported where reached.
 SPEED_MARKS = (5.0, 10.0, 15.0)
 EXTRA_SPEED_MARKS = (20.0, 25.0, 30.0)
+_SPEED_LEVELS = np.array(SPEED_MARKS + EXTRA_SPEED_MARKS)
 #: Times (s) of the ``distance_at_T_s_m`` summary keys.
 TIME_MARKS = (1.0, 2.0, 5.0, 10.0)
 #: A held speed counts as held when the mean error over the step's last quarter is within
@@ -177,15 +178,14 @@ def assemble(model, segments, transitions, output_step, last_event, columns=None
     return result
 
 
-def _first_crossing(segments, times, values, level, component, scale=1.0, starts=None,
+def _first_crossing(segments, times, i, level, component, scale=1.0, starts=None,
                     crossing=None):
-    """First time the dense ``component`` (x ``scale``) reaches ``level``, or None: by
-    Brent's method on the dense output between the grid samples that bracket it
-    (``crossing(sol, component, scale, level, lo, hi, xtol)``, the compiled path's kernel,
-    where the bracket lies in one segment and it has an answer; ``starts``: the segments'
-    start times)."""
-    i = int(np.argmax(values >= level))
-    if not values[i] >= level:
+    """First time the dense ``component`` (x ``scale``) reaches ``level``, or None (``i``:
+    the first grid sample at or above it, -1 none): by Brent's method on the dense output
+    between the grid samples that bracket it (``crossing(sol, component, scale, level, lo,
+    hi, xtol)``, the compiled path's kernel, where the bracket lies in one segment and it
+    has an answer; ``starts``: the segments' start times)."""
+    if i < 0:
         return None
     if i == 0:
         return float(times[0])
@@ -209,6 +209,23 @@ def _first_crossing(segments, times, values, level, component, scale=1.0, starts
     return brent(f, lo, hi, xtol=1e-9)
 
 
+def column_scan(v, rpm, capacity, slip_speed, locked, levels):
+    """The summary's scans of the columns: ``(max v, max rpm, max |slip speed| of the
+    slipping belt where it is clamped (0 if never clamped), [the first sample with v >= each
+    of the increasing levels, -1 none])`` (NaN propagates to the maxima, as numpy's). The
+    compiled path has a kernel of the same values
+    (:func:`cvtlab.solvers.compiled_summary.column_scan`)."""
+    v_max = float(v.max())
+    firsts = []
+    for level in levels:
+        i = int(np.argmax(v >= level)) if v_max >= level or v_max != v_max else 0
+        firsts.append(i if v[i] >= level else -1)
+    clamped = capacity > 0
+    slip = np.abs(slip_speed) * (locked == 0)
+    return (v_max, float(rpm.max()), float(slip[clamped].max()) if clamped.any() else 0.0,
+            firsts)
+
+
 def _summary(model, segments, transitions, result, last_event):
     columns = result.columns
     time = columns["time_s"]
@@ -219,18 +236,18 @@ def _summary(model, segments, transitions, result, last_event):
     scale = model.rw_over_G
     starts = [seg.t0 for seg in segments]
     crossing = getattr(model, "dense_crossing", None)
-    v_max = float(v.max())
-    for mark in SPEED_MARKS + EXTRA_SPEED_MARKS:
-        # v.max() >= mark: the only runs where a first sample at or above mark exists
-        reached = (_first_crossing(segments, time, v, mark, W_S, scale, starts, crossing)
-                   if v_max >= mark else None)
+    v_max, rpm_max, max_slip, firsts = (getattr(model, "column_scan", None) or column_scan)(
+        v, rpm, columns["primary_capacity_nm"], columns["slip_speed_mps"],
+        columns["belt_locked"], _SPEED_LEVELS)
+    for mark, i in zip(SPEED_MARKS + EXTRA_SPEED_MARKS, firsts, strict=True):
+        reached = _first_crossing(segments, time, i, mark, W_S, scale, starts, crossing)
         if mark in SPEED_MARKS or reached is not None:
             summary[f"time_to_{mark:g}_mps_s"] = reached
     # the distances at the time marks and the final states: the grid's own values where the
     # mark is a grid time (the columns are the dense output there), else a look-up of the
     # dense output (the same interpolation)
     marks = [mark for mark in TIME_MARKS if mark <= t_final + 1e-12]
-    index = np.minimum(np.searchsorted(time, marks), time.size - 1).tolist()
+    index = [min(i, time.size - 1) for i in time.searchsorted(marks).tolist()]
     distance = columns["distance_m"]
     off_grid = [mark for mark, i in zip(marks, index, strict=True) if time[i] != mark]
     found = dense_states(segments, np.array(off_grid))[0] if off_grid else None
@@ -289,9 +306,7 @@ def _summary(model, segments, transitions, result, last_event):
              if p.sheave == LOW and m.sheave == FREE), None)
         summary["shift_end_time_s"] = next((t for t, _, m in transitions if m.sheave == HIGH),
                                            None)
-    clamped = columns["primary_capacity_nm"] > 0
-    slip = np.abs(columns["slip_speed_mps"]) * (columns["belt_locked"] == 0)
-    summary["max_slip_speed_mps"] = float(slip[clamped].max()) if clamped.any() else 0.0
+    summary["max_slip_speed_mps"] = max_slip
     y0 = segments[0].sol(0.0)
     ke0 = model.kinetic_energy(*_initial_speeds(model, segments), y0[TRAVEL],
                                float(y0[VEHICLE_SPEED]) if model.tyre is not None else None)
@@ -317,7 +332,7 @@ def _summary(model, segments, transitions, result, last_event):
     summary["final_distance_m"] = float(distance[-1])
     summary["final_engine_speed_rpm"] = float(rpm[-1])
     summary["final_cvt_ratio"] = float(columns["cvt_ratio"][-1])
-    summary["max_engine_speed_rpm"] = float(rpm.max())
+    summary["max_engine_speed_rpm"] = rpm_max
     summary["final_time_s"] = t_final
     return summary
 
@@ -346,10 +361,12 @@ def step_summaries(model, result, last_event) -> dict:
     records = []
     for k, (start, step) in enumerate(zip(model.schedule, steps, strict=True)):
         end = model.schedule[k + 1] if k + 1 < len(steps) else float(t[-1])
-        inside = (t >= start) & (t <= end + 1e-12)
-        if not inside.any():
+        # the step's samples, start <= t <= end + 1e-12: one run of the increasing grid
+        i0 = int(t.searchsorted(start, "left"))
+        i1 = int(t.searchsorted(end + 1e-12, "right")) - 1
+        if i1 < i0:
             break
-        i0, i1 = np.flatnonzero(inside)[[0, -1]]
+        inside = slice(i0, i1 + 1)
         records.append({"label": step.label or f"step {k + 1}", "start_s": float(start),
                         "end_s": float(t[i1]), "vehicle_speed_start_mps": float(v[i0]),
                         "vehicle_speed_end_mps": float(v[i1]),
@@ -357,7 +374,8 @@ def step_summaries(model, result, last_event) -> dict:
                         "engine_speed_end_rpm": float(rpm[i1]),
                         "cvt_ratio_start": float(ratio[i0]), "cvt_ratio_end": float(ratio[i1])})
         if step.hold_speed is not None:
-            tail = inside & (t >= start + 0.75 * (end - start))
+            tail = slice(max(i0, int(t.searchsorted(start + 0.75 * (end - start), "left"))),
+                         i1 + 1)
             error = float(np.mean(np.abs(v[tail] - step.hold_speed)))
             out.update(cruise_speed_mps=step.hold_speed, cruise_speed_error_mps=error,
                        target_reached=error <= CRUISE_TOLERANCE * step.hold_speed,
