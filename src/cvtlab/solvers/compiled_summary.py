@@ -144,12 +144,97 @@ def _percentile_sorted(x, n, q):
 
 
 @njit(cache=True)
+def _window_median(x, i, h, window):
+    """The median of ``x[i - h .. i + h]`` (finite): ``x[i]`` if the window is monotone,
+    else by an insertion sort into ``window``."""
+    rising = falling = True
+    for j in range(i - h, i + h):
+        rising &= x[j + 1] >= x[j]
+        falling &= x[j + 1] <= x[j]
+    if rising or falling:
+        return x[i]
+    for j in range(2 * h + 1):
+        value = x[i - h + j]
+        m = j
+        while m > 0 and window[m - 1] > value:
+            window[m] = window[m - 1]
+            m -= 1
+        window[m] = value
+    return window[h]
+
+
+@njit(cache=True)
 def smooth(x, half):
     """:func:`cvtlab.metrics.moving_median` (the values of
     :func:`cvtlab.solvers.compiled_output.moving_median`): the centred moving median over
     ``2 half + 1`` samples, shrinking symmetrically at the ends and next to a non-finite
-    sample (which stays). A window that is monotone (as a simulated trace's mostly are)
-    is its own sorted order, its median its middle sample; any other window is sorted."""
+    sample (which stays).
+
+    A monotone window is its own sorted order, its median its middle sample: a window is
+    not monotone only if it holds both a rising and a falling step, hence both steps of
+    one turn of the trace (a rising step ``a`` and the next falling one ``b``, or the
+    reverse, with level steps between). Of a finite trace only the windows about its turns
+    are sorted (those of a turn are consecutive: each from the last by one insertion),
+    found in one scan of the steps; with a non-finite sample, :func:`_smooth_general`."""
+    n = x.size
+    out = x.copy()
+    if half < 1 or n < 3:
+        return out
+    finite = True
+    for i in range(n):
+        finite &= math.isfinite(x[i])
+    if not finite or n < 2 * half + 1:
+        return _smooth_general(x, half)
+    window = np.empty(2 * half + 1)
+    for i in range(1, half):  # the shrunken windows at the ends
+        out[i] = _window_median(x, i, i, window)
+        out[n - 1 - i] = _window_median(x, n - 1 - i, i, window)
+    size = 2 * half + 1
+    done = half - 1  # the interior samples (half <= i <= n - 1 - half) are done up to here
+    last, sign = -1, 0  # the last non-level step and its sign
+    for j in range(n - 1):
+        if x[j + 1] > x[j]:
+            turn = sign < 0
+            step = 1
+        elif x[j + 1] < x[j]:
+            turn = sign > 0
+            step = -1
+        else:
+            continue
+        if turn:  # the windows holding the steps last and j: i - half <= last, j < i + half
+            first, stop = max(j - half + 1, done + 1), min(last + half, n - 1 - half)
+            for i in range(first, stop + 1):
+                if i == done + 1 and done >= half:
+                    # the window slides by one: drop x[i - half - 1], insert x[i + half]
+                    old, new = x[i - half - 1], x[i + half]
+                    m = 0
+                    while window[m] != old:
+                        m += 1
+                    while m + 1 < size and window[m + 1] < new:
+                        window[m] = window[m + 1]
+                        m += 1
+                    while m > 0 and window[m - 1] > new:
+                        window[m] = window[m - 1]
+                        m -= 1
+                    window[m] = new
+                else:
+                    for k in range(size):  # insertion sort of x[i - half .. i + half]
+                        value = x[i - half + k]
+                        m = k
+                        while m > 0 and window[m - 1] > value:
+                            window[m] = window[m - 1]
+                            m -= 1
+                        window[m] = value
+                out[i] = window[half]
+                done = i
+        last, sign = j, step
+    return out
+
+
+@njit(cache=True)
+def _smooth_general(x, half):
+    """:func:`smooth` of any trace (non-finite samples too): each window checked for
+    monotony (its median then its middle sample), any other sorted."""
     n = x.size
     out = x.copy()
     if half < 1 or n < 3:
@@ -272,7 +357,7 @@ def _interp_finite(when, t, x):
     return value
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN (and left out), no raise
 def launch_metrics(time, engine_rpm, wheel_rpm, smooth_s, move_threshold, ratio_floor,
                    reduction, band_low, band_high, governed):
     """The launch and held-shift metrics of :func:`cvtlab.metrics.run_metrics` with a
@@ -321,14 +406,13 @@ def launch_metrics(time, engine_rpm, wheel_rpm, smooth_s, move_threshold, ratio_
     on_governor = np.empty(n)
     n_held = n_inside = n_governor = 0
     for i in range(n):
-        w = wheel[i]
-        if not (math.isfinite(w) and w > move_threshold and w >= ratio_floor):
-            continue
-        ratio = engine[i] / (w * reduction)
-        if not (math.isfinite(ratio) and ratio > 0.0):
-            continue
-        e = engine[i]
-        if not (ratio > band_low and ratio < band_high and math.isfinite(e)):
+        # the CVT ratio where the wheels move (and above the ratio floor), finite and > 0,
+        # strictly inside the band, with a finite engine speed (one test, no branches)
+        w, e = wheel[i], engine[i]
+        ratio = e / (w * reduction)
+        if not ((w > move_threshold) & (w >= ratio_floor) & math.isfinite(w)
+                & math.isfinite(ratio) & (ratio > 0.0) & (ratio > band_low)
+                & (ratio < band_high) & math.isfinite(e)):
             continue
         if e >= governed:
             on_governor[n_governor] = dt[i]
