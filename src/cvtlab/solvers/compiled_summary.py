@@ -492,37 +492,28 @@ def crossing_root(ends, t_olds, hs, y_olds, Qs, component, scale, level, lo, hi,
 
 
 @njit(cache=True)
-def _nan_max(x):
-    """``np.max(x)``: NaN if any sample is."""
-    top = -math.inf
-    nan = False
-    for i in range(x.size):
-        top = max(top, x[i])
-        nan |= x[i] != x[i]
-    return math.nan if nan else top
-
-
-@njit(cache=True)
 def column_scan(v, rpm, capacity, slip_speed, locked, levels):
-    """:func:`cvtlab.solvers.simulate_output.column_scan`: ``(max v, max rpm, max |slip
-    speed| x (not locked) where the capacity is > 0 (0: never), the first sample with
-    ``v >= level`` of each of the increasing levels (-1: none))``; NaN propagates to the
-    maxima."""
+    """:func:`cvtlab.solvers.simulate_output.column_scan` in one pass: ``(max v, max rpm,
+    max |slip speed| x (not locked) where the capacity is > 0 (0: never), the first sample
+    with ``v >= level`` of each of the increasing levels (-1: none))``; NaN propagates to
+    the maxima (each a maximum of exact values: the order of the comparisons is free)."""
     firsts = np.full(levels.size, -1, np.int64)
     k = 0
+    v_max = rpm_max = slip_max = -math.inf
+    v_nan = rpm_nan = slip_nan = clamped = False
     for i in range(v.size):
-        while k < levels.size and v[i] >= levels[k]:
+        x, r = v[i], rpm[i]
+        while k < levels.size and x >= levels[k]:
             firsts[k] = i
             k += 1
-        if k == levels.size:
-            break
-    slip_max = -math.inf
-    nan = clamped = False
-    for i in range(v.size):
-        if capacity[i] > 0:
-            clamped = True
-            slip = abs(slip_speed[i]) * (1.0 if locked[i] == 0 else 0.0)
-            slip_max = max(slip_max, slip)
-            nan |= slip != slip
-    slip_max = (math.nan if nan else slip_max) if clamped else 0.0
-    return _nan_max(v), _nan_max(rpm), slip_max, firsts
+        v_max = x if x > v_max else v_max
+        rpm_max = r if r > rpm_max else rpm_max
+        v_nan |= x != x
+        rpm_nan |= r != r
+        on = capacity[i] > 0
+        slip = abs(slip_speed[i]) * (1.0 if locked[i] == 0 else 0.0)
+        slip_max = slip if on & (slip > slip_max) else slip_max
+        slip_nan |= on & (slip != slip)
+        clamped |= on
+    return (math.nan if v_nan else v_max, math.nan if rpm_nan else rpm_max,
+            (math.nan if slip_nan else slip_max) if clamped else 0.0, firsts)

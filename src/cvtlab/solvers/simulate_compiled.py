@@ -228,34 +228,14 @@ class CompiledModel(SimulationModel):
                               f"{mode}: {exc}") from exc
         return dy, Aux(*aux.tolist())
 
-    def launch_metrics(self, *arguments):
-        """:func:`cvtlab.metrics.launch_metrics`' kernel (the summary's launch and held-shift
-        metrics), compiled: :func:`cvtlab.solvers.compiled_summary.launch_metrics`."""
+    def summary_kernels(self):
+        """The compiled twins of the summary's scans and searches
+        (:mod:`cvtlab.solvers.compiled_summary`: :func:`cvtlab.metrics.launch_metrics`'
+        kernel, the column scan, the root search on a segment's dense output), the same
+        values as the reference's."""
         from cvtlab.solvers import compiled_summary
 
-        return compiled_summary.launch_metrics(*arguments)
-
-    def dense_crossing(self, sol, component, scale, level, lo, hi, xtol):
-        """The first time in ``[lo, hi]`` that ``sol``'s ``component`` x ``scale`` reaches
-        ``level`` (the summary's root search, :func:`cvtlab.solvers.compiled_summary.
-        crossing_root`); NaN where the kernel has no answer (not a compiled segment's
-        dense output, no convergence)."""
-        if not isinstance(sol, StepsDense):
-            return float("nan")
-        from cvtlab.solvers import compiled_summary
-
-        return compiled_summary.crossing_root(sol.ends, sol.t_olds, sol.hs, sol.y_olds,
-                                              sol.Qs, component, float(scale), float(level),
-                                              float(lo), float(hi), float(xtol))
-
-    def column_scan(self, v, rpm, capacity, slip_speed, locked, levels):
-        """:func:`cvtlab.solvers.simulate_output.column_scan` (the summary's maxima and
-        first crossings of the columns), compiled: the same values."""
-        from cvtlab.solvers import compiled_summary
-
-        v_max, rpm_max, slip_max, firsts = compiled_summary.column_scan(
-            v, rpm, capacity, slip_speed, locked, levels)
-        return v_max, rpm_max, slip_max, firsts.tolist()
+        return compiled_summary
 
 
 class StepsDense:

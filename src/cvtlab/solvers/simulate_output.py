@@ -179,22 +179,25 @@ def assemble(model, segments, transitions, output_step, last_event, columns=None
 
 
 def _first_crossing(segments, times, i, level, component, scale=1.0, starts=None,
-                    crossing=None):
+                    kernels=None):
     """First time the dense ``component`` (x ``scale``) reaches ``level``, or None (``i``:
     the first grid sample at or above it, -1 none): by Brent's method on the dense output
-    between the grid samples that bracket it (``crossing(sol, component, scale, level, lo,
-    hi, xtol)``, the compiled path's kernel, where the bracket lies in one segment and it
-    has an answer; ``starts``: the segments' start times)."""
+    between the grid samples that bracket it (with ``kernels``, the compiled path's
+    :func:`~cvtlab.solvers.compiled_summary.crossing_root` where the bracket lies in one
+    compiled segment and it has an answer; ``starts``: the segments' start times)."""
     if i < 0:
         return None
     if i == 0:
         return float(times[0])
     lo, hi = float(times[i - 1]), float(times[i])
     starts = [seg.t0 for seg in segments] if starts is None else starts
-    if crossing is not None:
+    if kernels is not None:
         k = max(bisect.bisect_right(starts, lo) - 1, 0)
-        if k == max(bisect.bisect_right(starts, hi) - 1, 0):
-            found = crossing(segments[k].sol, component, scale, level, lo, hi, 1e-9)
+        sol = segments[k].sol
+        if (k == max(bisect.bisect_right(starts, hi) - 1, 0)
+                and getattr(sol, "Qs", None) is not None):
+            found = kernels.crossing_root(sol.ends, sol.t_olds, sol.hs, sol.y_olds, sol.Qs,
+                                          component, scale, level, lo, hi, 1e-9)
             if found == found:
                 return found
 
@@ -235,12 +238,17 @@ def _summary(model, segments, transitions, result, last_event):
     summary = {}
     scale = model.rw_over_G
     starts = [seg.t0 for seg in segments]
-    crossing = getattr(model, "dense_crossing", None)
-    v_max, rpm_max, max_slip, firsts = (getattr(model, "column_scan", None) or column_scan)(
+    # the compiled path's kernels of the same values (None: the reference's numpy)
+    kernels = getattr(model, "summary_kernels", None)
+    kernels = kernels() if kernels is not None else None
+    scan = (column_scan if kernels is None else kernels.column_scan)(
         v, rpm, columns["primary_capacity_nm"], columns["slip_speed_mps"],
         columns["belt_locked"], _SPEED_LEVELS)
+    v_max, rpm_max, max_slip = scan[:3]
+    firsts = scan[3] if kernels is None else scan[3].tolist()
     for mark, i in zip(SPEED_MARKS + EXTRA_SPEED_MARKS, firsts, strict=True):
-        reached = _first_crossing(segments, time, i, mark, W_S, scale, starts, crossing)
+        reached = (_first_crossing(segments, time, i, mark, W_S, scale, starts, kernels)
+                   if i >= 0 else None)
         if mark in SPEED_MARKS or reached is not None:
             summary[f"time_to_{mark:g}_mps_s"] = reached
     # the distances at the time marks and the final states: the grid's own values where the
@@ -270,7 +278,7 @@ def _summary(model, segments, transitions, result, last_event):
     metrics = launch_metrics(result, reduction=model.reduction, ratio_range=(
         built.low_ratio, built.high_ratio), governed_speed_rpm=built.engine.governed_speed / RPM,
         smoother=getattr(model, "moving_median", None),
-        kernel=getattr(model, "launch_metrics", None))
+        kernel=None if kernels is None else kernels.launch_metrics)
 
     def finite(key):
         value = metrics[key]
@@ -308,7 +316,7 @@ def _summary(model, segments, transitions, result, last_event):
                                            None)
     summary["max_slip_speed_mps"] = max_slip
     y0 = segments[0].sol(0.0)
-    ke0 = model.kinetic_energy(*_initial_speeds(model, segments), y0[TRAVEL],
+    ke0 = model.kinetic_energy(*_initial_speeds(model, segments, y0), y0[TRAVEL],
                                float(y0[VEHICLE_SPEED]) if model.tyre is not None else None)
     we_f, ws_f = float(rpm[-1] * RPM), float(columns["secondary_speed_rpm"][-1] * RPM)
     ke = model.kinetic_energy(we_f, ws_f, float(travel[-1] / 1e3), float(v[-1]))
@@ -337,8 +345,10 @@ def _summary(model, segments, transitions, result, last_event):
     return summary
 
 
-def _initial_speeds(model, segments):
-    y = segments[0].sol(segments[0].t0)
+def _initial_speeds(model, segments, y0=None):
+    """Engine and secondary speed at the start (``y0``: the states at t = 0, if known)."""
+    t0 = segments[0].t0
+    y = y0 if y0 is not None and t0 == 0.0 else segments[0].sol(t0)
     mode = segments[0].mode
     we = y[W_E] if mode.belt == SLIP else y[W_S] * float(model.model.ratio_at(y[TRAVEL]))
     return float(we), float(y[W_S])
