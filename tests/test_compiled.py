@@ -397,3 +397,107 @@ def test_creep_closure_is_the_scalar_one_bit_for_bit():
         S, theta, mu = rng.uniform(0.0, 5000.0), rng.uniform(1.5, 4.0), rng.uniform(0.2, 1.5)
         D = float(rng.choice([0.0, rng.uniform(0.0, 4000.0), mu * S * 1.5]))
         assert creep_solve(S, D, theta, mu) == _creep_solve(S, D, theta, mu)
+
+
+def _same(a, b):
+    """Summary values alike: floats to 1e-9 relative (NaN with NaN), the rest equal."""
+    if isinstance(a, float) and isinstance(b, float):
+        return (np.isnan(a) and np.isnan(b)) or a == pytest.approx(b, rel=1e-9, abs=1e-12)
+    if isinstance(a, list | tuple):
+        return type(a) is type(b) and len(a) == len(b) and all(map(_same, a, b))
+    if isinstance(a, dict):
+        return isinstance(b, dict) and list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    return type(a) is type(b) and a == b
+
+
+#: the summary on both paths: the three examples, peer-reference-b with RK45 and shorter
+SUMMARY_CASES = [("baja-gx9-ch440", "launch", dict(duration="30 s"), None),
+                 ("baja-gx9-ch440", "drag", dict(distance="150 ft"), None),
+                 ("baja-gx9-ch440", "cruise", dict(speed="8 m/s", duration="10 s"), None),
+                 ("thesis-arctic-cat-2004", "launch", dict(duration="30 s"), None),
+                 ("thesis-arctic-cat-2004", "load_step",
+                  dict(step_time="4 s", duration="8 s"), None),
+                 ("peer-reference-b", "launch", dict(duration="3 s"), "RK45")]
+
+
+@needs_numba
+@pytest.mark.parametrize("example, name, arguments, method", SUMMARY_CASES)
+def test_compiled_summary_is_the_reference_summary_key_by_key(example, name, arguments,
+                                                               method):
+    """The compiled path's summary (its kernels: the launch metrics, the column scan, the
+    root search of the speed marks) has the reference path's keys, in its order, and its
+    values (to 1e-9; they agree to rounding)."""
+    reference, compiled = _runs(cvtlab.example(example), name, arguments, method=method)
+    ref, com = dict(reference.summary), dict(compiled.summary)
+    ref.pop("wall_time_s", None)
+    com.pop("wall_time_s", None)
+    assert list(com) == list(ref)
+    for key, value in ref.items():
+        assert _same(com[key], value), (key, com[key], value)
+
+
+@needs_numba
+def test_compiled_launch_metrics_are_run_metrics_bit_for_bit():
+    """:func:`cvtlab.metrics.launch_metrics` with the kernel gives :func:`run_metrics`' own
+    values (NaN holes, negative times, a governed speed, unreached thresholds, no
+    smoothing), bit for bit; its pieces are numpy's (pairwise sum, moving median)."""
+    from cvtlab.metrics import LAUNCH_KEYS, launch_metrics, moving_median, run_metrics
+
+    kernels = simulate_compiled.CompiledModel.summary_kernels(None)
+    rng = np.random.default_rng(5)
+    for n in (*range(1, 300), 1000, 3001, 20000):
+        x = rng.normal(size=n) * 10.0 ** rng.uniform(-3, 3, size=n)
+        assert kernels.pairwise_sum(x, 0, n) == np.sum(x)
+    for _ in range(300):
+        n = int(rng.integers(1, 300))
+        x = [np.round(rng.normal(size=n), 1), np.cumsum(rng.normal(size=n)),
+             np.sin(np.linspace(0.0, rng.uniform(1, 60), n))][int(rng.integers(0, 3))]
+        if rng.random() < 0.3:
+            x[rng.random(n) < 0.05] = np.nan
+        half = int(rng.integers(0, 12))
+        np.testing.assert_array_equal(kernels.smooth(x, half), moving_median(x, half))
+    run = cvtlab.simulate(cvtlab.example("baja-gx9-ch440"), "launch", duration="8 s",
+                          solver_options=SolverOptions(compiled="compiled"))
+    columns = {name: np.asarray(run[name], float)
+               for name in ("time_s", "engine_speed_rpm", "wheel_speed_rpm")}
+    holed = {name: values.copy() for name, values in columns.items()}
+    for name in ("engine_speed_rpm", "wheel_speed_rpm"):
+        holed[name][rng.random(holed[name].size) < 0.03] = np.nan
+    shifted = dict(columns, time_s=columns["time_s"] - 0.5)
+    options = [dict(reduction=8.32, ratio_range=(3.9, 0.9), governed_speed_rpm=3600),
+               dict(reduction=8.32, shift_band=(1.2, 2.5)),
+               dict(reduction=7.0, ratio_range=(3.9, 0.9), governed_speed_rpm=2000,
+                    smooth_s=0),
+               dict(reduction=8.32, ratio_range=(3.9, 0.9), move_threshold_rpm=1e6)]
+    for trace in (columns, holed, shifted):
+        for option in options:
+            expected = run_metrics(trace, **option)
+            found = launch_metrics(trace, kernel=kernels.launch_metrics, **option)
+            assert list(found) == list(LAUNCH_KEYS)
+            for key in LAUNCH_KEYS:
+                assert _same(found[key], expected[key]) and (
+                    found[key] == expected[key] or np.isnan(expected[key])), key
+
+
+@needs_numba
+def test_compiled_column_scan_is_the_reference_one():
+    """The summary's column scan (maxima, first samples at the speed marks, the largest
+    slip speed where clamped), kernel against numpy: never clamped, locked, NaN, unreached
+    marks."""
+    from cvtlab.solvers.simulate_output import _SPEED_LEVELS, column_scan
+
+    kernels = simulate_compiled.CompiledModel.summary_kernels(None)
+    rng = np.random.default_rng(2)
+    for _ in range(300):
+        n = int(rng.integers(1, 200))
+        v = np.cumsum(rng.uniform(-0.5, 1.0, n)) * rng.uniform(0.1, 1.0)
+        rpm, slip = rng.uniform(1000, 4000, n), rng.normal(size=n)
+        capacity = rng.choice([-1.0, 0.0, 5.0], n)
+        locked = rng.integers(0, 2, n)
+        for x in (v, rpm, slip):
+            if rng.random() < 0.1:
+                x[int(rng.integers(0, n))] = np.nan
+        expected = column_scan(v, rpm, capacity, slip, locked, _SPEED_LEVELS)
+        found = kernels.column_scan(v, rpm, capacity, slip, locked, _SPEED_LEVELS)
+        np.testing.assert_array_equal(found[:3], expected[:3])
+        assert found[3].tolist() == expected[3]
