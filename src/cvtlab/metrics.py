@@ -98,11 +98,14 @@ def ratio_bins(engine, ratio, edges=RATIO_BIN_EDGES) -> dict[str, float]:
         raise SetupError("expected decreasing ratio bin edges", key="ratio_bin_edges",
                          value=tuple(edges))
     ok = np.isfinite(engine) & np.isfinite(ratio)
+    # the counted samples at or below each edge: a bin's are those below its high edge
+    # and not below its low one (the edges decrease, so the second is part of the first)
+    below = [ok & (ratio <= edge) for edge in edges]
     out = {}
-    for key, high, low in zip(ratio_bin_keys(edges), edges[:-1], edges[1:], strict=True):
-        inside = ok & (ratio <= high) & (ratio > low)
-        out[key] = (finite_median(engine[inside]) if inside.sum() >= RATIO_BIN_MIN_SAMPLES
-                    else math.nan)
+    for k, key in enumerate(ratio_bin_keys(edges)):
+        inside = below[k] ^ below[k + 1]
+        out[key] = (finite_median(engine[inside])
+                    if np.count_nonzero(inside) >= RATIO_BIN_MIN_SAMPLES else math.nan)
     return out
 
 
@@ -169,21 +172,27 @@ def moving_median(values, half: int):
 
 def _crossing(t, x, level: float) -> float:
     """First time ``x`` reaches ``level``, interpolated from the last finite sample below."""
-    hits = np.flatnonzero(x >= level)
-    if not hits.size:
+    above = x >= level
+    i = int(np.argmax(above))
+    if not above[i]:
         return math.nan
-    i = hits[0]
-    below = np.flatnonzero(np.isfinite(x[:i]))
-    if not below.size:
-        return float(t[i])
-    j = below[-1]
+    j = i - 1  # the last finite sample before i (most often the one before)
+    if i == 0 or not math.isfinite(x[j]):
+        below = np.flatnonzero(np.isfinite(x[:i]))
+        if not below.size:
+            return float(t[i])
+        j = int(below[-1])
     return float(t[j] + (level - x[j]) / (x[i] - x[j]) * (t[i] - t[j]))
 
 
 def _at(t, x, when: float) -> float:
     """``x`` at time ``when``, linear between finite samples (NaN if none)."""
+    if not math.isfinite(when):
+        return math.nan
     ok = np.isfinite(x)
-    return float(np.interp(when, t[ok], x[ok])) if ok.any() and math.isfinite(when) else math.nan
+    if ok.all():
+        return float(np.interp(when, t, x))
+    return float(np.interp(when, t[ok], x[ok])) if ok.any() else math.nan
 
 
 def _positive(value, key: str) -> float:
@@ -255,11 +264,110 @@ def launch_metrics(run, *, reduction=None, shift_band=None, ratio_range=None,
                     "held_shift_speed_rpm": held, "held_shift_spread_rpm": spread,
                     "held_shift_band": (band_low, band_high), "held_shift_band_source": source,
                     "held_shift_duration_s": duration, "held_shift_on_governor_s": on_governor}
-    found = run_metrics(run, reduction=reduction, shift_band=shift_band,
-                        ratio_range=ratio_range, governed_speed_rpm=governed_speed_rpm,
-                        move_threshold_rpm=move_threshold_rpm, ratio_floor_rpm=ratio_floor_rpm,
-                        smooth_s=smooth_s, smoother=smoother)
-    return {key: found[key] for key in LAUNCH_KEYS}
+    return _launch(run, reduction=reduction, shift_band=shift_band, ratio_range=ratio_range,
+                   governed_speed_rpm=governed_speed_rpm, move_threshold_rpm=move_threshold_rpm,
+                   ratio_floor_rpm=ratio_floor_rpm, smooth_s=smooth_s, smoother=smoother,
+                   plain=False)[0]
+
+
+def _held_statistics(held) -> tuple[float, float]:
+    """The median and the 90th less the 10th percentile of the finite ``held`` (non-empty):
+    :func:`finite_median` and ``np.percentile`` (linear, numpy's own arithmetic) from one
+    partition."""
+    n = held.size
+    k = n // 2
+    where = []
+    for q in (0.9, 0.1):  # np.percentile's virtual index (n - 1) q and its neighbour
+        below = math.floor((n - 1) * q)
+        where += [below, min(below + 1, n - 1)]
+    part = np.partition(held, sorted({k - 1 if n % 2 == 0 else k, k, *where}))
+    median = float(part[k]) if n % 2 else float((part[k - 1] + part[k]) / 2.0)
+
+    def percentile(q):
+        v = (n - 1) * q
+        if v >= n - 1:
+            return float(part[n - 1])
+        below = math.floor(v)
+        a, b = float(part[below]), float(part[below + 1])
+        gamma = v - below
+        diff = b - a
+        return b - diff * (1.0 - gamma) if gamma >= 0.5 else a + diff * gamma
+
+    return median, percentile(0.9) - percentile(0.1)
+
+
+def _launch(run, *, reduction, shift_band, ratio_range, governed_speed_rpm,
+            move_threshold_rpm, ratio_floor_rpm, smooth_s, smoother, plain):
+    """The first part of :func:`run_metrics` (its definitions and checks): the launch and
+    held-shift metrics (with ``plain`` the plain band's too), and ``(t, engine, wheel,
+    cvt_ratio, ratio, has_ratio, ratio source, reduction)`` for the rest."""
+    t, engine, wheel = (_column(run, n) for n in ("time_s", "engine_speed_rpm",
+                                                   "wheel_speed_rpm"))
+    secondary = _column(run, "secondary_speed_rpm", required=False)
+    keep = np.isfinite(t) & (t >= 0.0)
+    if not keep.all():
+        t, engine, wheel = t[keep], engine[keep], wheel[keep]
+    steps = np.diff(t)
+    if t.size < 2 or not np.all(steps > 0):
+        raise SetupError("time_s must increase, with at least two samples at t >= 0",
+                         key="time_s")
+    if reduction is not None:
+        reduction = _positive(reduction, "reduction")
+    half = (int(round(smooth_s / (2.0 * finite_median(steps)))) if smooth_s and smooth_s > 0
+            else 0)
+    smoother = smoother or moving_median
+    engine, wheel = smoother(engine, half), smoother(wheel, half)
+
+    out: dict[str, object] = {}
+    t_move = _crossing(t, wheel, move_threshold_rpm)
+    out["launch_speed_rpm"] = _at(t, engine, t_move)
+    out["move_time_s"] = t_move
+
+    wheel_ok, engine_ok = np.isfinite(wheel), np.isfinite(engine)
+    moving = wheel_ok & (wheel > move_threshold_rpm)
+    cvt_ratio = np.full(t.shape, np.nan)
+    if reduction is not None:
+        cvt_ratio[moving] = engine[moving] / (wheel[moving] * reduction)
+        source = "engine / (wheel x reduction)"
+    elif secondary is not None:
+        secondary = smoother(secondary[keep], half)
+        cvt_ratio[moving] = engine[moving] / secondary[moving]
+        source = "engine / secondary"
+    else:
+        source = "none (pass reduction)"
+    cvt_ratio[~np.isfinite(cvt_ratio) | (cvt_ratio <= 0)] = np.nan
+    # the held shift and the ratio extremes count from the ratio floor (a firmer grip)
+    ratio = np.where(wheel_ok & (wheel >= ratio_floor_rpm), cvt_ratio, np.nan)
+    ratio_ok = np.isfinite(ratio)
+    has_ratio = bool(ratio_ok.any())
+
+    band, band_source = _given_band(shift_band, ratio_range) or _band(
+        (float(np.nanmin(ratio)), float(np.nanmax(ratio))) if has_ratio else (math.nan, math.nan),
+        "observed" if has_ratio else "none")
+    counted = ratio_ok & engine_ok
+    in_band = counted & (ratio > band[0]) & (ratio < band[1])
+    dt = np.diff(t, append=t[-1])
+    if governed_speed_rpm is not None:
+        governed = engine >= _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9)
+        inside, on_governor = in_band & ~governed, in_band & governed
+    else:
+        governed, inside, on_governor = None, in_band, None
+    if plain:
+        plain = counted & (ratio > PLAIN_BAND[0]) & (ratio < PLAIN_BAND[1])
+        if governed is not None:
+            plain &= ~governed
+        out["held_shift_1_3_speed_rpm"] = (finite_median(engine[plain]) if plain.any()
+                                           else math.nan)
+    held = engine[inside]
+    median, spread = _held_statistics(held) if held.size else (math.nan, math.nan)
+    out["held_shift_speed_rpm"] = median
+    # the 90th less the 10th percentile
+    out["held_shift_spread_rpm"] = spread
+    out.update(held_shift_band=band, held_shift_band_source=band_source,
+               held_shift_duration_s=float(np.sum(dt[inside])),
+               held_shift_on_governor_s=(float(np.sum(dt[on_governor]))
+                                         if on_governor is not None else 0.0))
+    return out, (t, engine, wheel, cvt_ratio, ratio, has_ratio, source, reduction)
 
 
 def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400),
@@ -326,63 +434,11 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
     >>> round(m["time_to_300_wheel_rpm_s"], 6), round(m["time_to_300_wheel_rpm_from_move_s"], 6)
     (2.0, 1.4)
     """
-    t, engine, wheel = (_column(run, n) for n in ("time_s", "engine_speed_rpm",
-                                                   "wheel_speed_rpm"))
-    secondary = _column(run, "secondary_speed_rpm", required=False)
-    keep = np.isfinite(t) & (t >= 0.0)
-    t, engine, wheel = t[keep], engine[keep], wheel[keep]
-    if t.size < 2 or not np.all(np.diff(t) > 0):
-        raise SetupError("time_s must increase, with at least two samples at t >= 0",
-                         key="time_s")
-    if reduction is not None:
-        reduction = _positive(reduction, "reduction")
-    step = finite_median(np.diff(t))
-    half = int(round(smooth_s / (2.0 * step))) if smooth_s and smooth_s > 0 else 0
-    smoother = smoother or moving_median
-    engine, wheel = smoother(engine, half), smoother(wheel, half)
-
-    out: dict[str, object] = {}
-    t_move = _crossing(t, wheel, move_threshold_rpm)
-    out["launch_speed_rpm"] = _at(t, engine, t_move)
-    out["move_time_s"] = t_move
-
-    moving = np.isfinite(wheel) & (wheel > move_threshold_rpm)
-    cvt_ratio = np.full(t.shape, np.nan)
-    if reduction is not None:
-        cvt_ratio[moving] = engine[moving] / (wheel[moving] * reduction)
-        source = "engine / (wheel x reduction)"
-    elif secondary is not None:
-        secondary = smoother(secondary[keep], half)
-        cvt_ratio[moving] = engine[moving] / secondary[moving]
-        source = "engine / secondary"
-    else:
-        source = "none (pass reduction)"
-    cvt_ratio[~np.isfinite(cvt_ratio) | (cvt_ratio <= 0)] = np.nan
-    # the held shift and the ratio extremes count from the ratio floor (a firmer grip)
-    ratio = np.where(np.isfinite(wheel) & (wheel >= ratio_floor_rpm), cvt_ratio, np.nan)
-    has_ratio = bool(np.isfinite(ratio).any())
-
-    band, band_source = _given_band(shift_band, ratio_range) or _band(
-        (float(np.nanmin(ratio)), float(np.nanmax(ratio))) if has_ratio else (math.nan, math.nan),
-        "observed" if has_ratio else "none")
-    in_band = np.isfinite(ratio) & (ratio > band[0]) & (ratio < band[1]) & np.isfinite(engine)
-    dt = np.diff(t, append=t[-1])
-    governed = np.zeros(t.shape, bool)
-    if governed_speed_rpm is not None:
-        governed = engine >= _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9)
-    inside = in_band & ~governed
-    plain = (np.isfinite(ratio) & (ratio > PLAIN_BAND[0]) & (ratio < PLAIN_BAND[1])
-             & np.isfinite(engine) & ~governed)
-    out["held_shift_1_3_speed_rpm"] = (finite_median(engine[plain]) if plain.any()
-                                       else math.nan)
-    held = engine[inside]
-    out["held_shift_speed_rpm"] = finite_median(held) if held.size else math.nan
-    # the 90th less the 10th percentile (one partition for both: the same values)
-    out["held_shift_spread_rpm"] = (float(np.subtract(*np.percentile(held, (90, 10))))
-                                    if held.size else math.nan)
-    out.update(held_shift_band=band, held_shift_band_source=band_source,
-               held_shift_duration_s=float(np.sum(dt[inside])),
-               held_shift_on_governor_s=float(np.sum(dt[in_band & governed])))
+    out, (t, engine, wheel, cvt_ratio, ratio, has_ratio, source, reduction) = _launch(
+        run, reduction=reduction, shift_band=shift_band, ratio_range=ratio_range,
+        governed_speed_rpm=governed_speed_rpm, move_threshold_rpm=move_threshold_rpm,
+        ratio_floor_rpm=ratio_floor_rpm, smooth_s=smooth_s, smoother=smoother, plain=True)
+    t_move = out["move_time_s"]
 
     reached = {n: _crossing(t, wheel, float(n)) for n in wheel_thresholds_rpm}
     out.update({f"time_to_{n:g}_wheel_rpm_s": v for n, v in reached.items()})
