@@ -162,16 +162,17 @@ def moving_median(values, half: int):
     # rises[i], falls[i]: the rising and the falling steps x[j + 1] - x[j] for j < i
     rises = np.concatenate(([0], np.cumsum(x[1:] > x[:-1])))
     falls = np.concatenate(([0], np.cumsum(x[1:] < x[:-1])))
-    for h in range(1, half + 1):
-        sel = np.flatnonzero(reach == h)
-        # a monotone window (no rising or no falling step) is its own order: its median
-        # is its middle sample, as it stands
-        sel = sel[(rises[sel + h] != rises[sel - h]) & (falls[sel + h] != falls[sel - h])]
-        if sel.size:
-            # a window of 2h + 1 finite samples: its median is its (h + 1)-th smallest,
-            # one of the samples exactly (what np.median returns), by a sort of each row
-            windows = np.lib.stride_tricks.sliding_window_view(x, 2 * h + 1)
-            out[sel] = np.sort(windows[sel - h], axis=1)[:, h]
+    # a monotone window (no rising or no falling step) is its own order: its median is its
+    # middle sample, as it stands; only the others are sorted (reach 0: none)
+    todo = np.flatnonzero((rises[index + reach] != rises[index - reach])
+                          & (falls[index + reach] != falls[index - reach]))
+    reaches = reach[todo]
+    for h in np.unique(reaches).tolist():
+        sel = todo[reaches == h]
+        # a window of 2h + 1 finite samples: its median is its (h + 1)-th smallest, one of
+        # the samples exactly (what np.median returns), by a sort of each row
+        windows = np.lib.stride_tricks.sliding_window_view(x, 2 * h + 1)
+        out[sel] = np.sort(windows[sel - h], axis=1)[:, h]
     return out
 
 
