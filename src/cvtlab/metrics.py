@@ -155,17 +155,30 @@ def moving_median(values, half: int):
         return out
     index = np.arange(x.size)
     finite = np.isfinite(x)
-    bad = np.concatenate(([-1], np.flatnonzero(~finite), [x.size]))
-    pos = np.searchsorted(bad, index)
-    reach = np.minimum(np.minimum(index - bad[pos - 1] - 1, bad[pos] - index - 1), half)
-    reach[~finite] = 0
     # rises[i], falls[i]: the rising and the falling steps x[j + 1] - x[j] for j < i
     rises = np.concatenate(([0], np.cumsum(x[1:] > x[:-1])))
     falls = np.concatenate(([0], np.cumsum(x[1:] < x[:-1])))
-    # a monotone window (no rising or no falling step) is its own order: its median is its
-    # middle sample, as it stands; only the others are sorted (reach 0: none)
-    todo = np.flatnonzero((rises[index + reach] != rises[index - reach])
-                          & (falls[index + reach] != falls[index - reach]))
+    if finite.all() and x.size > 2 * half:
+        # the reach of each window: to the ends only; the full windows i - half ... i + half
+        # (half <= i < size - half) compared by slices, the shrunken ones at the ends apart
+        reach = np.minimum(np.minimum(index, index[::-1]), half)
+        ends = np.concatenate((index[:half], index[x.size - half:]))
+        near = reach[ends]
+        inner = x.size - 2 * half
+        todo = np.concatenate((
+            ends[(rises[ends + near] != rises[ends - near])
+                 & (falls[ends + near] != falls[ends - near])],
+            half + np.flatnonzero((rises[2 * half:] != rises[:inner])
+                                  & (falls[2 * half:] != falls[:inner]))))
+    else:
+        bad = np.concatenate(([-1], np.flatnonzero(~finite), [x.size]))
+        pos = np.searchsorted(bad, index)
+        reach = np.minimum(np.minimum(index - bad[pos - 1] - 1, bad[pos] - index - 1), half)
+        reach[~finite] = 0
+        # a monotone window (no rising or no falling step) is its own order: its median is
+        # its middle sample, as it stands; only the others are sorted (reach 0: none)
+        todo = np.flatnonzero((rises[index + reach] != rises[index - reach])
+                              & (falls[index + reach] != falls[index - reach]))
     reaches = reach[todo]
     for h in np.unique(reaches).tolist():
         sel = todo[reaches == h]
