@@ -269,20 +269,17 @@ def launch_metrics(run, *, reduction=None, shift_band=None, ratio_range=None,
     """
     given = _given_band(shift_band, ratio_range)
     if kernel is not None and reduction is not None and given is not None:
+        t, engine, wheel = (_column(run, n) for n in ("time_s", "engine_speed_rpm",
+                                                       "wheel_speed_rpm"))
         governed = (math.inf if governed_speed_rpm is None else
                     _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9))
-        (band_low, band_high), source = given
-        status, *values = kernel(
-            _column(run, "time_s"), _column(run, "engine_speed_rpm"),
-            _column(run, "wheel_speed_rpm"), float(smooth_s) if smooth_s else 0.0,
-            float(move_threshold_rpm), float(ratio_floor_rpm),
-            _positive(reduction, "reduction"), band_low, band_high, governed)
-        if status == 0:
-            launch, move, held, spread, duration, on_governor = values
-            return {"launch_speed_rpm": launch, "move_time_s": move,
-                    "held_shift_speed_rpm": held, "held_shift_spread_rpm": spread,
-                    "held_shift_band": (band_low, band_high), "held_shift_band_source": source,
-                    "held_shift_duration_s": duration, "held_shift_on_governor_s": on_governor}
+        band, source = given
+        found = kernel(t, engine, wheel, float(smooth_s) if smooth_s else 0.0,
+                       float(move_threshold_rpm), float(ratio_floor_rpm),
+                       _positive(reduction, "reduction"), band[0], band[1], governed)
+        if found[0] == 0:
+            return dict(zip(LAUNCH_KEYS, (*found[1:5], band, source, *found[5:]),
+                            strict=True))
     return _launch(run, reduction=reduction, shift_band=shift_band, ratio_range=ratio_range,
                    governed_speed_rpm=governed_speed_rpm, move_threshold_rpm=move_threshold_rpm,
                    ratio_floor_rpm=ratio_floor_rpm, smooth_s=smooth_s, smoother=smoother,

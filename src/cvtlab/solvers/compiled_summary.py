@@ -13,6 +13,9 @@ hence the same numbers bit for bit (``tests/test_compiled.py``):
 * :func:`crossing_root`: :func:`cvtlab.numerics.brent` on one component of a segment's
   dense output (:func:`cvtlab.solvers.compiled_integrate.dense_at`), the root search of
   ``_first_crossing`` in one call instead of ~10 Python-level dense evaluations.
+* :func:`column_scan`: the maxima and the speed marks' first samples of the columns, one
+  pass; :func:`engine_speed`: the engagement speed (dense output and right-hand side in one
+  call).
 
 Only :class:`cvtlab.solvers.simulate_compiled.CompiledModel` imports this module (it
 imports numba), when the compiled path's summary first runs.
@@ -26,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from cvtlab.solvers.compiled_integrate import dense_at, step_of
+from cvtlab.solvers.compiled_rhs import A_WE, N_AUX, evaluate
 
 #: :func:`launch_metrics`' status: the metrics are there; the time column does not increase
 #: (or has fewer than two samples at t >= 0: the reference raises its error)
@@ -517,3 +521,16 @@ def column_scan(v, rpm, capacity, slip_speed, locked, levels):
         clamped |= on
     return (math.nan if v_nan else v_max, math.nan if rpm_nan else rpm_max,
             (math.nan if slip_nan else slip_max) if clamped else 0.0, firsts)
+
+
+@njit(cache=True)
+def engine_speed(ends, t_olds, hs, y_olds, Qs, t, mode, data):
+    """The engine speed (rad/s) at ``t`` of a segment in ``mode``: the right-hand side's
+    (:func:`cvtlab.solvers.compiled_rhs.evaluate`, as ``CompiledModel.evaluate``) at the
+    states of its dense output there."""
+    y = np.empty(y_olds.shape[1])
+    j = step_of(ends, ends.size, t)
+    dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
+    dy, aux = np.empty(y.size), np.empty(N_AUX)
+    evaluate(t, y, mode, data, dy, aux)
+    return aux[A_WE]

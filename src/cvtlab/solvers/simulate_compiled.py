@@ -233,9 +233,12 @@ class CompiledModel(SimulationModel):
         (:mod:`cvtlab.solvers.compiled_summary`: :func:`cvtlab.metrics.launch_metrics`'
         kernel, the column scan, the root search on a segment's dense output), the same
         values as the reference's."""
-        from cvtlab.solvers import compiled_summary
+        found = _KERNELS.get("summary")
+        if found is None:
+            from cvtlab.solvers import compiled_summary
 
-        return compiled_summary
+            found = _KERNELS["summary"] = compiled_summary
+        return found
 
 
 class StepsDense:

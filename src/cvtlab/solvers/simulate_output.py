@@ -294,9 +294,13 @@ def _summary(model, segments, transitions, result, last_event):
     summary["vehicle_start_time_s"] = start[0] if start else None
     if start:
         k = max(bisect.bisect_right(starts, start[0]) - 1, 0)
-        y = segments[k].sol(start[0]).tolist()
-        summary["engagement_speed_rpm"] = model.evaluate(start[0], y, segments[k].mode)[
-            1].we / RPM
+        sol, mode = segments[k].sol, segments[k].mode
+        if kernels is not None and getattr(sol, "Qs", None) is not None:
+            we = kernels.engine_speed(sol.ends, sol.t_olds, sol.hs, sol.y_olds, sol.Qs,
+                                      float(start[0]), model.mode_vector(mode), model.data)
+        else:
+            we = model.evaluate(start[0], sol(start[0]).tolist(), mode)[1].we
+        summary["engagement_speed_rpm"] = we / RPM
     else:
         summary["engagement_speed_rpm"] = None
     summary["lock_up_time_s"] = next((t for t, _, m in transitions if m.belt != SLIP), None)
@@ -318,28 +322,28 @@ def _summary(model, segments, transitions, result, last_event):
     y0 = segments[0].sol(0.0)
     ke0 = model.kinetic_energy(*_initial_speeds(model, segments, y0), y0[TRAVEL],
                                float(y0[VEHICLE_SPEED]) if model.tyre is not None else None)
-    we_f, ws_f = float(rpm[-1] * RPM), float(columns["secondary_speed_rpm"][-1] * RPM)
-    ke = model.kinetic_energy(we_f, ws_f, float(travel[-1] / 1e3), float(v[-1]))
+    we_f, ws_f = rpm.item(-1) * RPM, columns["secondary_speed_rpm"].item(-1) * RPM
+    ke = model.kinetic_energy(we_f, ws_f, travel.item(-1) / 1e3, v.item(-1))
     # the final states: the grid's last column (t_final is its last time; the energy
     # columns are the states on the grid)
-    engine = float(columns["engine_work_j"][-1])
-    parts = {"slip_energy_j": float(columns["slip_loss_j"][-1]),
+    engine = columns["engine_work_j"].item(-1)
+    parts = {"slip_energy_j": columns["slip_loss_j"].item(-1),
              "engine_work_j": engine, "kinetic_energy_j": ke - ke0,
-             "road_work_j": float(columns["road_work_j"][-1]),
-             "driveline_loss_j": float(columns["driveline_loss_j"][-1]),
-             "shift_work_j": float(columns["shift_work_j"][-1])}
+             "road_work_j": columns["road_work_j"].item(-1),
+             "driveline_loss_j": columns["driveline_loss_j"].item(-1),
+             "shift_work_j": columns["shift_work_j"].item(-1)}
     if model.tyre is not None:
-        parts["tire_slip_energy_j"] = float(columns["tire_slip_loss_j"][-1])
+        parts["tire_slip_energy_j"] = columns["tire_slip_loss_j"].item(-1)
     summary.update(parts)
     misfit = engine - parts["kinetic_energy_j"] - parts["road_work_j"] - parts[
         "slip_energy_j"] - parts["driveline_loss_j"] - parts["shift_work_j"] - parts.get(
         "tire_slip_energy_j", 0.0)
     summary["energy_balance_residual"] = abs(misfit) / engine if engine > 0 else None
     summary["max_vehicle_speed_mps"] = v_max
-    summary["final_vehicle_speed_mps"] = float(v[-1])
-    summary["final_distance_m"] = float(distance[-1])
-    summary["final_engine_speed_rpm"] = float(rpm[-1])
-    summary["final_cvt_ratio"] = float(columns["cvt_ratio"][-1])
+    summary["final_vehicle_speed_mps"] = v.item(-1)
+    summary["final_distance_m"] = distance.item(-1)
+    summary["final_engine_speed_rpm"] = rpm.item(-1)
+    summary["final_cvt_ratio"] = columns["cvt_ratio"].item(-1)
     summary["max_engine_speed_rpm"] = rpm_max
     summary["final_time_s"] = t_final
     return summary
@@ -378,11 +382,11 @@ def step_summaries(model, result, last_event) -> dict:
             break
         inside = slice(i0, i1 + 1)
         records.append({"label": step.label or f"step {k + 1}", "start_s": float(start),
-                        "end_s": float(t[i1]), "vehicle_speed_start_mps": float(v[i0]),
-                        "vehicle_speed_end_mps": float(v[i1]),
+                        "end_s": t.item(i1), "vehicle_speed_start_mps": v.item(i0),
+                        "vehicle_speed_end_mps": v.item(i1),
                         "min_vehicle_speed_mps": float(v[inside].min()),
-                        "engine_speed_end_rpm": float(rpm[i1]),
-                        "cvt_ratio_start": float(ratio[i0]), "cvt_ratio_end": float(ratio[i1])})
+                        "engine_speed_end_rpm": rpm.item(i1),
+                        "cvt_ratio_start": ratio.item(i0), "cvt_ratio_end": ratio.item(i1)})
         if step.hold_speed is not None:
             tail = slice(max(i0, int(t.searchsorted(start + 0.75 * (end - start), "left"))),
                          i1 + 1)
@@ -438,19 +442,21 @@ def _engine_notes(result, model, end):
     """Warnings of a run whose clutch closes below idle, whose vehicle never gets going or
     rolls back, or whose engine the vehicle drives past what the engine reaches on its own
     power (downhill)."""
-    from cvtlab.solvers.shift_curve import engages_below_idle, never_engages
-
     s, built, notes = result.summary, model.built, []
     closing = float(built.cvt.closing_speed())
     if closing < model.idle_speed:
+        from cvtlab.solvers.shift_curve import engages_below_idle
+
         notes.append(engages_below_idle(closing / RPM, model.idle_speed / RPM))
     engine, top = built.engine, s["max_engine_speed_rpm"]
-    slowest = float(np.min(result["vehicle_speed_mps"]))
+    slowest = float(result["vehicle_speed_mps"].min())
     if slowest < -STANDSTILL:
         notes.append(f"the vehicle rolled back, at up to {-slowest:.3g} m/s "
                      f"({-slowest / MPH:.3g} mph): the grade is more than the drive and the "
                      "tyres can hold")
     elif s["max_vehicle_speed_mps"] < STANDSTILL:
+        from cvtlab.solvers.shift_curve import never_engages
+
         why = (never_engages(closing, engine.max_speed, engine.governed_speed)
                if closing >= engine.max_speed and closing / RPM > top else
                f"the engine reached {top:.0f} rpm and the clutch closes at "
