@@ -374,7 +374,7 @@ def launch_metrics(time, engine_rpm, wheel_rpm, smooth_s, move_threshold, ratio_
     nan = math.nan
     n = 0
     for i in range(time.size):
-        n += math.isfinite(time[i]) and time[i] >= 0.0
+        n += math.isfinite(time[i]) & (time[i] >= 0.0)
     if n < 2:
         return BAD_TIME, nan, nan, nan, nan, nan, nan
     if n == time.size:
@@ -386,22 +386,21 @@ def launch_metrics(time, engine_rpm, wheel_rpm, smooth_s, move_threshold, ratio_
             if math.isfinite(time[i]) and time[i] >= 0.0:
                 t[m], engine[m], wheel[m] = time[i], engine_rpm[i], wheel_rpm[i]
                 m += 1
-    dt = np.empty(n)  # np.diff(t, append=t[-1])
     shortest, longest = math.inf, -math.inf
+    increasing = True
     for i in range(n - 1):
         step = t[i + 1] - t[i]
-        if not step > 0.0:
-            return BAD_TIME, nan, nan, nan, nan, nan, nan
-        dt[i] = step
+        increasing &= step > 0.0
         shortest, longest = min(shortest, step), max(longest, step)
-    dt[n - 1] = 0.0
+    if not increasing:
+        return BAD_TIME, nan, nan, nan, nan, nan, nan
     half = 0
     if smooth_s > 0.0:
         # the window of the median step: that of the shortest and of the longest step
         # where they agree (it is monotone in the step), else the median's own
         half = _half_window(smooth_s, shortest)
         if _half_window(smooth_s, longest) != half:
-            half = _half_window(smooth_s, np.median(dt[:n - 1]))
+            half = _half_window(smooth_s, np.median(t[1:] - t[:-1]))
     engine, wheel = smooth(engine, half), smooth(wheel, half)
     t_move = _crossing(t, wheel, move_threshold)
     launch = _interp_finite(t_move, t, engine)
@@ -418,12 +417,13 @@ def launch_metrics(time, engine_rpm, wheel_rpm, smooth_s, move_threshold, ratio_
                 & math.isfinite(ratio) & (ratio > 0.0) & (ratio > band_low)
                 & (ratio < band_high) & math.isfinite(e)):
             continue
+        dt = t[i + 1] - t[i] if i < n - 1 else 0.0  # np.diff(t, append=t[-1])
         if e >= governed:
-            on_governor[n_governor] = dt[i]
+            on_governor[n_governor] = dt
             n_governor += 1
         else:
             held[n_held] = e
-            inside[n_inside] = dt[i]
+            inside[n_inside] = dt
             n_held += 1
             n_inside += 1
     median = spread = nan

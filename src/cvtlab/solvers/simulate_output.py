@@ -16,6 +16,7 @@ import numpy as np
 
 from cvtlab.constants import MPH, RPM
 from cvtlab.errors import warn
+from cvtlab.metrics import launch_metrics
 from cvtlab.numerics import brent
 from cvtlab.solvers.simulate_result import SimulationResult, dense_states
 from cvtlab.solvers.simulate_state import (
@@ -272,8 +273,6 @@ def _summary(model, segments, transitions, result, last_event):
     summary["trap_speed_mps"] = float(v[-1]) if finished else None
     # held shift: the one definition of cvtlab.metrics (median engine speed while the ratio
     # is inside the band 10 % within its range), so a run and a log compare like for like
-    from cvtlab.metrics import launch_metrics
-
     built = model.built
     metrics = launch_metrics(result, reduction=model.reduction, ratio_range=(
         built.low_ratio, built.high_ratio), governed_speed_rpm=built.engine.governed_speed / RPM,
