@@ -2,8 +2,12 @@
 
 Columns come from the dense solution of every segment (:func:`assemble`); the summary's
 metrics are those of :func:`cvtlab.metrics.run_metrics`, the one definition for runs and
-logs; :func:`step_summaries` reports what each step of the experiment asked for (the line of
-a drag race, a held speed, the backshift after a load step).
+logs (its launch and held-shift part, :func:`cvtlab.metrics.launch_metrics`);
+:func:`step_summaries` reports what each step of the experiment asked for (the line of a
+drag race, a held speed, the backshift after a load step). On the compiled path the model
+hands the summary its kernels (``summary_kernels``, :mod:`cvtlab.solvers.compiled_summary`:
+the launch metrics, the column scan, the speed marks' root search, the engagement speed),
+which give the reference's values bit for bit (``tests/test_compiled.py``).
 """
 
 from __future__ import annotations
