@@ -98,11 +98,14 @@ def ratio_bins(engine, ratio, edges=RATIO_BIN_EDGES) -> dict[str, float]:
         raise SetupError("expected decreasing ratio bin edges", key="ratio_bin_edges",
                          value=tuple(edges))
     ok = np.isfinite(engine) & np.isfinite(ratio)
+    # the counted samples at or below each edge: a bin's are those below its high edge
+    # and not below its low one (the edges decrease, so the second is part of the first)
+    below = [ok & (ratio <= edge) for edge in edges]
     out = {}
-    for key, high, low in zip(ratio_bin_keys(edges), edges[:-1], edges[1:], strict=True):
-        inside = ok & (ratio <= high) & (ratio > low)
-        out[key] = (finite_median(engine[inside]) if inside.sum() >= RATIO_BIN_MIN_SAMPLES
-                    else math.nan)
+    for k, key in enumerate(ratio_bin_keys(edges)):
+        inside = below[k] ^ below[k + 1]
+        out[key] = (finite_median(engine[inside])
+                    if np.count_nonzero(inside) >= RATIO_BIN_MIN_SAMPLES else math.nan)
     return out
 
 
@@ -152,38 +155,63 @@ def moving_median(values, half: int):
         return out
     index = np.arange(x.size)
     finite = np.isfinite(x)
-    bad = np.concatenate(([-1], np.flatnonzero(~finite), [x.size]))
-    pos = np.searchsorted(bad, index)
-    reach = np.minimum(np.minimum(index - bad[pos - 1] - 1, bad[pos] - index - 1), half)
-    reach[~finite] = 0
-    for h in range(1, half + 1):
-        sel = np.flatnonzero(reach == h)
-        if sel.size:
-            # a window of 2h + 1 finite samples: its median is its (h + 1)-th smallest,
-            # one of the samples exactly (what np.median returns), by a sort of each row
-            windows = np.lib.stride_tricks.sliding_window_view(x, 2 * h + 1)
-            out[sel] = np.sort(windows[sel - h] if sel.size < windows.shape[0] else windows,
-                               axis=1)[:, h]
+    # rises[i], falls[i]: the rising and the falling steps x[j + 1] - x[j] for j < i
+    rises = np.concatenate(([0], np.cumsum(x[1:] > x[:-1])))
+    falls = np.concatenate(([0], np.cumsum(x[1:] < x[:-1])))
+    if finite.all() and x.size > 2 * half:
+        # the reach of each window: to the ends only; the full windows i - half ... i + half
+        # (half <= i < size - half) compared by slices, the shrunken ones at the ends apart
+        reach = np.minimum(np.minimum(index, index[::-1]), half)
+        ends = np.concatenate((index[:half], index[x.size - half:]))
+        near = reach[ends]
+        inner = x.size - 2 * half
+        todo = np.concatenate((
+            ends[(rises[ends + near] != rises[ends - near])
+                 & (falls[ends + near] != falls[ends - near])],
+            half + np.flatnonzero((rises[2 * half:] != rises[:inner])
+                                  & (falls[2 * half:] != falls[:inner]))))
+    else:
+        bad = np.concatenate(([-1], np.flatnonzero(~finite), [x.size]))
+        pos = np.searchsorted(bad, index)
+        reach = np.minimum(np.minimum(index - bad[pos - 1] - 1, bad[pos] - index - 1), half)
+        reach[~finite] = 0
+        # a monotone window (no rising or no falling step) is its own order: its median is
+        # its middle sample, as it stands; only the others are sorted (reach 0: none)
+        todo = np.flatnonzero((rises[index + reach] != rises[index - reach])
+                              & (falls[index + reach] != falls[index - reach]))
+    reaches = reach[todo]
+    for h in np.unique(reaches).tolist():
+        sel = todo[reaches == h]
+        # a window of 2h + 1 finite samples: its median is its (h + 1)-th smallest, one of
+        # the samples exactly (what np.median returns), by a sort of each row
+        windows = np.lib.stride_tricks.sliding_window_view(x, 2 * h + 1)
+        out[sel] = np.sort(windows[sel - h], axis=1)[:, h]
     return out
 
 
 def _crossing(t, x, level: float) -> float:
     """First time ``x`` reaches ``level``, interpolated from the last finite sample below."""
-    hits = np.flatnonzero(x >= level)
-    if not hits.size:
+    above = x >= level
+    i = int(np.argmax(above))
+    if not above[i]:
         return math.nan
-    i = hits[0]
-    below = np.flatnonzero(np.isfinite(x[:i]))
-    if not below.size:
-        return float(t[i])
-    j = below[-1]
+    j = i - 1  # the last finite sample before i (most often the one before)
+    if i == 0 or not math.isfinite(x[j]):
+        below = np.flatnonzero(np.isfinite(x[:i]))
+        if not below.size:
+            return float(t[i])
+        j = int(below[-1])
     return float(t[j] + (level - x[j]) / (x[i] - x[j]) * (t[i] - t[j]))
 
 
 def _at(t, x, when: float) -> float:
     """``x`` at time ``when``, linear between finite samples (NaN if none)."""
+    if not math.isfinite(when):
+        return math.nan
     ok = np.isfinite(x)
-    return float(np.interp(when, t[ok], x[ok])) if ok.any() and math.isfinite(when) else math.nan
+    if ok.all():
+        return float(np.interp(when, t, x))
+    return float(np.interp(when, t[ok], x[ok])) if ok.any() else math.nan
 
 
 def _positive(value, key: str) -> float:
@@ -195,6 +223,167 @@ def _positive(value, key: str) -> float:
     if not (math.isfinite(number) and number > 0):
         raise SetupError("expected a finite number > 0", key=key, value=value)
     return number
+
+
+def _band(ratio_range, source):
+    """The held-shift band 10 % inside ``ratio_range`` (either order), and its source."""
+    low, high = sorted(float(r) for r in ratio_range)
+    return ((1.0 + BAND_MARGIN) * low, (1.0 - BAND_MARGIN) * high), source
+
+
+def _given_band(shift_band, ratio_range):
+    """The held-shift band and its source from the options, or None (the observed range)."""
+    if shift_band is not None:
+        return tuple(sorted(float(b) for b in shift_band)), "given"
+    if ratio_range is not None:
+        return _band(ratio_range, "ratio_range")
+    return None
+
+
+#: The keys of :func:`launch_metrics` (those of :func:`run_metrics` it computes).
+LAUNCH_KEYS = ("launch_speed_rpm", "move_time_s", "held_shift_speed_rpm",
+               "held_shift_spread_rpm", "held_shift_band", "held_shift_band_source",
+               "held_shift_duration_s", "held_shift_on_governor_s")
+
+
+def launch_metrics(run, *, reduction=None, shift_band=None, ratio_range=None,
+                   governed_speed_rpm=None, move_threshold_rpm=MOVE_THRESHOLD_RPM,
+                   ratio_floor_rpm=RATIO_FLOOR_RPM, smooth_s=SMOOTH_S, smoother=None,
+                   kernel=None) -> dict:
+    """The launch and held-shift metrics of :func:`run_metrics` only (:data:`LAUNCH_KEYS`,
+    the same values): what a simulation's summary reports of them.
+
+    ``kernel`` is their compiled twin (:func:`cvtlab.solvers.compiled_summary.
+    launch_metrics`, which the compiled path of :func:`cvtlab.simulate` passes): used with a
+    ``reduction`` and a band from ``shift_band`` or ``ratio_range``; otherwise, or without
+    it, the values are :func:`run_metrics`' own (the other parameters are its own).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 4.0, 401)
+    >>> m = launch_metrics({"time_s": t, "engine_speed_rpm": np.full_like(t, 3000.0),
+    ...                     "wheel_speed_rpm": np.clip(200.0 * (t - 0.5), 0.0, None)},
+    ...                    reduction=8.32)
+    >>> round(m["move_time_s"], 6), m["launch_speed_rpm"]
+    (0.6, 3000.0)
+    """
+    given = _given_band(shift_band, ratio_range)
+    if kernel is not None and reduction is not None and given is not None:
+        t, engine, wheel = (_column(run, n) for n in ("time_s", "engine_speed_rpm",
+                                                       "wheel_speed_rpm"))
+        governed = (math.inf if governed_speed_rpm is None else
+                    _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9))
+        band, source = given
+        found = kernel(t, engine, wheel, float(smooth_s) if smooth_s else 0.0,
+                       float(move_threshold_rpm), float(ratio_floor_rpm),
+                       _positive(reduction, "reduction"), band[0], band[1], governed)
+        if found[0] == 0:
+            return dict(zip(LAUNCH_KEYS, (*found[1:5], band, source, *found[5:]),
+                            strict=True))
+    return _launch(run, reduction=reduction, shift_band=shift_band, ratio_range=ratio_range,
+                   governed_speed_rpm=governed_speed_rpm, move_threshold_rpm=move_threshold_rpm,
+                   ratio_floor_rpm=ratio_floor_rpm, smooth_s=smooth_s, smoother=smoother,
+                   plain=False)[0]
+
+
+def _held_statistics(held) -> tuple[float, float]:
+    """The median and the 90th less the 10th percentile of the finite ``held`` (non-empty):
+    :func:`finite_median` and ``np.percentile`` (linear, numpy's own arithmetic) from one
+    partition."""
+    n = held.size
+    k = n // 2
+    where = []
+    for q in (0.9, 0.1):  # np.percentile's virtual index (n - 1) q and its neighbour
+        below = math.floor((n - 1) * q)
+        where += [below, min(below + 1, n - 1)]
+    part = np.partition(held, sorted({k - 1 if n % 2 == 0 else k, k, *where}))
+    median = float(part[k]) if n % 2 else float((part[k - 1] + part[k]) / 2.0)
+
+    def percentile(q):
+        v = (n - 1) * q
+        if v >= n - 1:
+            return float(part[n - 1])
+        below = math.floor(v)
+        a, b = float(part[below]), float(part[below + 1])
+        gamma = v - below
+        diff = b - a
+        return b - diff * (1.0 - gamma) if gamma >= 0.5 else a + diff * gamma
+
+    return median, percentile(0.9) - percentile(0.1)
+
+
+def _launch(run, *, reduction, shift_band, ratio_range, governed_speed_rpm,
+            move_threshold_rpm, ratio_floor_rpm, smooth_s, smoother, plain):
+    """The first part of :func:`run_metrics` (its definitions and checks): the launch and
+    held-shift metrics (with ``plain`` the plain band's too), and ``(t, engine, wheel,
+    cvt_ratio, ratio, has_ratio, ratio source, reduction)`` for the rest."""
+    t, engine, wheel = (_column(run, n) for n in ("time_s", "engine_speed_rpm",
+                                                   "wheel_speed_rpm"))
+    secondary = _column(run, "secondary_speed_rpm", required=False)
+    keep = np.isfinite(t) & (t >= 0.0)
+    if not keep.all():
+        t, engine, wheel = t[keep], engine[keep], wheel[keep]
+    steps = np.diff(t)
+    if t.size < 2 or not np.all(steps > 0):
+        raise SetupError("time_s must increase, with at least two samples at t >= 0",
+                         key="time_s")
+    if reduction is not None:
+        reduction = _positive(reduction, "reduction")
+    half = (int(round(smooth_s / (2.0 * finite_median(steps)))) if smooth_s and smooth_s > 0
+            else 0)
+    smoother = smoother or moving_median
+    engine, wheel = smoother(engine, half), smoother(wheel, half)
+
+    out: dict[str, object] = {}
+    t_move = _crossing(t, wheel, move_threshold_rpm)
+    out["launch_speed_rpm"] = _at(t, engine, t_move)
+    out["move_time_s"] = t_move
+
+    wheel_ok, engine_ok = np.isfinite(wheel), np.isfinite(engine)
+    moving = wheel_ok & (wheel > move_threshold_rpm)
+    cvt_ratio = np.full(t.shape, np.nan)
+    if reduction is not None:
+        cvt_ratio[moving] = engine[moving] / (wheel[moving] * reduction)
+        source = "engine / (wheel x reduction)"
+    elif secondary is not None:
+        secondary = smoother(secondary[keep], half)
+        cvt_ratio[moving] = engine[moving] / secondary[moving]
+        source = "engine / secondary"
+    else:
+        source = "none (pass reduction)"
+    cvt_ratio[~np.isfinite(cvt_ratio) | (cvt_ratio <= 0)] = np.nan
+    # the held shift and the ratio extremes count from the ratio floor (a firmer grip)
+    ratio = np.where(wheel_ok & (wheel >= ratio_floor_rpm), cvt_ratio, np.nan)
+    ratio_ok = np.isfinite(ratio)
+    has_ratio = bool(ratio_ok.any())
+
+    band, band_source = _given_band(shift_band, ratio_range) or _band(
+        (float(np.nanmin(ratio)), float(np.nanmax(ratio))) if has_ratio else (math.nan, math.nan),
+        "observed" if has_ratio else "none")
+    counted = ratio_ok & engine_ok
+    in_band = counted & (ratio > band[0]) & (ratio < band[1])
+    dt = np.diff(t, append=t[-1])
+    if governed_speed_rpm is not None:
+        governed = engine >= _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9)
+        inside, on_governor = in_band & ~governed, in_band & governed
+    else:
+        governed, inside, on_governor = None, in_band, None
+    if plain:
+        plain = counted & (ratio > PLAIN_BAND[0]) & (ratio < PLAIN_BAND[1])
+        if governed is not None:
+            plain &= ~governed
+        out["held_shift_1_3_speed_rpm"] = (finite_median(engine[plain]) if plain.any()
+                                           else math.nan)
+    held = engine[inside]
+    median, spread = _held_statistics(held) if held.size else (math.nan, math.nan)
+    out["held_shift_speed_rpm"] = median
+    # the 90th less the 10th percentile
+    out["held_shift_spread_rpm"] = spread
+    out.update(held_shift_band=band, held_shift_band_source=band_source,
+               held_shift_duration_s=float(np.sum(dt[inside])),
+               held_shift_on_governor_s=(float(np.sum(dt[on_governor]))
+                                         if on_governor is not None else 0.0))
+    return out, (t, engine, wheel, cvt_ratio, ratio, has_ratio, source, reduction)
 
 
 def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400),
@@ -261,69 +450,11 @@ def run_metrics(run, *, reduction=None, wheel_thresholds_rpm=(100, 200, 300, 400
     >>> round(m["time_to_300_wheel_rpm_s"], 6), round(m["time_to_300_wheel_rpm_from_move_s"], 6)
     (2.0, 1.4)
     """
-    t, engine, wheel = (_column(run, n) for n in ("time_s", "engine_speed_rpm",
-                                                   "wheel_speed_rpm"))
-    secondary = _column(run, "secondary_speed_rpm", required=False)
-    keep = np.isfinite(t) & (t >= 0.0)
-    t, engine, wheel = t[keep], engine[keep], wheel[keep]
-    if t.size < 2 or not np.all(np.diff(t) > 0):
-        raise SetupError("time_s must increase, with at least two samples at t >= 0",
-                         key="time_s")
-    if reduction is not None:
-        reduction = _positive(reduction, "reduction")
-    step = finite_median(np.diff(t))
-    half = int(round(smooth_s / (2.0 * step))) if smooth_s and smooth_s > 0 else 0
-    smoother = smoother or moving_median
-    engine, wheel = smoother(engine, half), smoother(wheel, half)
-
-    out: dict[str, object] = {}
-    t_move = _crossing(t, wheel, move_threshold_rpm)
-    out["launch_speed_rpm"] = _at(t, engine, t_move)
-    out["move_time_s"] = t_move
-
-    moving = np.isfinite(wheel) & (wheel > move_threshold_rpm)
-    cvt_ratio = np.full(t.shape, np.nan)
-    if reduction is not None:
-        cvt_ratio[moving] = engine[moving] / (wheel[moving] * reduction)
-        source = "engine / (wheel x reduction)"
-    elif secondary is not None:
-        secondary = smoother(secondary[keep], half)
-        cvt_ratio[moving] = engine[moving] / secondary[moving]
-        source = "engine / secondary"
-    else:
-        source = "none (pass reduction)"
-    cvt_ratio[~np.isfinite(cvt_ratio) | (cvt_ratio <= 0)] = np.nan
-    # the held shift and the ratio extremes count from the ratio floor (a firmer grip)
-    ratio = np.where(np.isfinite(wheel) & (wheel >= ratio_floor_rpm), cvt_ratio, np.nan)
-    has_ratio = bool(np.isfinite(ratio).any())
-
-    if shift_band is not None:
-        band, band_source = tuple(sorted(float(b) for b in shift_band)), "given"
-    else:
-        low, high, band_source = math.nan, math.nan, "none"
-        if ratio_range is not None:
-            low, high, band_source = *sorted(float(r) for r in ratio_range), "ratio_range"
-        elif has_ratio:
-            low, high, band_source = float(np.nanmin(ratio)), float(np.nanmax(ratio)), "observed"
-        band = ((1.0 + BAND_MARGIN) * low, (1.0 - BAND_MARGIN) * high)
-    in_band = np.isfinite(ratio) & (ratio > band[0]) & (ratio < band[1]) & np.isfinite(engine)
-    dt = np.diff(t, append=t[-1])
-    governed = np.zeros(t.shape, bool)
-    if governed_speed_rpm is not None:
-        governed = engine >= _positive(governed_speed_rpm, "governed_speed_rpm") * (1 - 1e-9)
-    inside = in_band & ~governed
-    plain = (np.isfinite(ratio) & (ratio > PLAIN_BAND[0]) & (ratio < PLAIN_BAND[1])
-             & np.isfinite(engine) & ~governed)
-    out["held_shift_1_3_speed_rpm"] = (finite_median(engine[plain]) if plain.any()
-                                       else math.nan)
-    held = engine[inside]
-    out["held_shift_speed_rpm"] = finite_median(held) if held.size else math.nan
-    # the 90th less the 10th percentile (one partition for both: the same values)
-    out["held_shift_spread_rpm"] = (float(np.subtract(*np.percentile(held, (90, 10))))
-                                    if held.size else math.nan)
-    out.update(held_shift_band=band, held_shift_band_source=band_source,
-               held_shift_duration_s=float(np.sum(dt[inside])),
-               held_shift_on_governor_s=float(np.sum(dt[in_band & governed])))
+    out, (t, engine, wheel, cvt_ratio, ratio, has_ratio, source, reduction) = _launch(
+        run, reduction=reduction, shift_band=shift_band, ratio_range=ratio_range,
+        governed_speed_rpm=governed_speed_rpm, move_threshold_rpm=move_threshold_rpm,
+        ratio_floor_rpm=ratio_floor_rpm, smooth_s=smooth_s, smoother=smoother, plain=True)
+    t_move = out["move_time_s"]
 
     reached = {n: _crossing(t, wheel, float(n)) for n in wheel_thresholds_rpm}
     out.update({f"time_to_{n:g}_wheel_rpm_s": v for n, v in reached.items()})

@@ -244,6 +244,18 @@ class CompiledModel(SimulationModel):
                               f"{mode}: {exc}") from exc
         return dy, Aux(*aux.tolist())
 
+    def summary_kernels(self):
+        """The compiled twins of the summary's scans and searches
+        (:mod:`cvtlab.solvers.compiled_summary`: :func:`cvtlab.metrics.launch_metrics`'
+        kernel, the column scan, the root search on a segment's dense output), the same
+        values as the reference's."""
+        found = _KERNELS.get("summary")
+        if found is None:
+            from cvtlab.solvers import compiled_summary
+
+            found = _KERNELS["summary"] = compiled_summary
+        return found
+
 
 class StepsDense:
     """The dense solution of a compiled segment (its steps as arrays); called like

@@ -2,19 +2,25 @@
 
 Columns come from the dense solution of every segment (:func:`assemble`); the summary's
 metrics are those of :func:`cvtlab.metrics.run_metrics`, the one definition for runs and
-logs; :func:`step_summaries` reports what each step of the experiment asked for (the line of
-a drag race, a held speed, the backshift after a load step).
+logs (its launch and held-shift part, :func:`cvtlab.metrics.launch_metrics`);
+:func:`step_summaries` reports what each step of the experiment asked for (the line of a
+drag race, a held speed, the backshift after a load step). On the compiled path the model
+hands the summary its kernels (``summary_kernels``, :mod:`cvtlab.solvers.compiled_summary`:
+the launch metrics, the column scan, the speed marks' root search, the engagement speed),
+which give the reference's values bit for bit (``tests/test_compiled.py``).
 """
 
 from __future__ import annotations
 
 import bisect
+import math
 from time import perf_counter
 
 import numpy as np
 
 from cvtlab.constants import MPH, RPM
 from cvtlab.errors import warn
+from cvtlab.metrics import launch_metrics
 from cvtlab.numerics import brent
 from cvtlab.solvers.simulate_result import SimulationResult, dense_states
 from cvtlab.solvers.simulate_state import (
@@ -40,6 +46,7 @@ from cvtlab.solvers.simulate_state import (
 #: not reached) and further ones reported where reached.
 SPEED_MARKS = (5.0, 10.0, 15.0)
 EXTRA_SPEED_MARKS = (20.0, 25.0, 30.0)
+_SPEED_LEVELS = np.array(SPEED_MARKS + EXTRA_SPEED_MARKS)
 #: Times (s) of the ``distance_at_T_s_m`` summary keys.
 TIME_MARKS = (1.0, 2.0, 5.0, 10.0)
 #: A held speed counts as held when the mean error over the step's last quarter is within
@@ -176,16 +183,28 @@ def assemble(model, segments, transitions, output_step, last_event, columns=None
     return result
 
 
-def _first_crossing(segments, times, values, level, component, scale=1.0):
-    """First time the dense ``component`` (x ``scale``) reaches ``level``, or None."""
-    above = np.flatnonzero(values >= level)
-    if above.size == 0:
+def _first_crossing(segments, times, i, level, component, scale=1.0, starts=None,
+                    kernels=None):
+    """First time the dense ``component`` (x ``scale``) reaches ``level``, or None (``i``:
+    the first grid sample at or above it, -1 none): by Brent's method on the dense output
+    between the grid samples that bracket it (with ``kernels``, the compiled path's
+    :func:`~cvtlab.solvers.compiled_summary.crossing_root` where the bracket lies in one
+    compiled segment and it has an answer; ``starts``: the segments' start times)."""
+    if i < 0:
         return None
-    i = int(above[0])
     if i == 0:
         return float(times[0])
     lo, hi = float(times[i - 1]), float(times[i])
-    starts = [seg.t0 for seg in segments]
+    starts = [seg.t0 for seg in segments] if starts is None else starts
+    if kernels is not None:
+        k = max(bisect.bisect_right(starts, lo) - 1, 0)
+        sol = segments[k].sol
+        if (k == max(bisect.bisect_right(starts, hi) - 1, 0)
+                and getattr(sol, "Qs", None) is not None):
+            found = kernels.crossing_root(sol.ends, sol.t_olds, sol.hs, sol.y_olds, sol.Qs,
+                                          component, scale, level, lo, hi, 1e-9)
+            if found == found:
+                return found
 
     def f(t):
         k = max(bisect.bisect_right(starts, t) - 1, 0)
@@ -198,42 +217,75 @@ def _first_crossing(segments, times, values, level, component, scale=1.0):
     return brent(f, lo, hi, xtol=1e-9)
 
 
+def column_scan(v, rpm, capacity, slip_speed, locked, levels):
+    """The summary's scans of the columns: ``(max v, max rpm, max |slip speed| of the
+    slipping belt where it is clamped (0 if never clamped), [the first sample with v >= each
+    of the increasing levels, -1 none])`` (NaN propagates to the maxima, as numpy's). The
+    compiled path has a kernel of the same values
+    (:func:`cvtlab.solvers.compiled_summary.column_scan`)."""
+    v_max = float(v.max())
+    firsts = []
+    for level in levels:
+        i = int(np.argmax(v >= level)) if v_max >= level or v_max != v_max else 0
+        firsts.append(i if v[i] >= level else -1)
+    clamped = capacity > 0
+    slip = np.abs(slip_speed) * (locked == 0)
+    return (v_max, float(rpm.max()), float(slip[clamped].max()) if clamped.any() else 0.0,
+            firsts)
+
+
 def _summary(model, segments, transitions, result, last_event):
-    time = result["time_s"]
-    v = result["vehicle_speed_mps"]
+    columns = result.columns
+    time = columns["time_s"]
+    v = columns["vehicle_speed_mps"]
+    rpm = columns["engine_speed_rpm"]
     t_final = float(time[-1])
     summary = {}
     scale = model.rw_over_G
-    for mark in SPEED_MARKS + EXTRA_SPEED_MARKS:
-        reached = _first_crossing(segments, time, v, mark, W_S, scale)
+    starts = [seg.t0 for seg in segments]
+    # the compiled path's kernels of the same values (None: the reference's numpy)
+    kernels = getattr(model, "summary_kernels", None)
+    kernels = kernels() if kernels is not None else None
+    scan = (column_scan if kernels is None else kernels.column_scan)(
+        v, rpm, columns["primary_capacity_nm"], columns["slip_speed_mps"],
+        columns["belt_locked"], _SPEED_LEVELS)
+    v_max, rpm_max, max_slip = scan[:3]
+    firsts = scan[3] if kernels is None else scan[3].tolist()
+    for mark, i in zip(SPEED_MARKS + EXTRA_SPEED_MARKS, firsts, strict=True):
+        reached = (_first_crossing(segments, time, i, mark, W_S, scale, starts, kernels)
+                   if i >= 0 else None)
         if mark in SPEED_MARKS or reached is not None:
             summary[f"time_to_{mark:g}_mps_s"] = reached
-    # the final states and the distances at the time marks from one look-up of the dense
-    # output (the same interpolation, point by point, as one look-up each)
+    # the distances at the time marks and the final states: the grid's own values where the
+    # mark is a grid time (the columns are the dense output there), else a look-up of the
+    # dense output (the same interpolation)
     marks = [mark for mark in TIME_MARKS if mark <= t_final + 1e-12]
-    found = dense_states(segments, np.array([t_final, *marks]))[0]
-    final_states = found[:, 0]
+    index = [min(i, time.size - 1) for i in time.searchsorted(marks).tolist()]
+    distance = columns["distance_m"]
+    off_grid = [mark for mark, i in zip(marks, index, strict=True) if time[i] != mark]
+    found = dense_states(segments, np.array(off_grid))[0] if off_grid else None
     for mark in TIME_MARKS:
-        summary[f"distance_at_{mark:g}_s_m"] = (
-            float(found[DISTANCE, 1 + marks.index(mark)]) if mark in marks else None)
+        if mark not in marks:
+            value = None
+        elif mark in off_grid:
+            value = float(found[DISTANCE, off_grid.index(mark)])
+        else:
+            value = float(distance[index[marks.index(mark)]])
+        summary[f"distance_at_{mark:g}_s_m"] = value
     finished = model.experiment.until_distance is not None and last_event == "distance"
     summary["elapsed_time_s"] = t_final if finished else None
     summary["trap_speed_mps"] = float(v[-1]) if finished else None
     # held shift: the one definition of cvtlab.metrics (median engine speed while the ratio
     # is inside the band 10 % within its range), so a run and a log compare like for like
-    from cvtlab.metrics import run_metrics
-
-    s = result["sheave_travel_mm"] / 1e3
-    margin = 1e-4 * (model.high - model.low)
-    rpm = result["engine_speed_rpm"]
     built = model.built
-    metrics = run_metrics(result, reduction=model.reduction, ratio_range=(
+    metrics = launch_metrics(result, reduction=model.reduction, ratio_range=(
         built.low_ratio, built.high_ratio), governed_speed_rpm=built.engine.governed_speed / RPM,
-        smoother=getattr(model, "moving_median", None))
+        smoother=getattr(model, "moving_median", None),
+        kernel=None if kernels is None else kernels.launch_metrics)
 
     def finite(key):
         value = metrics[key]
-        return value if np.isfinite(value) else None
+        return value if math.isfinite(value) else None
 
     summary["held_shift_speed_rpm"] = finite("held_shift_speed_rpm")
     summary["held_shift_spread_rpm"] = finite("held_shift_spread_rpm")
@@ -244,14 +296,21 @@ def _summary(model, segments, transitions, result, last_event):
     start = next(((t, m) for t, _, m in transitions if not m.held), None)
     summary["vehicle_start_time_s"] = start[0] if start else None
     if start:
-        k = max(bisect.bisect_right([seg.t0 for seg in segments], start[0]) - 1, 0)
-        y = segments[k].sol(start[0]).tolist()
-        summary["engagement_speed_rpm"] = model.evaluate(start[0], y, segments[k].mode)[
-            1].we / RPM
+        k = max(bisect.bisect_right(starts, start[0]) - 1, 0)
+        sol, mode = segments[k].sol, segments[k].mode
+        if kernels is not None and getattr(sol, "Qs", None) is not None:
+            we = kernels.engine_speed(sol.ends, sol.t_olds, sol.hs, sol.y_olds, sol.Qs,
+                                      float(start[0]), model.mode_vector(mode), model.data)
+        else:
+            we = model.evaluate(start[0], sol(start[0]).tolist(), mode)[1].we
+        summary["engagement_speed_rpm"] = we / RPM
     else:
         summary["engagement_speed_rpm"] = None
     summary["lock_up_time_s"] = next((t for t, _, m in transitions if m.belt != SLIP), None)
+    travel = columns["sheave_travel_mm"]
     if model.shift_model == "lag":
+        s = travel / 1e3
+        margin = 1e-4 * (model.high - model.low)
         off = np.flatnonzero(s > model.low + margin)
         top = np.flatnonzero(s > model.high - margin)
         summary["shift_out_time_s"] = float(time[off[0]]) if off.size else None
@@ -262,40 +321,41 @@ def _summary(model, segments, transitions, result, last_event):
              if p.sheave == LOW and m.sheave == FREE), None)
         summary["shift_end_time_s"] = next((t for t, _, m in transitions if m.sheave == HIGH),
                                            None)
-    clamped = result["primary_capacity_nm"] > 0
-    slip = np.abs(result["slip_speed_mps"]) * (result["belt_locked"] == 0)
-    summary["max_slip_speed_mps"] = float(slip[clamped].max()) if clamped.any() else 0.0
+    summary["max_slip_speed_mps"] = max_slip
     y0 = segments[0].sol(0.0)
-    ke0 = model.kinetic_energy(*_initial_speeds(model, segments), y0[TRAVEL],
+    ke0 = model.kinetic_energy(*_initial_speeds(model, segments, y0), y0[TRAVEL],
                                float(y0[VEHICLE_SPEED]) if model.tyre is not None else None)
-    we_f, ws_f = float(result["engine_speed_rpm"][-1] * RPM), float(
-        result["secondary_speed_rpm"][-1] * RPM)
-    ke = model.kinetic_energy(we_f, ws_f, float(s[-1]), float(v[-1]))
-    engine = float(final_states[E_ENGINE])
-    parts = {"slip_energy_j": float(final_states[E_SLIP]),
+    we_f, ws_f = rpm.item(-1) * RPM, columns["secondary_speed_rpm"].item(-1) * RPM
+    ke = model.kinetic_energy(we_f, ws_f, travel.item(-1) / 1e3, v.item(-1))
+    # the final states: the grid's last column (t_final is its last time; the energy
+    # columns are the states on the grid)
+    engine = columns["engine_work_j"].item(-1)
+    parts = {"slip_energy_j": columns["slip_loss_j"].item(-1),
              "engine_work_j": engine, "kinetic_energy_j": ke - ke0,
-             "road_work_j": float(final_states[E_ROAD]),
-             "driveline_loss_j": float(final_states[E_DRIVELINE]),
-             "shift_work_j": float(final_states[E_SHIFT])}
+             "road_work_j": columns["road_work_j"].item(-1),
+             "driveline_loss_j": columns["driveline_loss_j"].item(-1),
+             "shift_work_j": columns["shift_work_j"].item(-1)}
     if model.tyre is not None:
-        parts["tire_slip_energy_j"] = float(final_states[E_TYRE])
+        parts["tire_slip_energy_j"] = columns["tire_slip_loss_j"].item(-1)
     summary.update(parts)
     misfit = engine - parts["kinetic_energy_j"] - parts["road_work_j"] - parts[
         "slip_energy_j"] - parts["driveline_loss_j"] - parts["shift_work_j"] - parts.get(
         "tire_slip_energy_j", 0.0)
     summary["energy_balance_residual"] = abs(misfit) / engine if engine > 0 else None
-    summary["max_vehicle_speed_mps"] = float(v.max())
-    summary["final_vehicle_speed_mps"] = float(v[-1])
-    summary["final_distance_m"] = float(result["distance_m"][-1])
-    summary["final_engine_speed_rpm"] = float(rpm[-1])
-    summary["final_cvt_ratio"] = float(result["cvt_ratio"][-1])
-    summary["max_engine_speed_rpm"] = float(rpm.max())
+    summary["max_vehicle_speed_mps"] = v_max
+    summary["final_vehicle_speed_mps"] = v.item(-1)
+    summary["final_distance_m"] = distance.item(-1)
+    summary["final_engine_speed_rpm"] = rpm.item(-1)
+    summary["final_cvt_ratio"] = columns["cvt_ratio"].item(-1)
+    summary["max_engine_speed_rpm"] = rpm_max
     summary["final_time_s"] = t_final
     return summary
 
 
-def _initial_speeds(model, segments):
-    y = segments[0].sol(segments[0].t0)
+def _initial_speeds(model, segments, y0=None):
+    """Engine and secondary speed at the start (``y0``: the states at t = 0, if known)."""
+    t0 = segments[0].t0
+    y = y0 if y0 is not None and t0 == 0.0 else segments[0].sol(t0)
     mode = segments[0].mode
     we = y[W_E] if mode.belt == SLIP else y[W_S] * float(model.model.ratio_at(y[TRAVEL]))
     return float(we), float(y[W_S])
@@ -318,18 +378,21 @@ def step_summaries(model, result, last_event) -> dict:
     records = []
     for k, (start, step) in enumerate(zip(model.schedule, steps, strict=True)):
         end = model.schedule[k + 1] if k + 1 < len(steps) else float(t[-1])
-        inside = (t >= start) & (t <= end + 1e-12)
-        if not inside.any():
+        # the step's samples, start <= t <= end + 1e-12: one run of the increasing grid
+        i0 = int(t.searchsorted(start, "left"))
+        i1 = int(t.searchsorted(end + 1e-12, "right")) - 1
+        if i1 < i0:
             break
-        i0, i1 = np.flatnonzero(inside)[[0, -1]]
+        inside = slice(i0, i1 + 1)
         records.append({"label": step.label or f"step {k + 1}", "start_s": float(start),
-                        "end_s": float(t[i1]), "vehicle_speed_start_mps": float(v[i0]),
-                        "vehicle_speed_end_mps": float(v[i1]),
+                        "end_s": t.item(i1), "vehicle_speed_start_mps": v.item(i0),
+                        "vehicle_speed_end_mps": v.item(i1),
                         "min_vehicle_speed_mps": float(v[inside].min()),
-                        "engine_speed_end_rpm": float(rpm[i1]),
-                        "cvt_ratio_start": float(ratio[i0]), "cvt_ratio_end": float(ratio[i1])})
+                        "engine_speed_end_rpm": rpm.item(i1),
+                        "cvt_ratio_start": ratio.item(i0), "cvt_ratio_end": ratio.item(i1)})
         if step.hold_speed is not None:
-            tail = inside & (t >= start + 0.75 * (end - start))
+            tail = slice(max(i0, int(t.searchsorted(start + 0.75 * (end - start), "left"))),
+                         i1 + 1)
             error = float(np.mean(np.abs(v[tail] - step.hold_speed)))
             out.update(cruise_speed_mps=step.hold_speed, cruise_speed_error_mps=error,
                        target_reached=error <= CRUISE_TOLERANCE * step.hold_speed,
@@ -382,19 +445,21 @@ def _engine_notes(result, model, end):
     """Warnings of a run whose clutch closes below idle, whose vehicle never gets going or
     rolls back, or whose engine the vehicle drives past what the engine reaches on its own
     power (downhill)."""
-    from cvtlab.solvers.shift_curve import engages_below_idle, never_engages
-
     s, built, notes = result.summary, model.built, []
     closing = float(built.cvt.closing_speed())
     if closing < model.idle_speed:
+        from cvtlab.solvers.shift_curve import engages_below_idle
+
         notes.append(engages_below_idle(closing / RPM, model.idle_speed / RPM))
     engine, top = built.engine, s["max_engine_speed_rpm"]
-    slowest = float(np.min(result["vehicle_speed_mps"]))
+    slowest = float(result["vehicle_speed_mps"].min())
     if slowest < -STANDSTILL:
         notes.append(f"the vehicle rolled back, at up to {-slowest:.3g} m/s "
                      f"({-slowest / MPH:.3g} mph): the grade is more than the drive and the "
                      "tyres can hold")
     elif s["max_vehicle_speed_mps"] < STANDSTILL:
+        from cvtlab.solvers.shift_curve import never_engages
+
         why = (never_engages(closing, engine.max_speed, engine.governed_speed)
                if closing >= engine.max_speed and closing / RPM > top else
                f"the engine reached {top:.0f} rpm and the clutch closes at "
