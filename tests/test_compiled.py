@@ -67,7 +67,7 @@ def _assert_same_run(reference, compiled):
                                rtol=1e-12, atol=1e-12)
     # the same steps: DOPRI5's step control saw the same numbers
     assert compiled.statistics["rhs_evaluations"] == reference.statistics["rhs_evaluations"]
-    assert set(compiled.columns) == set(reference.columns)
+    assert list(compiled.columns) == list(reference.columns)  # names and order
     for name, column in reference.columns.items():
         expected = np.asarray(column, float)
         got = np.asarray(compiled.columns[name], float)
@@ -284,7 +284,7 @@ def _assert_close_run(reference, compiled):
     assert [(t["event"], t["mode"]) for t in ref] == [(t["event"], t["mode"]) for t in com]
     np.testing.assert_allclose([t["time_s"] for t in com], [t["time_s"] for t in ref],
                                rtol=0.0, atol=RADAU_TIME)
-    assert set(compiled.columns) == set(reference.columns)
+    assert list(compiled.columns) == list(reference.columns)  # names and order
     for name, column in reference.columns.items():
         expected = np.asarray(column, float)
         got = np.asarray(compiled.columns[name], float)

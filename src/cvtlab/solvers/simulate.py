@@ -74,6 +74,12 @@ class SolverOptions:
     output_step : float
         Spacing of the output grid, s (coarser for runs longer than
         :data:`MAX_OUTPUT_POINTS` steps, so memory stays bounded).
+    output : {"full", "summary"}
+        ``"full"``: every column on the output grid; ``"summary"``: the summary and only
+        the columns it is computed from (:data:`cvtlab.solvers.simulate_output.
+        SUMMARY_COLUMNS`: speeds, distance, ratio, travel, throttle, clamp and capacity,
+        slip, the energies), the same values: for sweeps, whose launches are read by their
+        summaries (on the compiled path its grid pass skips the forces and belt tensions).
     pieces : {"fast", "model"}
         The scalar fast path, or the CvtModel's vectorised methods (reference, ~20x slower).
     compiled : {"auto", "reference", "compiled"}
@@ -89,6 +95,7 @@ class SolverOptions:
     atol: object = None
     method: str | None = None
     output_step: float = 0.01
+    output: str = "full"
     pieces: str = "fast"
     compiled: str = "auto"
     integrator: str = "cvtlab"
@@ -105,6 +112,8 @@ class SolverOptions:
                        and math.isfinite(a) and a > 0 for a in values.tolist()):
                 raise SetupError("expected absolute tolerances > 0 (a number, or one per "
                                  "state)", key="atol", value=self.atol)
+        if self.output not in ("full", "summary"):
+            raise SetupError("expected 'full' or 'summary'", key="output", value=self.output)
         if self.pieces not in ("fast", "model"):
             raise SetupError("expected 'fast' or 'model'", key="pieces", value=self.pieces)
         if self.compiled not in ("auto", "reference", "compiled"):
@@ -445,11 +454,11 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
     output_step = options.output_step
     if duration / output_step > MAX_OUTPUT_POINTS:
         output_step = duration / MAX_OUTPUT_POINTS  # long runs: memory stays bounded
-    columns = None
+    table = None
     if path == "compiled":
-        from cvtlab.solvers.simulate_compiled import compiled_columns
+        from cvtlab.solvers.simulate_compiled import compiled_table
 
-        columns = compiled_columns
+        table = compiled_table
     rtol = options.rtol
     base = BASE_ATOL[:model.n_states if model.governor_index is None else model.governor_index]
     atol = options.atol if options.atol is not None else [
@@ -468,7 +477,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
                                     integrator=options.integrator)
         segments, transitions, nfev, last_event = hybrid_loop(model, y0, duration, segment)
     integrated = _time.perf_counter()
-    result = assemble(model, segments, transitions, output_step, last_event, columns)
+    result = assemble(model, segments, transitions, output_step, last_event, table,
+                      options.output)
     mo = built.options
     result.meta.update(
         name=experiment.name, setup=built.name, solver="simulate",

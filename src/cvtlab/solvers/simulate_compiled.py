@@ -48,6 +48,13 @@ from cvtlab.solvers.integrate import interpolate
 from cvtlab.solvers.simulate_columns import NAMES as COLUMN_NAMES
 from cvtlab.solvers.simulate_model import IDLE_BAND, IDLE_THROTTLE, SimulationModel
 from cvtlab.solvers.simulate_state import (
+    DISTANCE,
+    E_DRIVELINE,
+    E_ENGINE,
+    E_ROAD,
+    E_SHIFT,
+    E_SLIP,
+    E_TYRE,
     FIXED,
     FREE,
     HIGH,
@@ -204,6 +211,21 @@ def pack(model: SimulationModel) -> tuple:
             pieces["engine"], cases, steps, table)
 
 
+def table_constants(model: SimulationModel) -> np.ndarray:
+    """The constants of :func:`cvtlab.solvers.compiled_output.output_table`."""
+    from cvtlab.constants import RPM
+
+    out = load()[2]
+    constants = np.zeros(out.N_CONSTANTS)
+    constants[out.K_RPM], constants[out.K_REDUCTION] = RPM, model.reduction
+    constants[out.K_EFFICIENCY], constants[out.K_J0] = model.built.efficiency, model.J0
+    constants[out.K_JV] = model.Jv if model.tyre is None else model.J_rot
+    constants[out.K_BELT_MASS], constants[out.K_VEHICLE_MASS] = (model.belt_mass,
+                                                                 model.vehicle_mass)
+    constants[out.K_TYRE] = model.tyre is not None
+    return constants
+
+
 class CompiledModel(SimulationModel):
     """:class:`SimulationModel` whose :meth:`evaluate` is the compiled right-hand side (the
     mode decisions, events and parameters are the reference's own)."""
@@ -214,6 +236,7 @@ class CompiledModel(SimulationModel):
         self._modes = {}
         self._event_tables = {}  # what a run's loop reads, by stop distance
         self._mode_names = {}  # a kernel's mode vector (bytes) -> Mode
+        self._table_constants = table_constants(self)
         # the geometry the mode decisions and the kinetic energy look up, from the kernel
         # (the same interpolation as FastPieces.at): the pieces' Python tables are then
         # never built on this path
@@ -412,17 +435,64 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
 _AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
 
 
-def compiled_columns(model: CompiledModel, segments, grid):
+def compiled_columns(model: CompiledModel, segments, grid, full=True):
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
-    ``(states, cols, tight, slack)`` on ``grid``: the dense states, the auxiliary values,
-    the belt tensions and the mode flags of every grid point in one kernel call on the
-    run's steps (:func:`~cvtlab.solvers.compiled_output.grid_run`; nothing is copied)."""
+    ``(states, aux, tensions, flags)`` arrays on ``grid``: the dense states, the auxiliary
+    values (:data:`Aux` rows), the belt tensions and the mode flags of every grid point in
+    one kernel call on the run's steps (:func:`~cvtlab.solvers.compiled_output.grid_run`;
+    nothing is copied); not ``full``: only the auxiliary values a summary reads
+    (:data:`~cvtlab.solvers.compiled_output.SUMMARY_AUX`), no tensions."""
     run = segments[0].sol.run
     n, m = model.n_states, grid.size
     states, aux, tensions = np.empty((n, m)), np.empty((len(Aux._fields), m)), np.empty((2, m))
     flags = np.empty((3, m))
     load()[2].grid_run(grid, *run, model.data, states, aux, tensions, flags, np.empty(n),
-                       np.empty(n), np.empty(len(Aux._fields)), True)
-    cols = {name: aux[k] for name, k in _AUX_INDEX.items()}
-    cols["locked"], cols["held"], cols["spinning"] = flags
-    return states, cols, tensions[0], tensions[1]
+                       np.empty(n), np.empty(len(Aux._fields)), full)
+    return states, aux, tensions, flags
+
+
+def compiled_table(model: CompiledModel, segments, grid, output="full") -> dict:
+    """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_table`: the
+    result's columns, the derived ones by :func:`~cvtlab.solvers.compiled_output.
+    output_table` (the others are rows of the kernels' arrays)."""
+    from cvtlab.solvers.simulate_output import SUMMARY_COLUMNS
+
+    kernels = load()[2]
+    states, aux, tensions, flags = compiled_columns(model, segments, grid, output == "full")
+    cvt = model.model
+    constants = model._table_constants
+    derived = np.empty((len(kernels.DERIVED), grid.size))
+    kernels.output_table(aux, flags, cvt.travel, cvt.flyweight_inertia, cvt.secondary_radius,
+                         constants, derived)
+    d = dict(zip(kernels.DERIVED, derived, strict=True))
+    a = {name: aux[k] for name, k in _AUX_INDEX.items()}
+    columns = {
+        "time_s": grid, "engine_speed_rpm": d["engine_speed_rpm"],
+        "secondary_speed_rpm": d["secondary_speed_rpm"],
+        "wheel_speed_rpm": d["wheel_speed_rpm"], "vehicle_speed_mps": a["v"],
+        "vehicle_speed_kmh": d["vehicle_speed_kmh"], "distance_m": states[DISTANCE],
+        "cvt_ratio": a["R"], "sheave_travel_mm": d["sheave_travel_mm"],
+        "sheave_speed_mm_s": d["sheave_speed_mm_s"], "slip_speed_mps": d["slip_speed_mps"],
+        "belt_locked": flags[0].astype(int), "vehicle_held": flags[1].astype(int),
+        "throttle": a["throttle"], "engine_torque_nm": a["T_e"],
+        "belt_torque_nm": a["tau_b"], "primary_capacity_nm": a["cap"],
+        "primary_clamp_n": d["primary_clamp_n"], "primary_required_clamp_n": a["F_req"],
+        "secondary_clamp_n": a["F_s"], "road_load_n": a["F_road"],
+        "engine_power_kw": d["engine_power_kw"], "ground_power_kw": d["ground_power_kw"],
+        "slip_loss_kw": d["slip_loss_kw"], "engine_work_j": states[E_ENGINE],
+        "kinetic_energy_j": d["kinetic_energy_j"], "road_work_j": states[E_ROAD],
+        "slip_loss_j": states[E_SLIP], "driveline_loss_j": states[E_DRIVELINE],
+        "shift_work_j": states[E_SHIFT]}
+    if model.tyre is not None:
+        columns.update(
+            tire_slip_speed_mps=a["tyre_slip"], tire_traction_n=a["F_t"],
+            tire_normal_load_n=a["N_t"],
+            tire_traction_coefficient=d["tire_traction_coefficient"],
+            tire_spinning=flags[2].astype(int),
+            wheel_surface_speed_mps=d["wheel_surface_speed_mps"],
+            tire_slip_loss_kw=d["tire_slip_loss_kw"], tire_slip_loss_j=states[E_TYRE])
+    columns.update(belt_pull_n=d["belt_pull_n"], belt_tight_tension_n=tensions[0],
+                   belt_slack_tension_n=tensions[1])
+    if output == "summary":
+        return {name: columns[name] for name in SUMMARY_COLUMNS if name in columns}
+    return columns

@@ -112,16 +112,20 @@ def reference_columns(model, segments, grid):
     return states, cols, tensions.tight_tension, tensions.slack_tension
 
 
-def assemble(model, segments, transitions, output_step, last_event, columns=None):
-    """The :class:`SimulationResult` of an integrated run: the output grid's columns from
-    the dense solution (``columns(model, segments, grid)``, default
-    :func:`reference_columns`; the compiled path has its own) and the summary."""
+#: The columns of a summary-only run (``SolverOptions(output="summary")``): those its
+#: summary reads, and the energies; with a traction-limited tyre also the tyre's flag and
+#: slip loss.
+SUMMARY_COLUMNS = ("time_s", "engine_speed_rpm", "secondary_speed_rpm", "wheel_speed_rpm",
+                   "vehicle_speed_mps", "vehicle_speed_kmh", "distance_m", "cvt_ratio",
+                   "sheave_travel_mm", "slip_speed_mps", "belt_locked", "vehicle_held",
+                   "throttle", "primary_capacity_nm", "primary_clamp_n", "engine_work_j",
+                   "road_work_j", "slip_loss_j", "driveline_loss_j", "shift_work_j",
+                   "tire_spinning", "tire_slip_loss_j")
 
-    t_final = segments[-1].t1
-    grid = np.arange(0.0, t_final + 1e-12, output_step)
-    if t_final - grid[-1] > 1e-9 * max(1.0, t_final):
-        grid = np.append(grid, t_final)
-    states, cols, tight, slack = (columns or reference_columns)(model, segments, grid)
+
+def derive_columns(model, grid, states, cols, tight, slack) -> dict:
+    """The result's columns (in their order) from the dense states, the auxiliary values
+    and the belt tensions on ``grid``."""
     cvt = model.model
     jfw = cvt.at(cvt.flyweight_inertia, cols["s"])
     r_s = cvt.at(cvt.secondary_radius, cols["s"])
@@ -172,6 +176,32 @@ def assemble(model, segments, transitions, output_step, last_event, columns=None
     # creep theory at the secondary clamp (physics.cvt.CvtModel.belt_state)
     columns.update(belt_pull_n=cols["tau_b"] / cols["r_p"], belt_tight_tension_n=tight,
                    belt_slack_tension_n=slack)
+    return columns
+
+
+def summary_only(columns: dict) -> dict:
+    """The :data:`SUMMARY_COLUMNS` of ``columns`` there are, in that order."""
+    return {name: columns[name] for name in SUMMARY_COLUMNS if name in columns}
+
+
+def reference_table(model, segments, grid, output="full") -> dict:
+    """The result's columns on ``grid`` (:func:`reference_columns`,
+    :func:`derive_columns`; only :data:`SUMMARY_COLUMNS` for ``output="summary"``)."""
+    columns = derive_columns(model, grid, *reference_columns(model, segments, grid))
+    return summary_only(columns) if output == "summary" else columns
+
+
+def assemble(model, segments, transitions, output_step, last_event, table=None,
+             output="full"):
+    """The :class:`SimulationResult` of an integrated run: the output grid's columns from
+    the dense solution (``table(model, segments, grid, output)``, default
+    :func:`reference_table`; the compiled path has its own) and the summary."""
+
+    t_final = segments[-1].t1
+    grid = np.arange(0.0, t_final + 1e-12, output_step)
+    if t_final - grid[-1] > 1e-9 * max(1.0, t_final):
+        grid = np.append(grid, t_final)
+    columns = (table or reference_table)(model, segments, grid, output)
     result = SimulationResult(columns)
     summarised = perf_counter()
     result.summary.update(_summary(model, segments, transitions, result, last_event))
