@@ -194,25 +194,34 @@ DERIVED = ("engine_speed_rpm", "secondary_speed_rpm", "wheel_speed_rpm", "vehicl
 
 
 @njit(cache=True)
-def output_table(aux, flags, travel, flyweight_inertia, secondary_radius, constants, out):
+def output_table(aux, flags, travel, flyweight_inertia, secondary_radius, constants, out,
+                 full):
     """The result's derived columns (:data:`DERIVED`, rows of ``out``) from the auxiliary
     values and mode flags on the grid: the arithmetic of
-    :func:`cvtlab.solvers.simulate_output.assemble` in its order (the kinetic energy with
-    the flyweight inertia and secondary radius interpolated as ``CvtModel.at`` does, the
-    tyre's columns only with a traction-limited tyre)."""
+    :func:`cvtlab.solvers.simulate_output.derive_columns` in its order (the kinetic energy
+    with the flyweight inertia and secondary radius interpolated as ``CvtModel.at`` does,
+    the tyre's columns only with a traction-limited tyre). Not ``full``: only the rows a
+    summary-only run keeps (speeds, travel, slip speed, clamp: from :func:`summary_aux`'s
+    values)."""
     rpm, reduction, eta = constants[K_RPM], constants[K_REDUCTION], constants[K_EFFICIENCY]
     J0, Jv, m_b = constants[K_J0], constants[K_JV], constants[K_BELT_MASS]
     mass, tyre = constants[K_VEHICLE_MASS], constants[K_TYRE] != 0.0
-    jfw = np.interp(aux[A_S], travel, flyweight_inertia)
-    r_s = np.interp(aux[A_S], travel, secondary_radius)
-    for p in range(aux.shape[1]):
-        we, ws, R, v = aux[A_WE, p], aux[A_WS, p], aux[A_R, p], aux[A_V, p]
-        tau, slip = aux[A_TAU, p], aux[A_SLIP, p]
+    m = aux.shape[1]
+    jfw = np.interp(aux[A_S], travel, flyweight_inertia) if full else np.empty(0)
+    r_s = np.interp(aux[A_S], travel, secondary_radius) if full else np.empty(0)
+    for p in range(m):
+        we, ws, v = aux[A_WE, p], aux[A_WS, p], aux[A_V, p]
         out[0, p], out[1, p], out[2, p] = we / rpm, ws / rpm, ws / reduction / rpm
-        out[3, p], out[4, p], out[5, p] = v * 3.6, aux[A_S, p] * 1e3, aux[A_SD, p] * 1e3
-        out[6, p] = aux[A_RP, p] * slip
+        out[3, p], out[4, p] = v * 3.6, aux[A_S, p] * 1e3
+        out[6, p] = aux[A_RP, p] * aux[A_SLIP, p]
         f_av = aux[A_FAV, p]
         out[7, p] = f_av if f_av >= 0.0 or f_av != f_av else 0.0  # np.maximum(F_av, 0.0)
+    if not full:
+        return
+    for p in range(m):
+        we, ws, R, v = aux[A_WE, p], aux[A_WS, p], aux[A_R, p], aux[A_V, p]
+        tau, slip = aux[A_TAU, p], aux[A_SLIP, p]
+        out[5, p] = aux[A_SD, p] * 1e3
         out[8, p] = aux[A_TE, p] * we / 1e3
         out[9, p] = R * tau * ws * eta / 1e3
         out[10, p] = tau * slip * (1.0 - flags[0, p]) / 1e3

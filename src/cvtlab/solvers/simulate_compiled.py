@@ -463,7 +463,7 @@ def compiled_table(model: CompiledModel, segments, grid, output="full") -> dict:
     constants = model._table_constants
     derived = np.empty((len(kernels.DERIVED), grid.size))
     kernels.output_table(aux, flags, cvt.travel, cvt.flyweight_inertia, cvt.secondary_radius,
-                         constants, derived)
+                         constants, derived, output == "full")
     d = dict(zip(kernels.DERIVED, derived, strict=True))
     a = {name: aux[k] for name, k in _AUX_INDEX.items()}
     columns = {
