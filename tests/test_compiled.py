@@ -668,3 +668,18 @@ def test_compiled_column_scan_is_the_reference_one():
         found = kernels.column_scan(v, rpm, capacity, slip, locked, _SPEED_LEVELS)
         np.testing.assert_array_equal(found[:3], expected[:3])
         assert found[3].tolist() == expected[3]
+
+
+@needs_numba
+@pytest.mark.parametrize("example", ["baja-gx9-ch440", "thesis-arctic-cat-2004",
+                                     "peer-reference-b"])
+def test_compiled_radau_factors_the_states_the_model_calls_active(example):
+    """The compiled Radau's active states (the block it factors; the Jacobian's other
+    columns are zero) are :attr:`SimulationModel.active_states`, with and without a tyre
+    or a lagging governor."""
+    radau = simulate_compiled.load()[3]
+    for options in (None, ModelOptions(belt_slip=False)):
+        model = simulate_compiled.CompiledModel(build_model(cvtlab.example(example), options),
+                                                Experiment.launch("1 s"))
+        assert tuple(radau.active_states(model.data, model.n_states)) == tuple(
+            model.active_states)

@@ -53,7 +53,7 @@ from cvtlab.solvers.compiled_integrate import (
     event_value,
     step_of,
 )
-from cvtlab.solvers.compiled_rhs import N_AUX, evaluate
+from cvtlab.solvers.compiled_rhs import GOVERNOR_LAG, N_AUX, TYRE, evaluate
 from cvtlab.solvers.integrate_radau import (
     JAC_DIFF_BIG,
     JAC_DIFF_REJECT,
@@ -143,14 +143,16 @@ def _norm(x, scale):
 
 
 @njit(**_FAST)
-def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux):
+def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active):
     """SciPy's ``num_jac`` (dense): forward differences into ``J``, the increments from
-    ``factor`` (updated in place as SciPy returns it); returns the calls made."""
+    ``factor`` (updated in place as SciPy returns it); returns the calls made. Only the
+    ``active`` columns (:func:`active_states`; the others stay as they are, zero) are
+    differenced, as :func:`cvtlab.solvers.integrate_radau.numerical_jacobian` does."""
     n = y.size
     h, y_scale = np.empty(n), np.empty(n)
     max_diff, scale = np.empty(n), np.empty(n)
     column, best_row = np.empty(n), np.empty(n, np.int64)
-    for i in range(n):
+    for i in active:
         sign = 1.0 if f[i] >= 0.0 else -1.0
         y_scale[i] = sign * max(threshold[i], abs(y[i]))
         h[i] = (y[i] + factor[i] * y_scale[i]) - y[i]
@@ -158,7 +160,7 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux):
             factor[i] *= 10.0
             h[i] = (y[i] + factor[i] * y_scale[i]) - y[i]
     calls = 0
-    for j in range(n):
+    for j in active:
         for i in range(n):
             work[i] = y[i] + (h[j] if i == j else 0.0)
         evaluate(t, work, mode, data, f_new, aux)
@@ -171,7 +173,7 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux):
         max_diff[j] = abs(J[row, j])
         scale[j] = max(abs(f[row]), abs(f_new[row]))
         best_row[j] = row
-    for j in range(n):
+    for j in active:
         if not max_diff[j] < JAC_DIFF_REJECT * scale[j]:
             continue
         new_factor = JAC_INCREASE * factor[j]
@@ -191,7 +193,7 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux):
             factor[j], h[j] = new_factor, h_new
             J[:, j] = column
             scale[j], max_diff[j] = scale_new, max_diff_new
-    for j in range(n):
+    for j in active:
         for i in range(n):
             J[i, j] /= h[j]
         if max_diff[j] < JAC_DIFF_SMALL * scale[j]:
@@ -216,7 +218,8 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
 
 @njit(**_FAST)
 def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_complex,
-                 mode, data, Z, F, W, dW, b_real, b_complex, work, aux):
+                 mode, data, Z, F, W, dW, b_real, b_complex, work, aux, J, active, passive,
+                 diagonals, work_real, work_complex):
     """SciPy's ``solve_collocation_system`` (``Z`` the result, from ``Z0``): returns
     ``(converged, n_iter, rate)`` (rate NaN for None)."""
     n = y.size
@@ -247,8 +250,10 @@ def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_com
             im = F[0, m] * TI_IM[0] + F[1, m] * TI_IM[1] + F[2, m] * TI_IM[2]
             b_complex[m] = complex(re - (m_re * W[1, m] - m_im * W[2, m]),
                                    im - (m_re * W[2, m] + m_im * W[1, m]))
-        lu_solve(lu_real, piv_real, b_real)
-        lu_solve(lu_complex, piv_complex, b_complex)
+        block_solve(lu_real, piv_real, b_real, J, active, passive, diagonals[0].real,
+                    work_real)
+        block_solve(lu_complex, piv_complex, b_complex, J, active, passive, diagonals[1],
+                    work_complex)
         for m in range(n):
             dW[0, m] = b_real[m]
             dW[1, m] = b_complex[m].real
@@ -273,19 +278,56 @@ def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_com
 
 
 @njit(**_FAST)
-def _factor(J, h, lu_real, piv_real, lu_complex, piv_complex):
-    """The LU factors of ``MU_REAL / h I - J`` and ``MU_COMPLEX / h I - J``."""
-    n = J.shape[0]
+def _factor(J, h, active, lu_real, piv_real, lu_complex, piv_complex):
+    """The LU factors of the iteration matrices ``M = MU_REAL / h I - J`` and ``MU_COMPLEX
+    / h I - J`` on the ``active`` states (:func:`active_states`): the other states' columns
+    of ``J`` are zero, so ``M`` is block lower triangular, its active block (factored here)
+    apart and the rest its diagonal (:func:`block_solve`). Returns the two diagonals."""
     m_real = MU_REAL / h
     m_complex = MU_COMPLEX / h
-    for i in range(n):
-        for j in range(n):
-            lu_real[i, j] = -J[i, j]
-            lu_complex[i, j] = -J[i, j]
-        lu_real[i, i] = m_real - J[i, i]
-        lu_complex[i, i] = m_complex - J[i, i]
+    for i in range(active.size):
+        for j in range(active.size):
+            lu_real[i, j] = -J[active[i], active[j]]
+            lu_complex[i, j] = -J[active[i], active[j]]
+        lu_real[i, i] = m_real - J[active[i], active[i]]
+        lu_complex[i, i] = m_complex - J[active[i], active[i]]
     lu_factor(lu_real, piv_real)
     lu_factor(lu_complex, piv_complex)
+    return m_real, m_complex
+
+
+@njit(**_FAST)
+def block_solve(lu, piv, b, J, active, passive, diagonal, work):
+    """``b`` replaced by the solution of ``M x = b`` for :func:`_factor`'s ``M = diagonal I -
+    J``: the active block by its LU factors, then each other state ``p``, whose column of
+    ``J`` is zero, from its row ``diagonal x_p - J[p, active] x_active = b_p``."""
+    for i in range(active.size):
+        work[i] = b[active[i]]
+    lu_solve(lu, piv, work)
+    for p in passive:
+        acc = b[p]
+        for i in range(active.size):
+            acc += J[p, active[i]] * work[i]
+        b[p] = acc / diagonal
+    for i in range(active.size):
+        b[active[i]] = work[i]
+
+
+@njit(**_FAST)
+def active_states(data, n):
+    """The states some derivative reads (:attr:`SimulationModel.active_states`: the
+    speeds, travel, sheave speed, distance and controller; the vehicle's speed with a
+    traction-limited tyre; a lagging governor's sensed speed, the last state); the work
+    and loss integrals are the others."""
+    par = data[0]
+    found = np.empty(n, np.int64)
+    count = 0
+    for i in range(n):
+        if (i <= 4 or i == 10 or (i == 11 and par[TYRE] != 0.0)
+                or (i == n - 1 and par[GOVERNOR_LAG] > 0.0)):
+            found[count] = i
+            count += 1
+    return found[:count].copy()
 
 
 @njit(**_FAST)
@@ -335,13 +377,19 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
     h_abs_next = min(100.0 * h0, h1, interval)
     h_abs_old_next, error_norm_old_next = math.nan, math.nan
     newton_tol = max(10.0 * EPS / rtol, min(0.03, rtol ** 0.5))
-    J = np.empty((n, n))
+    active = active_states(data, n)
+    passive = np.array([i for i in range(n) if i not in set(active)], np.int64)
+    na = active.size
+    J = np.zeros((n, n))  # the passive states' columns stay zero
     jac_factor = np.full(n, EPS ** 0.5)
-    num_jac(t, y, f, atol, jac_factor, J, mode, data, scratch_y, scratch_dy, scratch_aux)
+    num_jac(t, y, f, atol, jac_factor, J, mode, data, scratch_y, scratch_dy, scratch_aux,
+            active)
     counts[1] = 1
     current_jac = True
-    lu_real, lu_complex = np.empty((n, n)), np.empty((n, n), np.complex128)
-    piv_real, piv_complex = np.empty(n, np.int64), np.empty(n, np.int64)
+    lu_real, lu_complex = np.empty((na, na)), np.empty((na, na), np.complex128)
+    piv_real, piv_complex = np.empty(na, np.int64), np.empty(na, np.int64)
+    work_real, work_complex = np.empty(na), np.empty(na, np.complex128)
+    diagonals = np.zeros(2, np.complex128)  # of the factored matrices
     have_lu = False
     Z0, Z, F = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
     W, dW = np.empty((3, n)), np.empty((3, n))
@@ -380,19 +428,20 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
             converged = False
             while not converged:
                 if not have_lu:
-                    _factor(J, h, lu_real, piv_real, lu_complex, piv_complex)
+                    diagonals[0], diagonals[1] = _factor(J, h, active, lu_real, piv_real,
+                                                         lu_complex, piv_complex)
                     counts[2] += 2
                     have_lu = True
                 converged, n_iter, rate = _collocation(
                     t, y, h, Z0, scale, newton_tol, lu_real, piv_real, lu_complex,
                     piv_complex, mode, data, Z, F, W, dW, b_real, b_complex, scratch_y,
-                    scratch_aux)
+                    scratch_aux, J, active, passive, diagonals, work_real, work_complex)
                 counts[0] += 3 * n_iter
                 if not converged:
                     if current_jac:
                         break
                     num_jac(t, y, f, atol, jac_factor, J, mode, data, scratch_y, scratch_dy,
-                            scratch_aux)
+                            scratch_aux, active)
                     counts[1] += 1
                     current_jac = True
                     have_lu = False
@@ -404,7 +453,8 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
                 y_new[m] = y[m] + Z[2, m]
                 ZE[m] = (Z[0, m] * E[0] + Z[1, m] * E[1] + Z[2, m] * E[2]) / h
                 error[m] = f[m] + ZE[m]
-            lu_solve(lu_real, piv_real, error)
+            block_solve(lu_real, piv_real, error, J, active, passive, diagonals[0].real,
+                        work_real)
             for m in range(n):
                 scale[m] = atol[m] + max(abs(y[m]), abs(y_new[m])) * rtol
             error_norm = _norm(error, scale)
@@ -416,7 +466,8 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
                 counts[0] += 1
                 for m in range(n):
                     error[m] += ZE[m]
-                lu_solve(lu_real, piv_real, error)
+                block_solve(lu_real, piv_real, error, J, active, passive,
+                            diagonals[0].real, work_real)
                 error_norm = _norm(error, scale)
             if error_norm > 1.0:
                 factor = _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
@@ -436,7 +487,7 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
         counts[0] += 1
         if recompute_jac:
             num_jac(t_new, y_new, f_new, atol, jac_factor, J, mode, data, scratch_y,
-                    scratch_dy, scratch_aux)
+                    scratch_dy, scratch_aux, active)
             counts[1] += 1
             current_jac = True
         else:
@@ -500,9 +551,16 @@ def on(rhs, event):
     names["_event_at"] = _rebuilt(compiled_integrate._event_at, names)
     for name in ("_brent", "_past_event"):
         names[name] = _rebuilt(getattr(compiled_integrate, name), names)
+    names["active_states"] = _every_state
     names["num_jac"] = _rebuilt(num_jac, names)
     names["_collocation"] = _rebuilt(_collocation, names)
     return _rebuilt(segment, names)
+
+
+@njit
+def _every_state(data, n):
+    """Every state active (a test system's, for :func:`on`)."""
+    return np.arange(n)
 
 
 def _rebuilt(kernel, names):
