@@ -14,6 +14,10 @@ for a column below 1e-6 throughout), with the RHS counts and the mode sequence. 
 
     python benchmarks/bench_compiled.py [--example baja-gx9-ch440 ...] [--repeat 20] [--cold]
 
+Besides, in the same loop, the compiled path with ``SolverOptions(output="summary")`` (a
+sweep's launch: the summary and the columns it reads), checked to give the very summary and
+columns of the full compiled run.
+
 Each example runs its default method on both sides: RK45 (DOPRI5) for baja-gx9-ch440 and
 thesis-arctic-cat-2004, Radau for peer-reference-b (a moving-sheave mass), whose compiled
 twin agrees to what SciPy's own rounding allows rather than bit for bit (its RHS count
@@ -60,9 +64,10 @@ def launcher(example: str):
     experiment = Experiment.launch("30 s")
     method = None
 
-    def launch(path: str):
+    def launch(path: str, output: str = "full"):
         start = time.perf_counter()
-        result = simulate(built, experiment, SolverOptions(compiled=path, method=method))
+        result = simulate(built, experiment, SolverOptions(compiled=path, method=method,
+                                                           output=output))
         return time.perf_counter() - start, result
 
     return launch, method
@@ -97,17 +102,25 @@ def compare(example: str, repeat: int, with_cold: bool) -> dict:
     first, _ = launch("compiled")  # this process's first compiled call: import + cache/JIT
     launch("reference")
     launch("compiled")
-    pairs = []
+    launch("compiled", "summary")
+    pairs, summaries = [], []
     for _ in range(repeat):
         pairs.append((launch("compiled"), launch("reference")))
+        summaries.append(launch("compiled", "summary"))
     (_, c), (_, r) = pairs[-1]
+    s = summaries[-1][1]
     same = ([(t["event"], t["mode"]) for t in c.meta["transitions"]]
             == [(t["event"], t["mode"]) for t in r.meta["transitions"]])
     out = {"first_s": first, "compiled_s": [p[0][0] for p in pairs],
            "reference_s": [p[1][0] for p in pairs],
            "ratios": [p[1][0] / p[0][0] for p in pairs],
            "rhs": (c.statistics["rhs_evaluations"], r.statistics["rhs_evaluations"]),
-           "same_modes": same, "agreement": agreement(r, c)}
+           "same_modes": same, "agreement": agreement(r, c),
+           "summary_s": [t for t, _ in summaries],
+           "summary_same": all(value == c.summary[key] or value != value
+                               for key, value in s.summary.items() if key != "wall_time_s")
+           and all(np.array_equal(column, c.columns[name], equal_nan=True)
+                   for name, column in s.columns.items())}
     for part in PARTS:
         out[part] = ([p[0][1].statistics[part] for p in pairs],
                      [p[1][1].statistics[part] for p in pairs])
@@ -133,7 +146,8 @@ def main():
     console.print(f"load average: {os.getloadavg()[0]:.2f} (1 min) on {os.cpu_count()} cores")
     table = Table(title=f"30 s launch, full output: compiled vs reference (one process, "
                         f"{args.repeat} alternated pairs; ms, median (min-max))")
-    for column in ("example", "compiled", "reference", "ratio ref/compiled",
+    for column in ("example", "compiled", "compiled, output='summary'", "reference",
+                   "ratio ref/compiled",
                    "integration c / r", "output c / r", "of which summary c / r", "build c / r",
                    "first compiled call",
                    "RHS c / r", "agreement"):
@@ -143,7 +157,10 @@ def main():
         r = compare(example, args.repeat, args.cold)
         parts = [f"{spread(r[p][0])} / {spread(r[p][1])}" for p in PARTS]
         worst, which = r["agreement"]
-        table.add_row(example, spread(r["compiled_s"]), spread(r["reference_s"]),
+        table.add_row(example, spread(r["compiled_s"]),
+                      f"{spread(r['summary_s'])}; "
+                      f"{'same' if r['summary_same'] else 'DIFFERENT'} summary and columns",
+                      spread(r["reference_s"]),
                       f"{statistics.median(r['ratios']):.1f}x ({min(r['ratios']):.1f}-"
                       f"{max(r['ratios']):.1f})", parts[1], parts[2], parts[3], parts[0],
                       f"{r['first_s']:.2f} s", f"{r['rhs'][0]} / {r['rhs'][1]}",

@@ -212,6 +212,44 @@ def _brent(k, a, b, t0, step, t_olds, hs, y_olds, Qs, mode, data, codes, params,
     return math.nan
 
 
+@leaf
+def _attempt(t, y, h, t_new, mode, data, K, stage, y_new, aux, atol, rtol):
+    """One DOPRI5 step of size ``h`` from ``(t, y)`` (``K[0]`` the derivatives there): the
+    stages into ``K``, the solution into ``y_new`` (its derivatives ``K[6]``, its
+    auxiliary values ``aux``); returns the error norm. A kernel without reference counting:
+    the stage rows it passes to the right-hand side cost nothing."""
+    n = y.size
+    for i in range(n):
+        stage[i] = y[i] + h * _A2[0] * K[0, i]
+    evaluate(t + C[1] * h, stage, mode, data, K[1], aux)
+    for i in range(n):
+        stage[i] = y[i] + h * (_A3[0] * K[0, i] + _A3[1] * K[1, i])
+    evaluate(t + C[2] * h, stage, mode, data, K[2], aux)
+    for i in range(n):
+        stage[i] = y[i] + h * (_A4[0] * K[0, i] + _A4[1] * K[1, i] + _A4[2] * K[2, i])
+    evaluate(t + C[3] * h, stage, mode, data, K[3], aux)
+    for i in range(n):
+        stage[i] = y[i] + h * (_A5[0] * K[0, i] + _A5[1] * K[1, i] + _A5[2] * K[2, i]
+                               + _A5[3] * K[3, i])
+    evaluate(t + C[4] * h, stage, mode, data, K[4], aux)
+    for i in range(n):
+        stage[i] = y[i] + h * (_A6[0] * K[0, i] + _A6[1] * K[1, i] + _A6[2] * K[2, i]
+                               + _A6[3] * K[3, i] + _A6[4] * K[4, i])
+    evaluate(t + h, stage, mode, data, K[5], aux)
+    for i in range(n):
+        y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i]
+                               + B[4] * K[4, i] + B[5] * K[5, i])
+    evaluate(t_new, y_new, mode, data, K[6], aux)  # aux: the events at t_new
+    error = 0.0
+    for i in range(n):
+        e = h * (E[0] * K[0, i] + E[2] * K[2, i] + E[3] * K[3, i] + E[4] * K[4, i]
+                 + E[5] * K[5, i] + E[6] * K[6, i])
+        sc = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
+        error += (e / sc) ** 2.0
+    error = math.sqrt(error / n)
+    return error
+
+
 @njit(cache=True)
 def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
     """Integrate ``mode`` from ``(t0, y0)`` to ``t_bound`` or its first event.
@@ -270,36 +308,10 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
             t_new = min(t + h_abs, t_bound)
             h = t_new - t
             h_abs = abs(h)
-            K[0] = f
-            for i in range(n):
-                stage[i] = y[i] + h * _A2[0] * K[0, i]
-            evaluate(t + C[1] * h, stage, mode, data, K[1], aux)
-            for i in range(n):
-                stage[i] = y[i] + h * (_A3[0] * K[0, i] + _A3[1] * K[1, i])
-            evaluate(t + C[2] * h, stage, mode, data, K[2], aux)
-            for i in range(n):
-                stage[i] = y[i] + h * (_A4[0] * K[0, i] + _A4[1] * K[1, i] + _A4[2] * K[2, i])
-            evaluate(t + C[3] * h, stage, mode, data, K[3], aux)
-            for i in range(n):
-                stage[i] = y[i] + h * (_A5[0] * K[0, i] + _A5[1] * K[1, i] + _A5[2] * K[2, i]
-                                       + _A5[3] * K[3, i])
-            evaluate(t + C[4] * h, stage, mode, data, K[4], aux)
-            for i in range(n):
-                stage[i] = y[i] + h * (_A6[0] * K[0, i] + _A6[1] * K[1, i] + _A6[2] * K[2, i]
-                                       + _A6[3] * K[3, i] + _A6[4] * K[4, i])
-            evaluate(t + h, stage, mode, data, K[5], aux)
-            for i in range(n):
-                y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i]
-                                       + B[4] * K[4, i] + B[5] * K[5, i])
-            evaluate(t_new, y_new, mode, data, K[6], aux)  # aux: the events at t_new
+            for i in range(n):  # loops, not slices: no views to count references of
+                K[0, i] = f[i]
+            error = _attempt(t, y, h, t_new, mode, data, K, stage, y_new, aux, atol, rtol)
             nfev += 6
-            error = 0.0
-            for i in range(n):
-                e = h * (E[0] * K[0, i] + E[2] * K[2, i] + E[3] * K[3, i] + E[4] * K[4, i]
-                         + E[5] * K[5, i] + E[6] * K[6, i])
-                sc = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
-                error += (e / sc) ** 2.0
-            error = math.sqrt(error / n)
             if error < 1.0:
                 factor = MAX_FACTOR if error == 0.0 else min(
                     MAX_FACTOR, SAFETY * error ** ERROR_EXPONENT)
@@ -312,7 +324,8 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
         if count == ends.size:
             ends, t_olds, hs, y_olds, Qs = _grow(ends, t_olds, hs, y_olds, Qs)
         ends[count], t_olds[count], hs[count] = t_new, t, h
-        y_olds[count] = y
+        for i in range(n):
+            y_olds[count, i] = y[i]
         for i in range(n):  # Q = K^T P (Shampine's dense output coefficients)
             for j in range(4):
                 acc = K[0, i] * _Q[0, j]
@@ -348,10 +361,12 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
                                     scratch_dy, scratch_aux)
                 return (EVENT, t_far, y_event, fired, nfev, ends[:count], t_olds[:count],
                         hs[:count], y_olds[:count], Qs[:count], 0.0)
-            g[:] = g_new
+            for k in range(n_events):
+                g[k] = g_new[k]
         t = t_new
-        y[:] = y_new
-        f[:] = K[6]
+        for i in range(n):
+            y[i] = y_new[i]
+            f[i] = K[6, i]
         if t >= t_bound:
             return (REACHED, t, y, -1, nfev, ends[:count], t_olds[:count], hs[:count],
                     y_olds[:count], Qs[:count], 0.0)

@@ -80,9 +80,12 @@ TI_RE, TI_IM = TI[1].copy(), TI[2].copy()
 JAC_INCREASE, JAC_DECREASE = JAC_FACTOR_INCREASE, JAC_FACTOR_DECREASE
 _MR, _MI = MU_COMPLEX.real, MU_COMPLEX.imag
 _FAST = dict(cache=True, error_model="numpy")
+#: The kernels that allocate nothing: without numba's reference counting (its atomic
+#: increments and decrements for every array argument and view were a third of a run).
+_LEAF = dict(_FAST, _nrt=False)
 
 
-@njit(**_FAST)
+@njit(**_LEAF)
 def lu_factor(a, piv):
     """``a`` (real or complex, n x n) replaced by its LU factors with partial pivoting (the
     row swaps in ``piv``), pivots chosen by ``|re| + |im|`` as LAPACK's getrf does."""
@@ -109,7 +112,7 @@ def lu_factor(a, piv):
                     a[i, j] -= m * a[k, j]
 
 
-@njit(**_FAST)
+@njit(**_LEAF)
 def lu_solve(lu, piv, b):
     """``b`` replaced by the solution of ``A x = b`` from :func:`lu_factor`'s factors."""
     n = b.size
@@ -129,29 +132,36 @@ def lu_solve(lu, piv, b):
         b[i] = acc / lu[i, i]
 
 
-@njit(**_FAST)
+@njit(**_LEAF)
 def _norm(x, scale):
-    """SciPy's ``norm(x / scale)``: the RMS of the scaled entries (x of any shape, scale
-    along its last axis)."""
-    flat = x.reshape(-1)
-    n = scale.size
+    """SciPy's ``norm(x / scale)``: the RMS of the scaled entries of a vector ``x``."""
     total = 0.0
-    for i in range(flat.size):
-        v = flat[i] / scale[i % n]
+    for i in range(x.size):
+        v = x[i] / scale[i]
         total += v * v
-    return math.sqrt(total) / flat.size ** 0.5
+    return math.sqrt(total) / x.size ** 0.5
 
 
-@njit(**_FAST)
-def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active):
+@njit(**_LEAF)
+def _norm_stages(x, scale):
+    """:func:`_norm` of the stages ``x`` (3 x n, scale along a row), summed in its flat
+    order."""
+    total = 0.0
+    for i in range(x.shape[0]):
+        for k in range(x.shape[1]):
+            v = x[i, k] / scale[k]
+            total += v * v
+    return math.sqrt(total) / x.size ** 0.5
+
+
+@njit(**_LEAF)
+def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active, space):
     """SciPy's ``num_jac`` (dense): forward differences into ``J``, the increments from
     ``factor`` (updated in place as SciPy returns it); returns the calls made. Only the
     ``active`` columns (:func:`active_states`; the others stay as they are, zero) are
     differenced, as :func:`cvtlab.solvers.integrate_radau.numerical_jacobian` does."""
     n = y.size
-    h, y_scale = np.empty(n), np.empty(n)
-    max_diff, scale = np.empty(n), np.empty(n)
-    column, best_row = np.empty(n), np.empty(n, np.int64)
+    h, y_scale, max_diff, scale, column = space[0], space[1], space[2], space[3], space[4]
     for i in active:
         sign = 1.0 if f[i] >= 0.0 else -1.0
         y_scale[i] = sign * max(threshold[i], abs(y[i]))
@@ -172,7 +182,6 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active)
                 row, top = i, abs(J[i, j])
         max_diff[j] = abs(J[row, j])
         scale[j] = max(abs(f[row]), abs(f_new[row]))
-        best_row[j] = row
     for j in active:
         if not max_diff[j] < JAC_DIFF_REJECT * scale[j]:
             continue
@@ -191,7 +200,8 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active)
         scale_new = max(abs(f[row]), abs(f_new[row]))
         if max_diff[j] * scale_new < max_diff_new * scale[j]:
             factor[j], h[j] = new_factor, h_new
-            J[:, j] = column
+            for i in range(n):
+                J[i, j] = column[i]
             scale[j], max_diff[j] = scale_new, max_diff_new
     for j in active:
         for i in range(n):
@@ -204,7 +214,7 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active)
     return calls
 
 
-@njit(**_FAST)
+@njit(**_LEAF)
 def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     """SciPy's ``predict_factor`` (NaN for its None)."""
     if math.isnan(error_norm_old) or math.isnan(h_abs_old) or error_norm == 0.0:
@@ -216,7 +226,7 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     return min(1.0, multiplier) * error_norm ** -0.25
 
 
-@njit(**_FAST)
+@njit(**_LEAF)
 def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_complex,
                  mode, data, Z, F, W, dW, b_real, b_complex, work, aux, J, active, passive,
                  diagonals, work_real, work_complex):
@@ -228,7 +238,9 @@ def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_com
     for i in range(3):
         for k in range(n):
             W[i, k] = TI[i, 0] * Z0[0, k] + TI[i, 1] * Z0[1, k] + TI[i, 2] * Z0[2, k]
-    Z[:] = Z0
+    for i in range(3):
+        for k in range(n):
+            Z[i, k] = Z0[i, k]
     dW_norm_old, rate = math.nan, math.nan
     converged = False
     k = 0
@@ -258,7 +270,7 @@ def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_com
             dW[0, m] = b_real[m]
             dW[1, m] = b_complex[m].real
             dW[2, m] = b_complex[m].imag
-        dW_norm = _norm(dW, scale)
+        dW_norm = _norm_stages(dW, scale)
         if not math.isnan(dW_norm_old):
             rate = dW_norm / dW_norm_old
         if not math.isnan(rate) and (rate >= 1.0 or rate ** (NEWTON_MAXITER - k)
@@ -277,7 +289,7 @@ def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_com
     return converged, k + 1, rate
 
 
-@njit(**_FAST)
+@njit(**_LEAF)
 def _factor(J, h, active, lu_real, piv_real, lu_complex, piv_complex):
     """The LU factors of the iteration matrices ``M = MU_REAL / h I - J`` and ``MU_COMPLEX
     / h I - J`` on the ``active`` states (:func:`active_states`): the other states' columns
@@ -296,7 +308,7 @@ def _factor(J, h, active, lu_real, piv_real, lu_complex, piv_complex):
     return m_real, m_complex
 
 
-@njit(**_FAST)
+@njit(**_LEAF)
 def block_solve(lu, piv, b, J, active, passive, diagonal, work):
     """``b`` replaced by the solution of ``M x = b`` for :func:`_factor`'s ``M = diagonal I -
     J``: the active block by its LU factors, then each other state ``p``, whose column of
@@ -381,9 +393,10 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
     passive = np.array([i for i in range(n) if i not in set(active)], np.int64)
     na = active.size
     J = np.zeros((n, n))  # the passive states' columns stay zero
+    jac_space = np.empty((5, n))  # num_jac's increments, scales, differences, a column
     jac_factor = np.full(n, EPS ** 0.5)
     num_jac(t, y, f, atol, jac_factor, J, mode, data, scratch_y, scratch_dy, scratch_aux,
-            active)
+            active, jac_space)
     counts[1] = 1
     current_jac = True
     lu_real, lu_complex = np.empty((na, na)), np.empty((na, na), np.complex128)
@@ -441,7 +454,7 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
                     if current_jac:
                         break
                     num_jac(t, y, f, atol, jac_factor, J, mode, data, scratch_y, scratch_dy,
-                            scratch_aux, active)
+                            scratch_aux, active, jac_space)
                     counts[1] += 1
                     current_jac = True
                     have_lu = False
@@ -487,7 +500,7 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
         counts[0] += 1
         if recompute_jac:
             num_jac(t_new, y_new, f_new, atol, jac_factor, J, mode, data, scratch_y,
-                    scratch_dy, scratch_aux, active)
+                    scratch_dy, scratch_aux, active, jac_space)
             counts[1] += 1
             current_jac = True
         else:
