@@ -16,7 +16,9 @@ for a column below 1e-6 throughout), with the RHS counts and the mode sequence. 
 
 Besides, in the same loop, the compiled path with ``SolverOptions(output="summary")`` (a
 sweep's launch: the summary and the columns it reads), checked to give the very summary and
-columns of the full compiled run.
+columns of the full compiled run; and then each output on the compiled path in a block of
+launches one after the other, as a sweep runs them (the alternated pairs run each compiled
+launch after a reference one, whose ~30 ms of Python leave the caches cold).
 
 Each example runs its default method on both sides: RK45 (DOPRI5) for baja-gx9-ch440 and
 thesis-arctic-cat-2004, Radau for peer-reference-b (a moving-sheave mass), whose compiled
@@ -107,6 +109,9 @@ def compare(example: str, repeat: int, with_cold: bool) -> dict:
     for _ in range(repeat):
         pairs.append((launch("compiled"), launch("reference")))
         summaries.append(launch("compiled", "summary"))
+    # a sweep's condition: compiled launches one after the other, nothing in between
+    blocks = {output: [launch("compiled", output)[0] for _ in range(repeat)]
+              for output in ("full", "summary")}
     (_, c), (_, r) = pairs[-1]
     s = summaries[-1][1]
     same = ([(t["event"], t["mode"]) for t in c.meta["transitions"]]
@@ -116,7 +121,7 @@ def compare(example: str, repeat: int, with_cold: bool) -> dict:
            "ratios": [p[1][0] / p[0][0] for p in pairs],
            "rhs": (c.statistics["rhs_evaluations"], r.statistics["rhs_evaluations"]),
            "same_modes": same, "agreement": agreement(r, c),
-           "summary_s": [t for t, _ in summaries],
+           "summary_s": [t for t, _ in summaries], "blocks": blocks,
            "summary_same": all(value == c.summary[key] or value != value
                                for key, value in s.summary.items() if key != "wall_time_s")
            and all(np.array_equal(column, c.columns[name], equal_nan=True)
@@ -152,9 +157,9 @@ def main():
                    "first compiled call",
                    "RHS c / r", "agreement"):
         table.add_column(column)
-    colds = {}
+    colds, results = {}, {}
     for example in args.example or EXAMPLES:
-        r = compare(example, args.repeat, args.cold)
+        r = results[example] = compare(example, args.repeat, args.cold)
         parts = [f"{spread(r[p][0])} / {spread(r[p][1])}" for p in PARTS]
         worst, which = r["agreement"]
         table.add_row(example, spread(r["compiled_s"]),
@@ -168,6 +173,13 @@ def main():
         if args.cold:
             colds[example] = r["cold"]
     console.print(table)
+    block = Table(title=f"the compiled path's launches one after the other, as in a sweep "
+                        f"({args.repeat} in a row each; ms, median (min-max))")
+    for column in ("example", "output='full'", "output='summary'"):
+        block.add_column(column)
+    for example, r in results.items():
+        block.add_row(example, spread(r["blocks"]["full"]), spread(r["blocks"]["summary"]))
+    console.print(block)
     for example, found in colds.items():
         console.print(f"{example}, fresh interpreter (import + build / first simulate, s): " +
                       ", ".join(f"{path} {a:.2f} / {b:.2f}" for path, (a, b) in found.items()))

@@ -108,6 +108,7 @@ rounding (tests: 1e-9); :class:`ModelPieces` calls those methods directly (``pie
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 
 import numpy as np
@@ -252,6 +253,12 @@ class SimulationModel(ModeLogic):
             self.damping = QUASI_STATIC_TIME_CONSTANT * self._force_stiffness()
         else:
             self.damping = float(built.sheave_damping)
+
+    @functools.cached_property
+    def closing_speed(self) -> float:
+        """The engine speed at which the clutch closes (:meth:`CvtModel.closing_speed`),
+        rad/s: a fact of the model, looked up once for the warnings of every run."""
+        return float(self.model.closing_speed())
 
     # ---- inputs -----------------------------------------------------------------------------
     @property

@@ -476,7 +476,7 @@ def _engine_notes(result, model, end):
     rolls back, or whose engine the vehicle drives past what the engine reaches on its own
     power (downhill)."""
     s, built, notes = result.summary, model.built, []
-    closing = float(built.cvt.closing_speed())
+    closing = model.closing_speed
     if closing < model.idle_speed:
         from cvtlab.solvers.shift_curve import engages_below_idle
 
