@@ -1,38 +1,35 @@
 """The compiled path of the time-domain simulation: what it covers, its loader, its driver.
 
-The reference path (:func:`cvtlab.solvers.simulate.reference_segment`) evaluates the
-right-hand side in Python (:meth:`SimulationModel.evaluate`) and steps with
-:func:`cvtlab.solvers.integrate.dopri5` (RK45) or :func:`scipy.integrate.solve_ivp` (the
-stiff methods); ~600 calls of an RK45 30 s launch cost ~20 ms, the ~1160 calls (and 38
-finite-difference Jacobians) of Radau's on ``peer-reference-b`` 50 ms, almost all of it
-interpreter overhead. The compiled path runs the same right-hand side and the same
-integrators as numba kernels (:mod:`cvtlab.solvers.compiled_rhs`; DOPRI5 in
-:mod:`cvtlab.solvers.compiled_integrate`: tableau, error norm, step-size control, event
-location; Radau IIA in :mod:`cvtlab.solvers.compiled_radau`: SciPy's algorithm, its
-Newton iteration, Jacobian reuse, step control and dense output, with the same event
-location), one call per hybrid-mode segment; the hybrid loop and the mode decisions stay
-the reference's own (:func:`cvtlab.solvers.simulate.hybrid_loop`,
-:class:`~cvtlab.solvers.simulate_modes.ModeLogic`), with the compiled right-hand side
-behind :meth:`CompiledModel.evaluate`. With RK45 the two paths take the same steps and
-agree to rounding; with Radau they agree as closely as SciPy's own rounding allows (its
-step control amplifies the last bit; SciPy against itself with ``atol`` changed in the last
-bit differs more), ``tests/test_compiled.py``.
+The reference path (:func:`cvtlab.solvers.simulate.reference_segment`,
+:func:`~cvtlab.solvers.simulate.hybrid_loop`) evaluates the right-hand side in Python
+(:meth:`SimulationModel.evaluate`) and steps with :func:`cvtlab.solvers.integrate.dopri5`
+(RK45) or :func:`cvtlab.solvers.integrate_radau.radau5`; a 30 s launch costs tens of
+milliseconds, almost all of it interpreter overhead. The compiled path runs the same model
+as numba kernels: the right-hand side (:mod:`cvtlab.solvers.compiled_rhs`), DOPRI5
+(:mod:`cvtlab.solvers.compiled_integrate`: tableau, error norm, step-size control, event
+location) and Radau IIA (:mod:`cvtlab.solvers.compiled_radau`: SciPy's algorithm), and the
+hybrid loop with its mode decisions (:mod:`cvtlab.solvers.compiled_hybrid`, the twin of
+:class:`~cvtlab.solvers.simulate_modes.ModeLogic`): a whole experiment is one kernel call
+(:func:`compiled_hybrid_loop`); then the output grid, its derived columns
+(:func:`compiled_table`) and the summary's kernels (:mod:`cvtlab.solvers.
+compiled_summary`). With RK45 the two paths take the same steps and agree to rounding;
+with Radau they agree as closely as SciPy's own rounding allows (its step control
+amplifies the last bit; SciPy against itself with ``atol`` changed in the last bit differs
+more), ``tests/test_compiled.py``.
 
 numba is the optional ``fast`` extra: it is imported by :func:`load` only, the first time
 the compiled path runs in a process; the kernels compile on first use and are cached on
-disk (``cache=True``), so a later process loads them (the Radau kernel's compilation takes
-~40 s once, its load from the cache ~1 s). ``SolverOptions(compiled=...)`` chooses:
-``"auto"`` the compiled path where :func:`unsupported` finds nothing against it and numba
-is installed, ``"reference"`` always Python, ``"compiled"`` the compiled path or a
+disk (``cache=True``), so a later process loads them (about a minute and a half to compile
+once, a second or so to load). ``SolverOptions(compiled=...)`` chooses: ``"auto"`` the
+compiled path where :func:`unsupported` finds nothing against it and numba is installed,
+``"reference"`` always Python, ``"compiled"`` the compiled path or a
 :class:`~cvtlab.errors.SetupError` saying why not.
 
 The compiled path covers RK45 (the default of the overdamped, lag and fixed sheaves) and
-Radau (the default for a moving-sheave mass, or asked for): the right-hand side, the
-integrator, the output columns (states, auxiliary values and belt tensions on the grid, one
-kernel call per segment) and the summary's moving median; the rest of the summary is the
-reference's own code. LSODA (the quasi-static sheave's default) and the other SciPy
-methods run on the reference path; with ``method="RK45"`` or ``"Radau"`` those models
-compile too. ``benchmarks/bench_compiled.py`` measures both paths.
+Radau (the default for a moving-sheave mass, or asked for). LSODA (the quasi-static
+sheave's default) and the other SciPy methods run on the reference path; with
+``method="RK45"`` or ``"Radau"`` those models compile too.
+``benchmarks/bench_compiled.py`` measures both paths.
 """
 
 from __future__ import annotations
