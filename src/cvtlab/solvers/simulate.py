@@ -34,7 +34,7 @@ from cvtlab.constants import MPH
 from cvtlab.errors import CvtError, SetupError, SolverError
 from cvtlab.solvers.simulate_model import SimulationModel
 from cvtlab.solvers.simulate_result import SimulationResult
-from cvtlab.solvers.simulate_state import W_E
+from cvtlab.solvers.simulate_state import W_E, Segment
 
 MAX_SEGMENTS = 20000
 #: Largest number of points on the output grid; longer runs get a coarser grid.
@@ -125,13 +125,6 @@ class SolverOptions:
         if self.method not in (None, "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"):
             raise SetupError("expected a solve_ivp method (RK45, RK23, DOP853, Radau, BDF, "
                              "LSODA)", key="method", value=self.method)
-
-
-class Segment:
-    __slots__ = ("t0", "t1", "sol", "mode")
-
-    def __init__(self, t0, t1, sol, mode):
-        self.t0, self.t1, self.sol, self.mode = t0, t1, sol, mode
 
 
 def reference_segment(model, *, stop_distance, rtol, atol, method, integrator="cvtlab"):

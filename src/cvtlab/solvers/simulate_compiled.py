@@ -62,6 +62,7 @@ from cvtlab.solvers.simulate_state import (
     STUCK,
     Aux,
     Mode,
+    Segment,
 )
 
 #: The integrators the compiled path has (:mod:`~cvtlab.solvers.compiled_integrate`'s DOPRI5,
@@ -371,8 +372,6 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
     (mode decisions, segments on DOPRI5 or Radau, events) in one kernel call
     (:func:`cvtlab.solvers.compiled_hybrid.run`). Returns the same
     ``(segments, transitions, nfev, last_event)``; raises the reference loop's errors."""
-    from cvtlab.solvers.simulate import Segment
-
     hybrid, integrate = load()[4], load()[1]
     key = ("loop", stop_distance)
     prepared = model._event_tables.get(key)

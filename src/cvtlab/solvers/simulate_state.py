@@ -43,3 +43,13 @@ tyres gripping (0) or spinning with the sign of their slip (+1: faster than the 
 Aux = namedtuple("Aux", "we ws s R v r_p r_s throttle T_e T_L T_L0 F_road F_av cap cap_signed "
                         "tau_b slip sd a F_req F_s force_up force_down tau_demand dslip "
                         "F_t N_t tyre_margin tyre_slip")
+
+
+class Segment:
+    """One hybrid-mode segment of a run: from ``t0`` to ``t1`` in ``mode``, its dense
+    solution ``sol`` (called with a time, the states)."""
+
+    __slots__ = ("t0", "t1", "sol", "mode")
+
+    def __init__(self, t0, t1, sol, mode):
+        self.t0, self.t1, self.sol, self.mode = t0, t1, sol, mode
