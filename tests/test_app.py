@@ -154,7 +154,9 @@ def test_run_job_draws_the_playback(context, store):
     job_id, text = runs.start_run(context, store, "drag", distance="100 ft")
     assert job_id and "drag" in text
     job = context.jobs.get(job_id)
-    assert job.wait(60) and job.state == DONE, job.message
+    # a fresh install's first compiled run (the fast extra) compiles its kernels first,
+    # about a minute; later runs load them from numba's cache
+    assert job.wait(300) and job.state == DONE, job.message
     value, total, _status, stop, figure, pulleys, summary = runs.poll_outputs(context, job_id)
     assert (value, total, stop) == (3, 3, True)
     assert len(figure.frames) > 10 and len(pulleys.frames) == len(figure.frames)
@@ -266,7 +268,7 @@ def test_logbook_page_stores_the_setup_logs_and_run(tmp_path, store):
     items, _, _ = logs.add_bundled(context.uploads, LOG.name)
     loaded = [{"token": items[0].token, "name": items[0].name}]
     job_id, _ = runs.start_run(context, store, "launch", duration="5 s")
-    assert context.jobs.get(job_id).wait(60)
+    assert context.jobs.get(job_id).wait(300)  # (a first compiled run compiles)
     text = logbook.add_entry(context, store, loaded, {"job": job_id}, note="from the app",
                              when="2024-08-06", place="College Park", altitude="150 ft",
                              tags="tune1, app")
@@ -317,7 +319,7 @@ def test_tune_and_sensitivity_jobs_give_tables_and_a_tune_to_keep(store):
     job_id, _ = tune.start(context, store, "tune",
                            tune.tune_arguments("held_shift=3100 rpm", parts="gx9", verify=1))
     job = context.jobs.get(job_id)
-    assert job.wait(120) and job.state == DONE, job.message
+    assert job.wait(300) and job.state == DONE, job.message
     view = tune.result_view(job.results["tune"])
     assert view["names"][0] == "rank" and "targets_met" in view["names"]
     assert dict(view["summary"])["chosen targets met"] == "yes"
@@ -325,7 +327,7 @@ def test_tune_and_sensitivity_jobs_give_tables_and_a_tune_to_keep(store):
     job_id, _ = tune.start(context, store, "sensitivity", {"time_domain": False,
                                                            "bands": False})
     job = context.jobs.get(job_id)
-    assert job.wait(120) and job.state == DONE, job.message
+    assert job.wait(300) and job.state == DONE, job.message
     view = tune.result_view(job.results["sensitivity"])
     rows = {row[0]: row for row in view["rows"]}
     held = view["names"].index("d_held_shift_speed_rpm")

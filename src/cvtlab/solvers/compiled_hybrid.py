@@ -20,7 +20,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import literally, njit, types
+from numba.extending import overload
 
 from cvtlab.solvers import compiled_integrate, compiled_radau
 from cvtlab.solvers.compiled_rhs import (
@@ -324,12 +325,36 @@ def _rk45(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
     return status, t, y, k, counts, ends, t_olds, hs, y_olds, Qs, detail
 
 
+def integrate_segment(radau, t0, t_bound, y0, mode, data, rtol, atol, codes, params,
+                      directions):
+    """One segment on Radau (``radau`` True) or DOPRI5, chosen when the loop compiles (its
+    ``radau`` a literal): only that integrator is compiled into it."""
+    segment = compiled_radau.segment if radau else _rk45
+    return segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions)
+
+
+@overload(integrate_segment)
+def _integrate_segment(radau, t0, t_bound, y0, mode, data, rtol, atol, codes, params,
+                       directions):
+    if not isinstance(radau, types.BooleanLiteral):
+        return None
+    segment = compiled_radau.segment if radau.literal_value else _rk45
+
+    def implementation(radau, t0, t_bound, y0, mode, data, rtol, atol, codes, params,
+                       directions):
+        return segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions)
+
+    return implementation
+
+
 @njit(cache=True)
 def run(radau, y0, duration, breakpoints, config, schedule, data, rtol, atol, max_segments):
     """The hybrid loop of :func:`cvtlab.solvers.simulate.hybrid_loop` on Radau IIA
     (``radau`` True) or DOPRI5: ``(status, detail, last event, t, y, counts, segment
     times, segment modes, each segment's first step, the steps' ends, t_olds, hs, y_olds,
-    Qs, transition times, kinds, modes)``."""
+    Qs, transition times, kinds, modes)``. ``radau`` is taken as a literal, so each
+    integrator's loop is compiled (and cached) apart: an RK45 run never compiles Radau."""
+    literally(radau)
     n = y0.size
     y = y0.copy()
     mode, previous, probe = np.zeros(8, np.int64), np.zeros(8, np.int64), np.zeros(8, np.int64)
@@ -358,15 +383,10 @@ def run(radau, y0, duration, breakpoints, config, schedule, data, rtol, atol, ma
                 t_end = b
                 break
         n_events = events(mode, config, kinds, codes, params, directions)
-        if radau:
-            (status, t_new, y_new, k, count, s_ends, s_olds, s_hs, s_yolds, s_Qs,
-             detail) = compiled_radau.segment(t, t_end, y, mode, data, rtol, atol,
-                                              codes[:n_events], params[:n_events],
-                                              directions[:n_events])
-        else:
-            (status, t_new, y_new, k, count, s_ends, s_olds, s_hs, s_yolds, s_Qs,
-             detail) = _rk45(t, t_end, y, mode, data, rtol, atol, codes[:n_events],
-                             params[:n_events], directions[:n_events])
+        (status, t_new, y_new, k, count, s_ends, s_olds, s_hs, s_yolds, s_Qs,
+         detail) = integrate_segment(radau, t, t_end, y, mode, data, rtol, atol,
+                                     codes[:n_events], params[:n_events],
+                                     directions[:n_events])
         counts += count
         if n_seg == seg_t.shape[0]:
             seg_t = np.concatenate((seg_t, np.empty_like(seg_t)))
