@@ -20,10 +20,10 @@ more), ``tests/test_compiled.py``.
 numba is the optional ``fast`` extra: it is imported by :func:`load` only, the first time
 the compiled path runs in a process; the kernels compile on first use and are cached on
 disk (``cache=True``), so a later process loads them (about a minute to compile once, half
-a minute more for Radau's loop; a second or so to load). ``SolverOptions(compiled=...)`` chooses: ``"auto"`` the
-compiled path where :func:`unsupported` finds nothing against it and numba is installed,
-``"reference"`` always Python, ``"compiled"`` the compiled path or a
-:class:`~cvtlab.errors.SetupError` saying why not.
+a minute more for Radau's loop; a second or so to load). ``SolverOptions(compiled=...)``
+chooses: ``"auto"`` the compiled path where :func:`unsupported` finds nothing against it
+and numba is installed, ``"reference"`` always Python, ``"compiled"`` the compiled path or
+a :class:`~cvtlab.errors.SetupError` saying why not.
 
 The compiled path covers RK45 (the default of the overdamped, lag and fixed sheaves) and
 Radau (the default for a moving-sheave mass, or asked for). LSODA (the quasi-static
