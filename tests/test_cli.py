@@ -110,6 +110,10 @@ def test_demo_runs_into_a_folder(tmp_path, capsys):
                  "fixed-ratio-mid.png", "fixed-ratio-high.png", "shift-curve.png",
                  "shift-curve.html", "shift-curve.csv", "force-map.png", "belt.png"):
         assert (folder / name).is_file(), name
+    # its launch on the reference path, as every command runs it (no numba compile on a
+    # newcomer's first command)
+    launch = json.loads((folder / "launch.json").read_text())
+    assert launch["meta"]["statistics"]["path"] == "reference"
 
 
 def test_internal_error_exits_1(monkeypatch, capsys):

@@ -284,8 +284,10 @@ def _write_demo(setup, folder: Path) -> None:
                   f"{rpm('held_shift_speed_rpm')}, top speed {s['top_vehicle_speed_mph']:.1f} "
                   f"mph at {rpm('top_speed_engine_rpm')}")
     from cvtlab.api import simulate
+    from cvtlab.solvers.simulate import SolverOptions
 
-    launch = simulate(setup, "launch")
+    # the reference path, as every command runs it (never numba's import and first compile)
+    launch = simulate(setup, "launch", solver_options=SolverOptions(compiled="reference"))
     launch.to_csv(folder / "launch.csv")
     launch.to_json(folder / "launch.json", include_columns=False)
     launch.plot(folder / "launch.png", shift_curve=curve)
