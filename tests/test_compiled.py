@@ -683,3 +683,9 @@ def test_compiled_radau_factors_the_states_the_model_calls_active(example):
                                                 Experiment.launch("1 s"))
         assert tuple(radau.active_states(model.data, model.n_states)) == tuple(
             model.active_states)
+
+
+@pytest.mark.parametrize("output", ["x", "", None, True])
+def test_the_output_option_is_checked(output):
+    with pytest.raises(SetupError, match="'full' or 'summary'"):
+        SolverOptions(output=output)
