@@ -409,7 +409,9 @@ def test_compiled_moving_median_and_grid_output_are_the_reference_ones():
     to holes); the grid kernel's states are the segments' own dense output, bit for bit."""
     from cvtlab.metrics import moving_median
 
-    kernels = simulate_compiled.load()[2]
+    simulate_compiled.load()  # numba imported (the kernels' modules)
+    from cvtlab.solvers.compiled_summary import smooth
+
     rng = np.random.default_rng(7)
     for _ in range(400):
         n = int(rng.integers(1, 70))
@@ -417,7 +419,7 @@ def test_compiled_moving_median_and_grid_output_are_the_reference_ones():
         x[rng.random(n) < 0.1] = np.nan
         x[rng.random(n) < 0.05] = rng.choice([np.inf, -np.inf])
         half = int(rng.integers(0, 8))
-        np.testing.assert_array_equal(kernels.moving_median(x, half), moving_median(x, half))
+        np.testing.assert_array_equal(smooth(x, half), moving_median(x, half))
     run = cvtlab.simulate(cvtlab.example("baja-gx9-ch440"), "launch", duration="4 s",
                           solver_options=SolverOptions(compiled="compiled"))
     grid = np.asarray(run["time_s"], float)

@@ -11,8 +11,7 @@ the belt's tight and slack tensions from creep theory at the secondary clamp
 (:meth:`CvtModel.belt_state`'s ``solve_tensions``, by the same safeguarded Halley
 iteration, started from the previous grid points' exponent:
 :func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`). Besides: a segment's states at
-one time (for the summary's root searches) and :func:`moving_median`, the summary's
-smoothing (:func:`cvtlab.metrics.moving_median`'s values).
+one time (for the summary's root searches).
 
 Only :mod:`cvtlab.solvers.simulate_compiled` imports this module (it imports numba).
 """
@@ -244,59 +243,3 @@ def dense_value(ends, t_olds, hs, y_olds, Qs, t):
     y = np.empty(y_olds.shape[1])
     dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
     return y
-
-
-@njit(cache=True)
-def moving_median(x, half):
-    """:func:`cvtlab.metrics.moving_median` compiled: the centred moving median over
-    ``2 half + 1`` samples, the window shrinking symmetrically at the ends and next to a
-    non-finite sample (which stays as it is). Each window's median is its middle order
-    statistic, found by an insertion sort of the window: the very sample the reference
-    takes."""
-    n = x.size
-    out = x.copy()
-    if half < 1 or n < 3:
-        return out
-    # the distance to the nearest non-finite sample (or the end) on either side, less one
-    before, after = np.empty(n, np.int64), np.empty(n, np.int64)
-    last = -1
-    for i in range(n):
-        if not math.isfinite(x[i]):
-            last = i
-        before[i] = i - last - 1
-    last = n
-    for i in range(n - 1, -1, -1):
-        if not math.isfinite(x[i]):
-            last = i
-        after[i] = last - i - 1
-    window = np.empty(2 * half + 1)  # the current window, sorted
-    size = 0  # its length (0: none yet)
-    for i in range(n):
-        h = min(before[i], after[i], half)
-        if h < 1 or not math.isfinite(x[i]):
-            size = 0
-            continue
-        if size == 2 * h + 1:
-            # the window slides by one: drop x[i - h - 1], insert x[i + h] (sorted)
-            old, new = x[i - h - 1], x[i + h]
-            m = 0
-            while window[m] != old:
-                m += 1
-            while m + 1 < size and window[m + 1] < new:
-                window[m] = window[m + 1]
-                m += 1
-            while m > 0 and window[m - 1] > new:
-                window[m] = window[m - 1]
-                m -= 1
-            window[m] = new
-        else:
-            size = 2 * h + 1
-            for j in range(size):  # insertion sort of x[i - h .. i + h]
-                value = x[i - h + j]
-                m = j
-                while m > 0 and window[m - 1] > value:
-                    window[m] = window[m - 1]
-                    m -= 1
-                window[m] = value
-        out[i] = window[h]
-    return out

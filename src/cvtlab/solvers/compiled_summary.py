@@ -169,8 +169,7 @@ def _window_median(x, i, h, window):
 
 @njit(cache=True)
 def smooth(x, half):
-    """:func:`cvtlab.metrics.moving_median` (the values of
-    :func:`cvtlab.solvers.compiled_output.moving_median`): the centred moving median over
+    """:func:`cvtlab.metrics.moving_median`'s values: the centred moving median over
     ``2 half + 1`` samples, shrinking symmetrically at the ends and next to a non-finite
     sample (which stays).
 

@@ -250,7 +250,7 @@ class CompiledModel(SimulationModel):
     def moving_median(self, values, half):
         """:func:`cvtlab.metrics.moving_median` (the summary's smoothing), compiled: the same
         values."""
-        return _KERNELS["modules"][2].moving_median(np.asarray(values, float), int(half))
+        return self.summary_kernels().smooth(np.asarray(values, float), int(half))
 
     def evaluate(self, t, y, mode):
         """Derivatives (array) and :data:`Aux` at ``(t, y)`` in ``mode``, compiled."""
