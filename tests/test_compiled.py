@@ -691,3 +691,25 @@ def test_compiled_radau_factors_the_states_the_model_calls_active(example):
 def test_the_output_option_is_checked(output):
     with pytest.raises(SetupError, match="'full' or 'summary'"):
         SolverOptions(output=output)
+
+
+@needs_numba
+@pytest.mark.parametrize("example, method", [("baja-gx9-ch440", "RK45"),
+                                             ("peer-reference-b", "Radau")])
+def test_a_repeated_run_enters_its_compiled_kernels_without_typing(example, method,
+                                                                    monkeypatch):
+    # A kernel called from Python with arguments that miss its compiled signatures (a bool
+    # where the signature holds a literal) re-enters numba's typing on every call: a 30 s
+    # launch then took 75 ms, not 2 ms. After a first run, no entry point may compile again.
+    from numba.core.registry import CPUDispatcher
+
+    built = build_model(cvtlab.example(example))
+    options = SolverOptions(compiled="compiled", method=method)
+    simulate(built, Experiment.launch("2 s"), options)
+
+    def refuse(self, *args, **kwargs):
+        raise AssertionError(f"{self.py_func.__qualname__} typed its arguments again")
+
+    monkeypatch.setattr(CPUDispatcher, "_compile_for_args", refuse)
+    run = simulate(built, Experiment.launch("2 s"), options)
+    assert run.success and run.statistics["path"] == "compiled"

@@ -353,7 +353,10 @@ def run(radau, y0, duration, breakpoints, config, schedule, data, rtol, atol, ma
     (``radau`` True) or DOPRI5: ``(status, detail, last event, t, y, counts, segment
     times, segment modes, each segment's first step, the steps' ends, t_olds, hs, y_olds,
     Qs, transition times, kinds, modes)``. ``radau`` is taken as a literal, so each
-    integrator's loop is compiled (and cached) apart: an RK45 run never compiles Radau."""
+    integrator's loop is compiled (and cached) apart: an RK45 run never compiles Radau.
+    Called from Python through :func:`run_dopri5` or :func:`run_radau`, whose constant
+    argument is that literal (a call from Python with a bool would miss the compiled
+    literal signature and re-enter numba's typing on every call)."""
     literally(radau)
     n = y0.size
     y = y0.copy()
@@ -453,3 +456,17 @@ def run(radau, y0, duration, breakpoints, config, schedule, data, rtol, atol, ma
     return (status, detail, last, t_new, y_new, counts, seg_t[:n_seg], seg_modes[:n_seg],
             seg_first[:n_seg + 1], ends[:n_steps], t_olds[:n_steps], hs[:n_steps],
             y_olds[:n_steps], Qs[:n_steps], tr_t[:n_tr], tr_kind[:n_tr], tr_modes[:n_tr])
+
+
+@njit(cache=True)
+def run_dopri5(y0, duration, breakpoints, config, schedule, data, rtol, atol, max_segments):
+    """:func:`run` on DOPRI5."""
+    return run(False, y0, duration, breakpoints, config, schedule, data, rtol, atol,
+               max_segments)
+
+
+@njit(cache=True)
+def run_radau(y0, duration, breakpoints, config, schedule, data, rtol, atol, max_segments):
+    """:func:`run` on Radau IIA."""
+    return run(True, y0, duration, breakpoints, config, schedule, data, rtol, atol,
+               max_segments)

@@ -384,8 +384,9 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
     atol = np.asarray(atol, float) * np.ones(len(y0))
     try:
         (status, detail, last, t_end, y_end, counts, seg_t, seg_modes, seg_first, ends, t_olds,
-         hs, y_olds, Qs, tr_t, tr_kind, tr_modes) = hybrid.run(
-            method == "Radau", np.asarray(y0, float), float(duration), breakpoints, config,
+         hs, y_olds, Qs, tr_t, tr_kind, tr_modes) = (
+            hybrid.run_radau if method == "Radau" else hybrid.run_dopri5)(
+            np.asarray(y0, float), float(duration), breakpoints, config,
             schedule, model.data, float(rtol), atol, max_segments)
     except (ArithmeticError, ValueError) as exc:
         raise SolverError(f"the right-hand side failed in the run: {exc}") from exc
