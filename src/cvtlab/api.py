@@ -78,6 +78,10 @@ def prediction_bands(setup, job="shift_curve", *, evaluate=None, **arguments):
                 return _numbers(shift_curve(trial, **arguments).summary)
         else:
             from cvtlab.metrics import run_metrics
+            from cvtlab.solvers.simulate import SolverOptions
+
+            # the metrics read the summary's columns only, unless other options are given
+            arguments.setdefault("solver_options", SolverOptions(output="summary"))
 
             def evaluate(trial):
                 run = simulate(trial, job, **arguments)

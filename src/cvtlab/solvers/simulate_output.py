@@ -102,14 +102,17 @@ def tyre_columns(cols, states, v) -> dict:
             "tire_slip_loss_j": states[E_TYRE]}
 
 
-def reference_columns(model, segments, grid):
+def reference_columns(model, segments, grid, tensions=True):
     """``(states, cols, tight, slack)`` on the output ``grid``: the dense states, the
     auxiliary values (:func:`aux_columns`) and the belt's tight and slack tensions (creep
-    theory at the secondary clamp, :meth:`CvtModel.belt_state`)."""
+    theory at the secondary clamp, :meth:`CvtModel.belt_state`; None without
+    ``tensions``, which no summary reads)."""
     states, index = dense_states(segments, grid)
     cols = aux_columns(model, segments, grid, states, index)
-    tensions = model.model.belt_state(np.abs(cols["tau_b"]), cols["we"], cols["s"])
-    return states, cols, tensions.tight_tension, tensions.slack_tension
+    if not tensions:
+        return states, cols, None, None
+    belt = model.model.belt_state(np.abs(cols["tau_b"]), cols["we"], cols["s"])
+    return states, cols, belt.tight_tension, belt.slack_tension
 
 
 #: The columns of a summary-only run (``SolverOptions(output="summary")``): those its
@@ -187,8 +190,9 @@ def summary_only(columns: dict) -> dict:
 def reference_table(model, segments, grid, output="full") -> dict:
     """The result's columns on ``grid`` (:func:`reference_columns`,
     :func:`derive_columns`; only :data:`SUMMARY_COLUMNS` for ``output="summary"``)."""
-    columns = derive_columns(model, grid, *reference_columns(model, segments, grid))
-    return summary_only(columns) if output == "summary" else columns
+    full = output != "summary"
+    columns = derive_columns(model, grid, *reference_columns(model, segments, grid, full))
+    return columns if full else summary_only(columns)
 
 
 def assemble(model, segments, transitions, output_step, last_event, table=None,

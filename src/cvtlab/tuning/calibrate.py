@@ -118,13 +118,15 @@ class CalibrationResult(Result):
         return getattr(self, "_runs", [])
 
 
-def _simulate(setup, duration):
-    """A logged launch is simulated as the ``launch`` experiment over the log's time span."""
+def _simulate(setup, duration, output="full"):
+    """A logged launch is simulated as the ``launch`` experiment over the log's time span
+    (``output="summary"`` while fitting: the misfit reads speeds and time only)."""
     from cvtlab.experiments import Experiment
     from cvtlab.model import build_model
-    from cvtlab.solvers.simulate import simulate
+    from cvtlab.solvers.simulate import SolverOptions, simulate
 
-    return simulate(build_model(setup), Experiment.launch(duration))
+    return simulate(build_model(setup), Experiment.launch(duration),
+                    SolverOptions(output=output))
 
 
 def _priors(priors, params) -> dict:
@@ -240,12 +242,12 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, priors=None,
     state = {"evaluations": 0}
     tracker = _Progress(progress, max_evaluations)
 
-    def simulate_all(values):
+    def simulate_all(values, output="summary"):
         sims = []
         for base, run, duration in zip(bases, runs, durations, strict=True):
             trial = with_values(base, dict(zip(keys, values, strict=True)))
             try:
-                sims.append(_simulate(trial, duration))
+                sims.append(_simulate(trial, duration, output))
             except SolverError as exc:
                 shown = ", ".join(f"{k}={v:.6g}" for k, v in zip(keys, values, strict=True))
                 raise SolverError(f"calibration: the run for {run.label} failed at {shown}: "
@@ -286,7 +288,7 @@ def calibrate(setup, runs, fit, *, bounds=None, sigmas=None, priors=None,
         std <= UNPINNED_SHARE * np.array([p.high - p.low for p in params])) & (
         std <= UNPINNED_RELATIVE * np.abs(fitted))
     by_prior = np.array([k in priors for k in keys]) & pinned & ~(data_std <= 2 * std)
-    sims = simulate_all(fitted)
+    sims = simulate_all(fitted, "full")  # kept with the result, plotted
     _, simulated = misfit(sims, runs, measured, groups, names, sigmas, setup)
     summary = _summary(params, fitted, std, on_bound, pinned, by_prior)
     summary.update(

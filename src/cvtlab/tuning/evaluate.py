@@ -134,9 +134,11 @@ def launch_metrics(setup, *, duration: float = LAUNCH_DURATION_S) -> dict:
     run_metrics`): time to 300 wheel rpm, and the run's held shift, launch rpm and slip."""
     from cvtlab.jobs import simulate
     from cvtlab.metrics import run_metrics
+    from cvtlab.solvers.simulate import SolverOptions
 
-    with _quiet():
-        run = simulate(setup, "launch", duration=duration)
+    with _quiet():  # only the summary's columns: run_metrics reads speeds and time
+        run = simulate(setup, "launch", duration=duration,
+                       solver_options=SolverOptions(output="summary"))
     measured = run_metrics(run, reduction=setup.driveline.reduction,
                            ratio_range=(setup.ratio_range.low_ratio,
                                         setup.ratio_range.high_ratio),
@@ -151,9 +153,11 @@ def launch_metrics(setup, *, duration: float = LAUNCH_DURATION_S) -> dict:
 def drag_metrics(setup, *, distance=DRAG_DISTANCE) -> dict:
     """Elapsed time and trap speed over a drag distance (time domain)."""
     from cvtlab.jobs import simulate
+    from cvtlab.solvers.simulate import SolverOptions
 
     with _quiet():
-        run = simulate(setup, "drag", distance=distance)
+        run = simulate(setup, "drag", distance=distance,
+                       solver_options=SolverOptions(output="summary"))
     return {"drag_time_s": _number(run.summary.get("elapsed_time_s")),
             "drag_trap_speed_mps": _number(run.summary.get("trap_speed_mps"))}
 
