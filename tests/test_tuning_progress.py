@@ -4,6 +4,8 @@ tiers run the compiled path where numba is installed, equal to the reference pat
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -109,8 +111,12 @@ def test_time_domain_sweep_runs_the_compiled_path_equal_to_the_reference(monkeyp
     monkeypatch.setattr(jobs, "simulate", recording)
     compiled = cvtlab.sweep(setup, axes, time_domain=True)
     assert paths == ["compiled", "compiled"]
-    monkeypatch.setattr(jobs, "simulate", lambda *a, **k: original(
-        *a, solver_options=SolverOptions(compiled="reference"), **k))
+    def on_reference(*args, solver_options=None, **kwargs):
+        # the tier's own options (its summary output) with the reference path
+        options = dataclasses.replace(solver_options or SolverOptions(), compiled="reference")
+        return original(*args, solver_options=options, **kwargs)
+
+    monkeypatch.setattr(jobs, "simulate", on_reference)
     reference = cvtlab.sweep(setup, axes, time_domain=True)
     for name in ("time_to_300_wheel_rpm_s", "time_domain_held_shift_speed_rpm",
                  "time_domain_max_engine_speed_rpm"):
