@@ -46,6 +46,24 @@ def test_example_writes_a_loadable_setup_with_its_csv(tmp_path):
     assert main(["example", "no-such-example", "-o", str(target)]) == 2
 
 
+def test_an_example_printed_and_saved_by_hand_says_what_it_reads(tmp_path, capsys,
+                                                                   monkeypatch):
+    # printed to the terminal (or redirected), the setup's torque-curve CSV is not written:
+    # a note on stderr says so and how to get it; the saved setup's error says where it
+    # looked for the file
+    assert main(["example", "baja-gx9-ch440"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.startswith('name = "baja-gx9-ch440"')
+    assert "kohler-ch440-baja.csv" in captured.err and "-o FILE" in captured.err
+    (tmp_path / "baja.toml").write_text(captured.out, encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "baja.toml"]) == 2
+    err = capsys.readouterr().err
+    assert "baja.toml: engine.torque_curve_file" in err
+    assert f"looked for {tmp_path.resolve() / 'kohler-ch440-baja.csv'}" in err
+    assert "Traceback" not in err
+
+
 @pytest.mark.parametrize("name", sorted(cvtlab.list_examples()))
 def test_check_prints_ratio_range_and_power_peak(name, capsys):
     assert main(["check", name]) == 0

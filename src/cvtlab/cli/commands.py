@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 from cvtlab.atomic import check_output
@@ -36,14 +37,17 @@ def run_example(args) -> int:
 
     source = example_path(args.name)
     text = source.read_text(encoding="utf-8")
+    data_files = re.findall(r'^torque_curve_file\s*=\s*"([^"]+)"', text, re.M)
     if not args.output:
         print(text, end="")
+        if data_files:  # on stderr: the setup printed (or redirected) stays a setup
+            print(f"note: this setup reads {', '.join(data_files)} beside it; "
+                  f"`cvtlab example {args.name} -o FILE` writes it there too", file=sys.stderr)
         return 0
     target = Path(args.output)
     if target.is_dir():
         target = target / source.name
     check_output(target, (".toml",), "-o")
-    data_files = re.findall(r'^torque_curve_file\s*=\s*"([^"]+)"', text, re.M)
     for data_file in data_files:
         check_output(target.parent / data_file, None, "-o")
     for data_file in data_files:

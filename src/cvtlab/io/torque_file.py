@@ -35,7 +35,11 @@ def read_torque_csv(path: Path, *, file: str, key: str) -> tuple[list[float], li
     try:
         text = Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise SetupError(f"torque curve file {shown} not found", file=file, key=key) from None
+        where = Path(path).resolve()
+        hint = "" if str(where) == shown else f" (looked for {where}: a relative name is " \
+            "read beside the setup file)"
+        raise SetupError(f"torque curve file {shown} not found{hint}", file=file,
+                         key=key) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise SetupError(f"cannot read torque curve file {shown} ({exc})", file=file,
                          key=key) from None
