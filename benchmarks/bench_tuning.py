@@ -3,6 +3,7 @@ launches serial and on a local Dask cluster. Ratios against a baseline in the sa
 (the machine is shared: the load average is printed beside every figure). Not a test.
 
     python benchmarks/bench_tuning.py [--launches 1000] [--workers 2] [--json]
+    python benchmarks/bench_tuning.py --shared-builds   # the time-domain sweep's model builds
 """
 
 from __future__ import annotations
@@ -110,13 +111,60 @@ def launches(count: int, workers: int) -> dict:
             "load_serial": load_serial, "load_parallel": _load()}
 
 
+def shared_builds(count: int = 100, pairs: int = 3) -> dict:
+    """A time-domain sweep of ``count`` launches (helix x flyweight mass) with what its
+    trials share when they build their models (the flyweight linkage's contact solve, the
+    engine's tables) against the same sweep with nothing remembered, alternated in this
+    process: per-launch time, the ratio pair by pair, and the results compared."""
+    from cvtlab import model as model_module
+    from cvtlab.parts import flyweights
+
+    setup = cvtlab.example("baja-gx9-ch440")
+    side = int(math.ceil(math.sqrt(count)))
+    vary = [f"secondary.helix_angle=30..42 deg step {12 / max(side - 1, 1)}",
+            f"primary.flyweight_mass=120..150 g step {30 / max(side - 1, 1)}"]
+    rows = len(points([parse_axis(v, setup) for v in vary]))
+    remembered = model_module._engine_model_of
+
+    def run(shared: bool):
+        flyweights.CONTACTS_KEPT = 32 if shared else 0
+        model_module._engine_model_of = remembered if shared else \
+            model_module._build_engine_model
+        flyweights._CONTACTS.clear()
+        start = time.perf_counter()
+        table = cvtlab.sweep(setup, vary, time_domain=True)
+        return time.perf_counter() - start, table
+
+    run(True)
+    shared_s, scratch_s, same = [], [], True
+    try:
+        for _ in range(pairs):
+            (a, ours), (b, theirs) = run(True), run(False)
+            shared_s.append(a)
+            scratch_s.append(b)
+            same &= all(np.array_equal(ours[k], theirs[k], equal_nan=True)
+                        for k in ours if np.asarray(ours[k]).dtype.kind == "f")
+    finally:
+        flyweights.CONTACTS_KEPT, model_module._engine_model_of = 32, remembered
+    ratios = [b / a for a, b in zip(shared_s, scratch_s, strict=True)]
+    return {"launches": rows, "shared_ms_per_launch": 1e3 * float(np.median(shared_s)) / rows,
+            "scratch_ms_per_launch": 1e3 * float(np.median(scratch_s)) / rows,
+            "ratio_by_pair": ratios, "same_results": bool(same), "load": _load()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--launches", type=int, default=1000)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--shared-builds", action="store_true",
+                        help="only the time-domain sweep with and without shared builds")
     args = parser.parse_args()
+    if args.shared_builds:
+        print(json.dumps(shared_builds(), indent=1))
+        return
     report = {"inverse": inverse_accuracy(), "sweep": sweep_speed(),
+              "shared_builds": shared_builds(),
               "launches": launches(args.launches, args.workers)}
     if args.json:
         print(json.dumps(report, indent=1))
@@ -130,6 +178,11 @@ def main() -> None:
     s = report["sweep"]
     print(f"sweep {s['tunes']} quasi-static tunes: {s['sweep_s']:.2f} s, direct batch "
           f"{s['direct_batch_s']:.2f} s, ratio {s['sweep_over_direct']:.3f} (load {s['load']})")
+    b = report["shared_builds"]
+    print(f"time-domain sweep of {b['launches']} launches: {b['shared_ms_per_launch']:.1f} ms "
+          f"a launch with the trials' shared builds, {b['scratch_ms_per_launch']:.1f} ms "
+          f"built from scratch (ratio by pair {', '.join(f'{r:.2f}' for r in b['ratio_by_pair'])};"
+          f" same results: {b['same_results']}; load {b['load']})")
     print(json.dumps(report["launches"], indent=1))
 
 

@@ -21,6 +21,7 @@ an extra force, the snow. *Solver options* (tolerances, output grid) belong to t
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -360,6 +361,25 @@ class Model:
 
 
 def _engine_model(engine) -> EngineModel:
+    """The engine's tables, built once per engine (by value: a sweep's or a calibration's
+    trials share the engine they do not vary; the arrays are read-only)."""
+    try:
+        hash(engine)
+    except TypeError:  # a field the user gave as a list: built every time
+        return _build_engine_model(engine)
+    return _engine_model_of(engine)
+
+
+@functools.lru_cache(maxsize=32)
+def _engine_model_of(engine) -> EngineModel:
+    built = _build_engine_model(engine)
+    for array in (built.speeds, built.torques, built.open_torques):
+        if array is not None:
+            array.flags.writeable = False
+    return built
+
+
+def _build_engine_model(engine) -> EngineModel:
     grid = np.linspace(0.0, engine.top_speed * 1.2, TORQUE_TABLE_POINTS)
     peak_speed, peak_power = engine.power_peak()
     lag = engine.governor_time_constant

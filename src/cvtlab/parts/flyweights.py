@@ -31,6 +31,7 @@ cinder; Terps convention) and :func:`cam_face_table` (snowmobile cam-face flywei
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -242,6 +243,35 @@ def arm_moments(mass, cg_distance, cg_angle, first_moment, second_moment):
     return float(su), float(sv), iuu, ivv, iuv
 
 
+#: the last roller-contact solves, by geometry (:func:`_contact`)
+_CONTACTS: OrderedDict = OrderedDict()
+CONTACTS_KEPT = 32
+
+
+def _contact(profile, roller_radius, centre, travel, theta_range, keys, linkage) -> dict:
+    """:func:`~cvtlab.parts.ramp.solve_roller_contact`, remembered by the geometry it
+    depends on: the profile (:attr:`RampProfile.key`), the roller, the linkage's dimensions
+    (``linkage``: the numbers ``centre`` is made of), the travels and the angles scanned.
+    A sweep or a calibration builds a model per trial, and the flyweight's mass, inertia
+    and spring do not move the contact: the same linkage is solved once (the arrays
+    returned are read-only; the dict is the caller's). Failures are not remembered."""
+    travel = np.asarray(travel, float)
+    key = (profile.key, float(roller_radius), linkage, travel.tobytes(),
+           tuple(float(t) for t in theta_range))
+    found = _CONTACTS.get(key)
+    if found is None:
+        found = solve_roller_contact(profile, roller_radius, centre, travel, theta_range,
+                                     keys)
+        for value in found.values():
+            value.flags.writeable = False
+        _CONTACTS[key] = found
+        if len(_CONTACTS) > CONTACTS_KEPT:
+            _CONTACTS.popitem(last=False)
+    else:
+        _CONTACTS.move_to_end(key)
+    return dict(found)
+
+
 def _arm_inertia(theta, mass, r_p, mom):
     su, sv, iuu, ivv, iuv = mom
     s, c = np.sin(theta), np.cos(theta)
@@ -271,8 +301,9 @@ def _pivot_solve(travel, count, mass, arm_length, pivot_radius, roller_radius, r
     keys = {"surface": "ramp", "start": ("ramp_offset", ramp_offset),
             "end": ("max_travel", float(np.max(travel))),
             "interfere": ("cage_radius", cage_radius), "reach": ("arm_length", arm_length)}
-    sol = solve_roller_contact(ramp, _check(roller_radius, "roller_radius"), centre, travel,
-                               (-math.pi / 2 + 0.02, math.pi / 2 - 0.02), keys)
+    sol = _contact(ramp, _check(roller_radius, "roller_radius"), centre, travel,
+                   (-math.pi / 2 + 0.02, math.pi / 2 - 0.02), keys,
+                   ("pivot_arm", off, ramp_direction, L, cage, r_p))
     J, dJ = _arm_inertia(sol["theta"], m, r_p, mom)
     a, phi = math.hypot(*mom[:2]) / m, math.atan2(mom[1], mom[0])
     sol.update(J=n * (J + own_inertia), coefficient=0.5 * n * dJ * sol["dtheta_ds"],
@@ -458,8 +489,8 @@ def cam_face_table(count: int, mass: float, pivot_radius: float, roller_axial: f
             "end": ("cam_profile", cam_profile.end),
             "interfere": ("roller_radius_position", roller_radius_position),
             "reach": ("roller_axial", roller_axial)}
-    sol = solve_roller_contact(cam_profile, _check(roller_radius, "roller_radius"), centre,
-                               s, (min(tq) - math.pi / 2, max(tq)), keys)
+    sol = _contact(cam_profile, _check(roller_radius, "roller_radius"), centre, s,
+                   (min(tq) - math.pi / 2, max(tq)), keys, ("cam_face", qz0, qr))
     th = sol["theta"]
     J, dJ = _arm_inertia(th, m, r_p, mom)
     nz = sol["nx"] * np.cos(th) - sol["ny"] * np.sin(th)

@@ -222,6 +222,17 @@ def table_segment(x: Sequence[float], h: Sequence[float], *, origin: str = "segm
                                                     "origin": origin, "relative": relative})
 
 
+def _frozen(value):
+    """``value`` (numbers, strings, None, dicts, sequences, arrays) as a hashable tuple."""
+    if isinstance(value, dict):
+        return tuple(sorted((k, _frozen(v)) for k, v in value.items()))
+    if isinstance(value, np.ndarray):
+        return ("array", value.shape, value.dtype.str, value.tobytes())
+    if isinstance(value, (list, tuple)):
+        return tuple(_frozen(v) for v in value)
+    return value
+
+
 def _smootherstep(t: np.ndarray):
     t = np.clip(t, 0.0, 1.0)
     return (t**3 * (10 - 15 * t + 6 * t * t), 30 * t * t * (1 - t) ** 2,
@@ -262,6 +273,7 @@ class RampProfile:
         self.segments = tuple(segments)
         self.name, self.allow_steps = name, allow_steps
         self.grinds = tuple(_grinds)
+        self._given = (float(start), float(start_height))
         self._fns: list[_Fn] = []
         bounds = [float(start)]
         h_prev = float(start_height)
@@ -277,6 +289,13 @@ class RampProfile:
             bounds.append(bounds[-1] + seg.length)
             h_prev = float(fn(np.array([bounds[-1]]))[0][0])
         self.breaks = np.array(bounds)
+
+    @property
+    def key(self) -> tuple:
+        """What defines the profile, by value (hashable): two profiles with equal keys
+        have the same h(x), so a solve on one holds for the other."""
+        return (tuple((seg.kind, seg.length, _frozen(seg.params)) for seg in self.segments),
+                self._given, self.allow_steps, self.grinds)
 
     # -- evaluation ---------------------------------------------------------------------
     @property
