@@ -142,8 +142,9 @@ def shared_builds(count: int = 100, pairs: int = 3) -> dict:
             (a, ours), (b, theirs) = run(True), run(False)
             shared_s.append(a)
             scratch_s.append(b)
-            same &= all(np.array_equal(ours[k], theirs[k], equal_nan=True)
-                        for k in ours if np.asarray(ours[k]).dtype.kind == "f")
+            same &= all(np.array_equal(column, theirs.columns[name], equal_nan=True)
+                        for name, column in ours.columns.items()
+                        if np.asarray(column).dtype.kind == "f")
     finally:
         flyweights.CONTACTS_KEPT, model_module._engine_model_of = 32, remembered
     ratios = [b / a for a, b in zip(shared_s, scratch_s, strict=True)]
