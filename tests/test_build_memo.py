@@ -97,3 +97,17 @@ def test_equal_engines_share_their_tables_and_a_changed_one_does_not(monkeypatch
             setup, [("secondary.helix_angle", "36 deg")])), "launch", duration="3 s")
     for name, column in scratch.columns.items():
         np.testing.assert_array_equal(run.columns[name], column, err_msg=name)
+
+
+def test_trials_built_on_several_threads_share_the_solve_safely():
+    # the web app builds models on several threads: the memo's bookkeeping is locked
+    from concurrent.futures import ThreadPoolExecutor
+
+    setup = cvtlab.example("baja-gx9-ch440")
+    masses = [f"{setup.primary.flyweight_mass * (1 + 0.01 * k) * 1e3:.9g} g" for k in range(16)]
+    trials = [override_setup(setup, [("primary.flyweight_mass", m)]) for m in masses]
+    with ThreadPoolExecutor(4) as pool:
+        tables = list(pool.map(_table, trials))
+    for table in tables:
+        np.testing.assert_array_equal(table.arm_angle, tables[0].arm_angle)
+    assert len({float(t.inertia[0]) for t in tables}) == len(tables)

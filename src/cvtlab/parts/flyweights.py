@@ -31,6 +31,7 @@ cinder; Terps convention) and :func:`cam_face_table` (snowmobile cam-face flywei
 from __future__ import annotations
 
 import math
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 
@@ -245,6 +246,7 @@ def arm_moments(mass, cg_distance, cg_angle, first_moment, second_moment):
 
 #: the last roller-contact solves, by geometry (:func:`_contact`)
 _CONTACTS: OrderedDict = OrderedDict()
+_CONTACTS_LOCK = threading.Lock()
 CONTACTS_KEPT = 32
 
 
@@ -258,17 +260,18 @@ def _contact(profile, roller_radius, centre, travel, theta_range, keys, linkage)
     travel = np.asarray(travel, float)
     key = (profile.key, float(roller_radius), linkage, travel.tobytes(),
            tuple(float(t) for t in theta_range))
-    found = _CONTACTS.get(key)
-    if found is None:
-        found = solve_roller_contact(profile, roller_radius, centre, travel, theta_range,
-                                     keys)
-        for value in found.values():
-            value.flags.writeable = False
+    with _CONTACTS_LOCK:  # the web app builds models on several threads
+        found = _CONTACTS.get(key)
+        if found is not None:
+            _CONTACTS.move_to_end(key)
+            return dict(found)
+    found = solve_roller_contact(profile, roller_radius, centre, travel, theta_range, keys)
+    for value in found.values():
+        value.flags.writeable = False
+    with _CONTACTS_LOCK:
         _CONTACTS[key] = found
-        if len(_CONTACTS) > CONTACTS_KEPT:
+        while len(_CONTACTS) > CONTACTS_KEPT:
             _CONTACTS.popitem(last=False)
-    else:
-        _CONTACTS.move_to_end(key)
     return dict(found)
 
 
