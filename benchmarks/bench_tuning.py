@@ -114,8 +114,10 @@ def launches(count: int, workers: int) -> dict:
 def shared_builds(count: int = 100, pairs: int = 3) -> dict:
     """A time-domain sweep of ``count`` launches (helix x flyweight mass) with what its
     trials share when they build their models (the flyweight linkage's contact solve, the
-    engine's tables) against the same sweep with nothing remembered, alternated in this
-    process: per-launch time, the ratio pair by pair, and the results compared."""
+    engine's tables, the ratio range) against the same sweep with nothing remembered,
+    alternated in this process: per-launch time, the ratio pair by pair, and the results
+    compared."""
+    from cvtlab import geometry
     from cvtlab import model as model_module
     from cvtlab.parts import flyweights
 
@@ -124,12 +126,13 @@ def shared_builds(count: int = 100, pairs: int = 3) -> dict:
     vary = [f"secondary.helix_angle=30..42 deg step {12 / max(side - 1, 1)}",
             f"primary.flyweight_mass=120..150 g step {30 / max(side - 1, 1)}"]
     rows = len(points([parse_axis(v, setup) for v in vary]))
-    remembered = model_module._engine_model_of
+    remembered, ratio_range = model_module._engine_model_of, geometry._ratio_range
 
     def run(shared: bool):
         flyweights.CONTACTS_KEPT = 32 if shared else 0
         model_module._engine_model_of = remembered if shared else \
             model_module._build_engine_model
+        geometry._ratio_range = ratio_range if shared else ratio_range.__wrapped__
         flyweights._CONTACTS.clear()
         start = time.perf_counter()
         table = cvtlab.sweep(setup, vary, time_domain=True)
@@ -147,6 +150,7 @@ def shared_builds(count: int = 100, pairs: int = 3) -> dict:
                         if np.asarray(column).dtype.kind == "f")
     finally:
         flyweights.CONTACTS_KEPT, model_module._engine_model_of = 32, remembered
+        geometry._ratio_range = ratio_range
     ratios = [b / a for a, b in zip(shared_s, scratch_s, strict=True)]
     return {"launches": rows, "shared_ms_per_launch": 1e3 * float(np.median(shared_s)) / rows,
             "scratch_ms_per_launch": 1e3 * float(np.median(scratch_s)) / rows,

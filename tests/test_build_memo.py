@@ -1,6 +1,7 @@
 """What a sweep's or a calibration's trials share when they build their models: the
-flyweight linkage's roller-contact solve (by the geometry it depends on) and the engine's
-tables (by the engine's value). A trial built with them must be the very model built from
+flyweight linkage's roller-contact solve (by the geometry it depends on), the engine's
+tables (by the engine's value) and the ratio range (by the belt, centre distance and radius
+stops). A trial built with them must be the very model built from
 scratch, and a trial that changes the geometry or the engine must not get the old one."""
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 import cvtlab
+from cvtlab import geometry
 from cvtlab import model as model_module
 from cvtlab.io.overrides import override_setup
 from cvtlab.parts import flyweights
@@ -111,3 +113,20 @@ def test_trials_built_on_several_threads_share_the_solve_safely():
     for table in tables:
         np.testing.assert_array_equal(table.arm_angle, tables[0].arm_angle)
     assert len({float(t.inertia[0]) for t in tables}) == len(tables)
+
+
+def test_the_ratio_range_is_shared_by_trials_of_the_same_belt_and_stops():
+    setup = cvtlab.example("baja-gx9-ch440")
+    trial = override_setup(setup, [("secondary.helix_angle", "36 deg")])
+    assert trial.ratio_range is setup.ratio_range
+    arguments = (setup.belt.length, setup.layout.center_distance,
+                 setup.primary.min_pitch_radius, setup.primary.max_pitch_radius,
+                 setup.secondary.min_pitch_radius, setup.secondary.max_pitch_radius)
+    assert geometry._ratio_range.__wrapped__(*arguments) == setup.ratio_range
+    longer = override_setup(setup, [("belt.pitch_length",
+                                     f"{setup.belt.length * 1.01 * 1e3:.9g} mm")])
+    assert longer.ratio_range != setup.ratio_range
+    with pytest.raises(cvtlab.errors.GeometryError):  # a failure is not remembered
+        geometry.ratio_range(1e-3, *arguments[1:])
+    with pytest.raises(cvtlab.errors.GeometryError):
+        geometry.ratio_range(1e-3, *arguments[1:])

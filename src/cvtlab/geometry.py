@@ -15,6 +15,7 @@ a bracketed, vectorised Newton iteration with bisection fallback (no small-angle
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -386,9 +387,15 @@ def ratio_range(belt_length, center_distance, primary_min_radius, primary_max_ra
     >>> round(rr.low_ratio, 3), round(rr.high_ratio, 4), rr.high_limited_by
     (2.806, 0.8607, 'primary')
     """
-    L, C, pmin, pmax, smin, smax = (float(v) for v in (
+    return _ratio_range(*(float(v) for v in (
         belt_length, center_distance, primary_min_radius, primary_max_radius,
-        secondary_min_radius, secondary_max_radius))
+        secondary_min_radius, secondary_max_radius)))
+
+
+@functools.lru_cache(maxsize=256)
+def _ratio_range(L, C, pmin, pmax, smin, smax) -> RatioRange:
+    """:func:`ratio_range` on floats, remembered: a sweep's trials that do not vary the
+    belt, the centre distance or the radius stops share it (a failure is not kept)."""
     if not all(np.isfinite([L, C, pmin, pmax, smin, smax])) or min(L, C, pmin, smin) <= 0:
         raise GeometryError(f"belt length {L} m, centre distance {C} m and radii "
                             f"{pmin}..{pmax}, {smin}..{smax} m must be finite and > 0")
