@@ -21,9 +21,8 @@ launches one after the other, as a sweep runs them (the alternated pairs run eac
 launch after a reference one, whose ~30 ms of Python leave the caches cold).
 
 Each example runs its default method on both sides: RK45 (DOPRI5) for baja-gx9-ch440 and
-thesis-arctic-cat-2004, Radau for peer-reference-b (a moving-sheave mass), whose compiled
-twin agrees to what SciPy's own rounding allows rather than bit for bit (its RHS count
-differs by a few calls).
+thesis-arctic-cat-2004, Radau for peer-reference-b (a moving-sheave mass); on both methods
+the two paths do the same arithmetic and take the same steps.
 """
 
 from __future__ import annotations

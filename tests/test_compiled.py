@@ -8,9 +8,9 @@ they agree to ~1e-14: the right-hand sides and the integrators agree bit for bit
 columns differ only where the reference computes them vectorised). Where the compiled path
 does not cover a run, ``compiled="auto"`` falls back and says why, ``compiled="compiled"``
 refuses. Radau (:mod:`cvtlab.solvers.compiled_radau`, against SciPy's) takes SciPy's steps
-on stiff test systems; on the CVT model it agrees as closely as SciPy's own rounding allows
-(:data:`RADAU_AGREEMENT`). Skipped without numba (the optional ``fast`` extra), except the
-fallback.
+on stiff test systems, and the reference's port of it does the kernel's arithmetic, so on
+the CVT model the two agree as DOPRI5's twins do. Skipped without numba (the optional
+``fast`` extra), except the fallback.
 """
 
 from __future__ import annotations
@@ -257,16 +257,6 @@ def test_reference_is_asked_for_by_name():
         SolverOptions(compiled="fastest")
 
 
-# ---- Radau: the compiled Radau IIA (compiled_radau) against SciPy's ---------------------------
-#: Radau's runs agree to what the reference's own rounding allows: its step-size control
-#: feeds error norms that are near rounding level after easy steps (and its error estimate
-#: cancels) into the next step, so a difference in the last bit (LAPACK's and BLAS's
-#: summation order against the kernel's) moves the steps. SciPy against itself with ``atol``
-#: changed in the last bit moves as much: peer-reference-b's 30 s launch then differs by
-#: 6e-4 of a column's scale and 1.2e-4 s in an event time (the compiled path: 7e-5, 1.3e-6 s).
-RADAU_AGREEMENT = 1e-3
-#: event times agree to (s); a column's absolute floor (for the ones that are ~0 throughout)
-RADAU_TIME, RADAU_FLOOR = 1e-4, 1e-6
 RADAU_CASES = ([("peer-reference-b", name, EXPERIMENTS[name], None) for name in EXPERIMENTS]
                + [("peer-reference-b", "launch", dict(duration="30 s"), None)]
                + [(example, name, EXPERIMENTS[name], "Radau")
@@ -274,38 +264,16 @@ RADAU_CASES = ([("peer-reference-b", name, EXPERIMENTS[name], None) for name in 
                   for name in ("launch", "drag")])
 
 
-def _assert_close_run(reference, compiled):
-    """Radau's agreement: the same modes and events, the event times, every column and the
-    final state to what the reference's own rounding allows (:data:`RADAU_AGREEMENT`)."""
-    assert reference.statistics["path"] == "reference"
-    assert compiled.statistics["path"] == "compiled"
-    assert reference.meta["method"] == compiled.meta["method"] == "Radau"
-    ref, com = reference.meta["transitions"], compiled.meta["transitions"]
-    assert [(t["event"], t["mode"]) for t in ref] == [(t["event"], t["mode"]) for t in com]
-    np.testing.assert_allclose([t["time_s"] for t in com], [t["time_s"] for t in ref],
-                               rtol=0.0, atol=RADAU_TIME)
-    assert list(compiled.columns) == list(reference.columns)  # names and order
-    for name, column in reference.columns.items():
-        expected = np.asarray(column, float)
-        got = np.asarray(compiled.columns[name], float)
-        assert got.shape == expected.shape, name
-        np.testing.assert_array_equal(np.isnan(got), np.isnan(expected), err_msg=name)
-        finite = np.isfinite(expected)
-        scale = float(np.max(np.abs(expected[finite]), initial=0.0))
-        worst = float(np.max(np.abs(got[finite] - expected[finite]), initial=0.0))
-        assert worst <= RADAU_AGREEMENT * scale + RADAU_FLOOR, f"{name}: {worst:.3g} of {scale:.3g}"
-    for key in ("final_distance_m", "final_vehicle_speed_mps"):
-        assert compiled.summary[key] == pytest.approx(reference.summary[key], rel=1e-5,
-                                                      abs=1e-9), key
-    assert compiled.summary["energy_balance_residual"] < 1e-5
-
-
 @needs_numba
 @pytest.mark.parametrize("example, name, arguments, method", RADAU_CASES)
 def test_compiled_radau_follows_scipys(example, name, arguments, method):
-    """The moving-sheave mass (Radau by default) and Radau asked for on the massless sheave."""
+    """The moving-sheave mass (Radau by default) and Radau asked for on the massless sheave:
+    the compiled Radau IIA (:mod:`cvtlab.solvers.compiled_radau`) and the reference's port
+    (:mod:`cvtlab.solvers.integrate_radau`) do the same arithmetic in the same order, so
+    they take the same steps, as DOPRI5's twins do."""
     reference, compiled = _runs(cvtlab.example(example), name, arguments, method=method)
-    _assert_close_run(reference, compiled)
+    assert reference.meta["method"] == compiled.meta["method"] == "Radau"
+    _assert_same_run(reference, compiled)
     if name == "drag":
         assert compiled.summary["target_reached"]
 

@@ -14,14 +14,17 @@ by forward differences with SciPy's adaptive increments, the first step of Haire
 and Wanner (order 3), and the cubic collocation polynomial as the dense output (``Q = Z^T
 P``). The same algorithm, the same constants and the same decisions: on Robertson's
 kinetics and a stiff oscillator it takes SciPy's steps (to 1e-7 and 1e-9), with the same
-counts of calls, Jacobians and LU factorisations (``tests/test_compiled.py``). Bit for bit it
-is not: LAPACK and BLAS sum in their own order, and Radau's step control amplifies the last
-bit where its error estimate cancels or its error norm is at rounding level after an easy
-step (the next step's prediction uses it), so on the CVT model the steps drift apart as
-SciPy's own do when ``atol`` changes in the last bit. The LU factorisations (partial
-pivoting, as LAPACK's getrf) are written out for the small real and complex systems here
-(n = 11 or 13): a factorisation and four solves take 1.2 us real / 1.8 us complex, against
-5.2 / 13 us by numba's ``np.linalg.solve`` (which factors on every solve).
+counts of calls, Jacobians and LU factorisations (``tests/test_compiled.py``). Bit for bit
+SciPy's it is not: LAPACK and BLAS sum in their own order, and Radau's step control
+amplifies the last bit where its error estimate cancels or its error norm is at rounding
+level after an easy step (the next step's prediction uses it). The reference path's port
+(:mod:`cvtlab.solvers.integrate_radau`) therefore does this kernel's arithmetic in this
+kernel's order, and the two take the same steps on the CVT model. The LU factorisations
+(partial pivoting, as LAPACK's getrf) are written out for the small real and complex
+systems here (the active block of n = 11 or 13 states): a factorisation and four solves
+take 1.2 us real / 1.8 us complex, against 5.2 / 13 us by numba's ``np.linalg.solve``
+(which factors on every solve). Powers are taken by ``pow`` and roots by ``sqrt`` on both
+paths (numba raises a float to an integer power by repeated squaring, Python by ``pow``).
 
 Terminal events are located as in :mod:`cvtlab.solvers.compiled_integrate` (the same
 helpers): a sign change in the event's direction between two steps, Brent's method on the
@@ -139,7 +142,7 @@ def _norm(x, scale):
     for i in range(x.size):
         v = x[i] / scale[i]
         total += v * v
-    return math.sqrt(total) / x.size ** 0.5
+    return math.sqrt(total) / math.sqrt(x.size)
 
 
 @njit(**_LEAF)
@@ -151,7 +154,7 @@ def _norm_stages(x, scale):
         for k in range(x.shape[1]):
             v = x[i, k] / scale[k]
             total += v * v
-    return math.sqrt(total) / x.size ** 0.5
+    return math.sqrt(total) / math.sqrt(x.size)
 
 
 @njit(**_LEAF)
@@ -273,7 +276,7 @@ def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_com
         dW_norm = _norm_stages(dW, scale)
         if not math.isnan(dW_norm_old):
             rate = dW_norm / dW_norm_old
-        if not math.isnan(rate) and (rate >= 1.0 or rate ** (NEWTON_MAXITER - k)
+        if not math.isnan(rate) and (rate >= 1.0 or rate ** float(NEWTON_MAXITER - k)
                                      / (1.0 - rate) * dW_norm > tol):
             break
         for i in range(3):

@@ -12,10 +12,8 @@ hybrid loop with its mode decisions (:mod:`cvtlab.solvers.compiled_hybrid`, the 
 :class:`~cvtlab.solvers.simulate_modes.ModeLogic`): a whole experiment is one kernel call
 (:func:`compiled_hybrid_loop`); then the output grid, its derived columns
 (:func:`compiled_table`) and the summary's kernels (:mod:`cvtlab.solvers.
-compiled_summary`). With RK45 the two paths take the same steps and agree to rounding;
-with Radau they agree as closely as SciPy's own rounding allows (its step control
-amplifies the last bit; SciPy against itself with ``atol`` changed in the last bit differs
-more), ``tests/test_compiled.py``.
+compiled_summary`). With RK45 and with Radau the two paths do the same arithmetic in the
+same order, take the same steps and agree to rounding (``tests/test_compiled.py``).
 
 numba is the optional ``fast`` extra: it is imported by :func:`load` only, the first time
 the compiled path runs in a process; the kernels compile on first use and are cached on
