@@ -1,17 +1,20 @@
-"""The compiled output of a time-domain run: states, auxiliary values and belt tensions on
-the output grid, and the summary's moving median (numba; the optional ``fast`` extra).
+"""The compiled output of a time-domain run: the result's columns on the output grid, and a
+segment's states at one time (numba; the optional ``fast`` extra).
 
 The twin of the reference's output assembly for the compiled path
-(:func:`cvtlab.solvers.simulate_output.reference_columns`), one pass over each segment's
-grid points (:func:`grid_segment`): the states from the segment's dense output (Shampine's
-interpolant, as :class:`~cvtlab.solvers.integrate.DenseSolution`), the auxiliary values
-from the compiled right-hand side (:func:`cvtlab.solvers.compiled_rhs.evaluate`, the
-scalar twin of the vectorised :func:`cvtlab.solvers.simulate_columns.segment_aux`), and
-the belt's tight and slack tensions from creep theory at the secondary clamp
-(:meth:`CvtModel.belt_state`'s ``solve_tensions``, by the same safeguarded Halley
-iteration, started from the previous grid points' exponent:
-:func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`). Besides: a segment's states at
-one time (for the summary's root searches).
+(:func:`cvtlab.solvers.simulate_output.reference_columns` and
+:func:`~cvtlab.solvers.simulate_output.derive_columns`), one pass over each segment's grid
+points (:func:`grid_segment`) that writes each point's columns at once: the states from
+the segment's dense output (Shampine's interpolant, as
+:class:`~cvtlab.solvers.integrate.DenseSolution`), the auxiliary values from the compiled
+right-hand side (:func:`cvtlab.solvers.compiled_rhs.evaluate`, the scalar twin of the
+vectorised :func:`cvtlab.solvers.simulate_columns.segment_aux`), the belt's tight and slack
+tensions from creep theory at the secondary clamp (:meth:`CvtModel.belt_state`'s
+``solve_tensions``, by the same safeguarded Halley iteration, started from the previous
+grid points' exponent: :func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`) and the
+columns derived from them. Only the values the columns hold are stored (one table row per
+float column, :data:`ROWS`), not the states and auxiliary vectors themselves. Besides: a
+segment's states at one time (for the summary's root searches).
 
 Only :mod:`cvtlab.solvers.simulate_compiled` imports this module (it imports numba).
 """
@@ -28,6 +31,9 @@ from cvtlab.solvers.compiled_rhs import (
     A_CAP,
     A_CAP_SIGNED,
     A_FAV,
+    A_FREQ,
+    A_FROAD,
+    A_FS,
     A_FT,
     A_NT,
     A_R,
@@ -58,6 +64,15 @@ from cvtlab.solvers.compiled_rhs import (
     secondary_clamp,
     throttle_at,
 )
+from cvtlab.solvers.simulate_state import (
+    DISTANCE,
+    E_DRIVELINE,
+    E_ENGINE,
+    E_ROAD,
+    E_SHIFT,
+    E_SLIP,
+    E_TYRE,
+)
 
 
 @leaf
@@ -79,46 +94,125 @@ def belt_tensions(a, par, helix, geo, guess):
     return slack + diff, slack, x
 
 
+#: The float rows of :func:`grid_table`'s table, by the result's column names: first the
+#: columns a summary-only run keeps (:data:`SUMMARY_ROWS` of them, the traction-limited
+#: tyre's slip loss last), then the others of a full run (:data:`FULL_ROWS` in all without a
+#: tyre), then the tyre's (:data:`FULL_TYRE_ROWS`). ``belt_locked``, ``vehicle_held`` and
+#: ``tire_spinning`` are the rows of the integer table (:data:`FLAGS`).
+ROWS = ("engine_speed_rpm", "secondary_speed_rpm", "wheel_speed_rpm", "vehicle_speed_mps",
+        "vehicle_speed_kmh", "distance_m", "cvt_ratio", "sheave_travel_mm", "slip_speed_mps",
+        "throttle", "primary_capacity_nm", "primary_clamp_n", "engine_work_j", "road_work_j",
+        "slip_loss_j", "driveline_loss_j", "shift_work_j", "tire_slip_loss_j",
+        "sheave_speed_mm_s", "engine_torque_nm", "belt_torque_nm", "primary_required_clamp_n",
+        "secondary_clamp_n", "road_load_n", "engine_power_kw", "ground_power_kw",
+        "slip_loss_kw", "kinetic_energy_j", "belt_pull_n", "belt_tight_tension_n",
+        "belt_slack_tension_n", "tire_slip_speed_mps", "tire_traction_n", "tire_normal_load_n",
+        "tire_traction_coefficient", "wheel_surface_speed_mps", "tire_slip_loss_kw")
+SUMMARY_ROWS, FULL_ROWS, FULL_TYRE_ROWS = 18, 31, len(ROWS)
+FLAGS = ("belt_locked", "vehicle_held", "tire_spinning")
+# the constants grid_table reads
+(K_RPM, K_REDUCTION, K_EFFICIENCY, K_J0, K_JV, K_BELT_MASS, K_VEHICLE_MASS, K_TYRE,
+ N_CONSTANTS) = range(9)
+
+
 @leaf
-def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, states, aux,
-                 tensions, y, dy, a, full):
+def interp_row(x, travel, values, slopes, col, j):
+    """``np.interp(x, travel, values[:, col])`` at one ``x``, by numba's own arithmetic
+    (numpy's ``arr_interp``: the end values outside the table and at its last point, the
+    table's value on a grid point, else ``slope (x - x_j) + f_j`` with the slope of the grid
+    segment, ``slopes`` being ``np.diff(values, axis=0) / np.diff(travel)``: those numpy
+    computes; NaN stays NaN) and the segment found by a walk from the previous point's
+    ``j`` (the one segment ``x_j <= x < x_j+1`` whatever the search): ``(value, j)``."""
+    n = travel.size
+    if x != x:
+        return x, j
+    if x < travel[0]:
+        return values[0, col], j
+    if x > travel[n - 1]:
+        return values[n - 1, col], j
+    while j > 0 and travel[j] > x:
+        j -= 1
+    while j + 1 < n and travel[j + 1] <= x:
+        j += 1
+    if j == n - 1 or travel[j] == x:
+        return values[j, col], j
+    slope = slopes[j, col]
+    value = slope * (x - travel[j]) + values[j, col]
+    if value != value:  # NaN one way: the other (numpy >= 1.17)
+        value = slope * (x - travel[j + 1]) + values[j + 1, col]
+        if value != value and values[j, col] == values[j + 1, col]:
+            value = values[j, col]
+    return value, j
+
+
+@leaf
+def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constants, table,
+                 y, dy, a, full):
     """The output grid's points ``lo:hi`` (those of one segment, in ``mode``; its steps
     ``ends`` ... ``Qs`` as :func:`cvtlab.solvers.compiled_integrate.segment` returns them)
-    in one pass: at each, the states from the dense output (Shampine's interpolant of the
-    step holding it) into ``states`` (n_states x m), the right-hand side's auxiliary values
-    there into ``aux`` (N_AUX x m) and the belt's (tight, slack) tensions into
-    ``tensions`` (2 x m), the creep closure started from the exponent extrapolated
-    linearly from the previous two points' (the previous one's when it is the first or the
-    extrapolation is negative); ``y``, ``dy``, ``a`` are scratch. Not ``full``: only the
-    auxiliary values of :func:`summary_aux`, no tensions. (A kernel without reference
-    counting: the views it takes per point cost nothing.)"""
+    in one pass, each point's columns (:data:`ROWS`) into ``table``: the states from the
+    dense output (Shampine's interpolant of the step holding it), the right-hand side's
+    auxiliary values there, the belt's (tight, slack) tensions (the creep closure started
+    from the exponent extrapolated linearly from the previous two points', the previous
+    one's when it is the first or the extrapolation is negative) and the derived columns,
+    the arithmetic of :func:`cvtlab.solvers.simulate_output.derive_columns` in its order
+    (the kinetic energy with the flyweight inertia and secondary radius interpolated as
+    ``CvtModel.at`` does: :func:`interp_row`; the tyre's columns only with a
+    traction-limited tyre); ``y``, ``dy``, ``a`` are scratch. Not ``full``: only the
+    :data:`SUMMARY_ROWS`, from the auxiliary values of :func:`summary_aux`, no tensions.
+    (A kernel without reference counting: the views it takes per point cost nothing.)"""
     par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
+    rpm, reduction, eta = constants[K_RPM], constants[K_REDUCTION], constants[K_EFFICIENCY]
+    J0, Jv, m_b = constants[K_J0], constants[K_JV], constants[K_BELT_MASS]
+    mass, tyre = constants[K_VEHICLE_MASS], constants[K_TYRE] != 0.0
+    unlocked = 1.0 - (1.0 if mode[0] != BELT_SLIP_CODE else 0.0)
     last = before = -1.0  # the previous two points' exponents (< 0: none)
+    j_fw = j_rs = 0  # the travel grid's segments of the previous point
     for p in range(lo, hi):
         t = grid[p]
         j = step_of(ends, ends.size, t)
         dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
-        for i in range(y.size):
-            states[i, p] = y[i]
-        if not full:
+        table[5, p], table[12, p], table[13, p] = y[DISTANCE], y[E_ENGINE], y[E_ROAD]
+        table[14, p], table[15, p], table[16, p] = y[E_SLIP], y[E_DRIVELINE], y[E_SHIFT]
+        if tyre:
+            table[17, p] = y[E_TYRE]
+        if full:
+            evaluate(t, y, mode, data, dy, a)
+        else:
             summary_aux(t, y, mode, data, a)
-            for i in SUMMARY_AUX:
-                aux[i, p] = a[i]
+        we, ws, v, s = a[A_WE], a[A_WS], a[A_V], a[A_S]
+        table[0, p], table[1, p], table[2, p] = we / rpm, ws / rpm, ws / reduction / rpm
+        table[3, p], table[4, p], table[6, p], table[7, p] = v, v * 3.6, a[A_R], s * 1e3
+        table[8, p], table[9, p], table[10, p] = a[A_RP] * a[A_SLIP], a[A_THROTTLE], a[A_CAP]
+        f_av = a[A_FAV]
+        table[11, p] = f_av if f_av >= 0.0 or f_av != f_av else 0.0  # np.maximum(F_av, 0)
+        if not full:
             continue
-        evaluate(t, y, mode, data, dy, a)
-        for i in range(a.size):
-            aux[i, p] = a[i]
-        geo = geometry(a[A_S], par, travel, values, slopes)
+        R, tau, slip = a[A_R], a[A_TAU], a[A_SLIP]
+        table[18, p], table[19, p], table[20, p] = a[A_SD] * 1e3, a[A_TE], tau
+        table[21, p], table[22, p], table[23, p] = a[A_FREQ], a[A_FS], a[A_FROAD]
+        table[24, p] = a[A_TE] * we / 1e3
+        table[25, p] = R * tau * ws * eta / 1e3
+        table[26, p] = tau * slip * unlocked / 1e3
+        jfw, j_fw = interp_row(s, travel, values, slopes, 7, j_fw)
+        r_s, j_rs = interp_row(s, travel, values, slopes, 1, j_rs)
+        ke = (J0 + jfw) * (we * we) + (Jv + m_b * (r_s * r_s)) * (ws * ws)
+        if tyre:
+            ke = ke + mass * (v * v)
+        table[27, p] = 0.5 * ke
+        table[28, p] = tau / a[A_RP]
+        if tyre:
+            traction, normal, tread = a[A_FT], a[A_NT], a[A_TYRE_SLIP]
+            table[31, p], table[32, p], table[33, p] = tread, traction, normal
+            table[34, p] = traction / (normal if normal > 0.0 else math.nan)
+            table[35, p] = v + tread
+            table[36, p] = traction * tread / 1e3
+        geo = geometry(s, par, travel, values, slopes)
         guess = last
         if before >= 0.0 and last >= 0.0 and 2.0 * last - before >= 0.0:
             guess = 2.0 * last - before
         before = last
-        tensions[0, p], tensions[1, p], last = belt_tensions(a, par, helix, geo, guess)
-
-
-#: The auxiliary values :func:`summary_aux` gives.
-SUMMARY_AUX = (A_WE, A_WS, A_S, A_R, A_V, A_RP, A_RS, A_THROTTLE, A_FAV, A_CAP_SIGNED, A_CAP,
-               A_SLIP)
+        table[29, p], table[30, p], last = belt_tensions(a, par, helix, geo, guess)
 
 
 @leaf
@@ -150,16 +244,16 @@ def summary_aux(t, y, mode, data, a):
 
 
 @leaf
-def grid_run(grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data, states, aux,
-             tensions, flags, y, dy, a, full):
+def grid_table(grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data, constants,
+               table, flags, y, dy, a, full):
     """:func:`grid_segment` over a whole run in one call: the segments (their start times
     ``starts``, modes ``modes``, steps ``first[k]:first[k + 1]`` of the run's ``ends`` ...
     ``Qs``, as :func:`cvtlab.solvers.compiled_hybrid.run` returns them) each take the grid
     points from their start to the next one's (``searchsorted(starts, t, "right") - 1``,
     as :func:`cvtlab.solvers.simulate_result.dense_states` finds them), with the same
-    per-segment warm start of the creep closure; ``flags`` (3 x m) gets the belt locked,
-    the vehicle held and the tyre spinning of each point's mode; ``full`` as
-    :func:`grid_segment`'s."""
+    per-segment warm start of the creep closure; ``flags`` (3 x m integers) gets the belt
+    locked, the vehicle held and the tyre spinning of each point's mode (:data:`FLAGS`);
+    ``full`` as :func:`grid_segment`'s."""
     n_seg, m = starts.size, grid.size
     k = start = 0
     while start < m:
@@ -171,69 +265,13 @@ def grid_run(grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data, sta
         lo, hi = first[k], first[k + 1]
         mode = modes[k]
         grid_segment(grid, start, stop, ends[lo:hi], t_olds[lo:hi], hs[lo:hi], y_olds[lo:hi],
-                     Qs[lo:hi], mode, data, states, aux, tensions, y, dy, a, full)
-        locked = 1.0 if mode[0] != BELT_SLIP_CODE else 0.0
-        held = 1.0 if mode[2] != 0 else 0.0
-        spinning = 1.0 if mode[7] != 0 else 0.0
+                     Qs[lo:hi], mode, data, constants, table, y, dy, a, full)
+        locked = 1 if mode[0] != BELT_SLIP_CODE else 0
+        held = 1 if mode[2] != 0 else 0
+        spinning = 1 if mode[7] != 0 else 0
         for q in range(start, stop):
             flags[0, q], flags[1, q], flags[2, q] = locked, held, spinning
         start = stop
-
-
-#: The result's columns :func:`output_table` computes, by row (the others are the states',
-#: the auxiliary values' and the tensions' own rows).
-DERIVED = ("engine_speed_rpm", "secondary_speed_rpm", "wheel_speed_rpm", "vehicle_speed_kmh",
-           "sheave_travel_mm", "sheave_speed_mm_s", "slip_speed_mps", "primary_clamp_n",
-           "engine_power_kw", "ground_power_kw", "slip_loss_kw", "kinetic_energy_j",
-           "belt_pull_n", "tire_traction_coefficient", "wheel_surface_speed_mps",
-           "tire_slip_loss_kw")
-# the constants output_table reads
-(K_RPM, K_REDUCTION, K_EFFICIENCY, K_J0, K_JV, K_BELT_MASS, K_VEHICLE_MASS, K_TYRE,
- N_CONSTANTS) = range(9)
-
-
-@njit(cache=True)
-def output_table(aux, flags, travel, flyweight_inertia, secondary_radius, constants, out,
-                 full):
-    """The result's derived columns (:data:`DERIVED`, rows of ``out``) from the auxiliary
-    values and mode flags on the grid: the arithmetic of
-    :func:`cvtlab.solvers.simulate_output.derive_columns` in its order (the kinetic energy
-    with the flyweight inertia and secondary radius interpolated as ``CvtModel.at`` does,
-    the tyre's columns only with a traction-limited tyre). Not ``full``: only the rows a
-    summary-only run keeps (speeds, travel, slip speed, clamp: from :func:`summary_aux`'s
-    values)."""
-    rpm, reduction, eta = constants[K_RPM], constants[K_REDUCTION], constants[K_EFFICIENCY]
-    J0, Jv, m_b = constants[K_J0], constants[K_JV], constants[K_BELT_MASS]
-    mass, tyre = constants[K_VEHICLE_MASS], constants[K_TYRE] != 0.0
-    m = aux.shape[1]
-    jfw = np.interp(aux[A_S], travel, flyweight_inertia) if full else np.empty(0)
-    r_s = np.interp(aux[A_S], travel, secondary_radius) if full else np.empty(0)
-    for p in range(m):
-        we, ws, v = aux[A_WE, p], aux[A_WS, p], aux[A_V, p]
-        out[0, p], out[1, p], out[2, p] = we / rpm, ws / rpm, ws / reduction / rpm
-        out[3, p], out[4, p] = v * 3.6, aux[A_S, p] * 1e3
-        out[6, p] = aux[A_RP, p] * aux[A_SLIP, p]
-        f_av = aux[A_FAV, p]
-        out[7, p] = f_av if f_av >= 0.0 or f_av != f_av else 0.0  # np.maximum(F_av, 0.0)
-    if not full:
-        return
-    for p in range(m):
-        we, ws, R, v = aux[A_WE, p], aux[A_WS, p], aux[A_R, p], aux[A_V, p]
-        tau, slip = aux[A_TAU, p], aux[A_SLIP, p]
-        out[5, p] = aux[A_SD, p] * 1e3
-        out[8, p] = aux[A_TE, p] * we / 1e3
-        out[9, p] = R * tau * ws * eta / 1e3
-        out[10, p] = tau * slip * (1.0 - flags[0, p]) / 1e3
-        ke = (J0 + jfw[p]) * (we * we) + (Jv + m_b * (r_s[p] * r_s[p])) * (ws * ws)
-        if tyre:
-            ke = ke + mass * (v * v)
-        out[11, p] = 0.5 * ke
-        out[12, p] = tau / aux[A_RP, p]
-        if tyre:
-            traction, normal, tread = aux[A_FT, p], aux[A_NT, p], aux[A_TYRE_SLIP, p]
-            out[13, p] = traction / (normal if normal > 0.0 else math.nan)
-            out[14, p] = v + tread
-            out[15, p] = traction * tread / 1e3
 
 
 @njit(cache=True)

@@ -42,16 +42,8 @@ import numpy as np
 from cvtlab.errors import SetupError, SolverError
 from cvtlab.parts.driveline import ROLLING_SMOOTHING
 from cvtlab.solvers.integrate import interpolate
-from cvtlab.solvers.simulate_columns import NAMES as COLUMN_NAMES
 from cvtlab.solvers.simulate_model import IDLE_BAND, IDLE_THROTTLE, SimulationModel
 from cvtlab.solvers.simulate_state import (
-    DISTANCE,
-    E_DRIVELINE,
-    E_ENGINE,
-    E_ROAD,
-    E_SHIFT,
-    E_SLIP,
-    E_TYRE,
     FIXED,
     FREE,
     HIGH,
@@ -210,7 +202,7 @@ def pack(model: SimulationModel) -> tuple:
 
 
 def table_constants(model: SimulationModel) -> np.ndarray:
-    """The constants of :func:`cvtlab.solvers.compiled_output.output_table`."""
+    """The constants of :func:`cvtlab.solvers.compiled_output.grid_table`."""
     from cvtlab.constants import RPM
 
     out = load()[2]
@@ -287,7 +279,7 @@ class StepsDense:
 
     def __init__(self, ends, t_olds, hs, y_olds, Qs, run=None):
         self.ends, self.t_olds, self.hs, self.y_olds, self.Qs = ends, t_olds, hs, y_olds, Qs
-        #: the whole run's segments and steps (``compiled_output.grid_run``'s arguments)
+        #: the whole run's segments and steps (``compiled_output.grid_table``'s arguments)
         self.run = run
 
     def __call__(self, t):
@@ -429,67 +421,56 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
     return segments, transitions, int(counts[0]), (hybrid.KINDS[last] if last >= 0 else None)
 
 
-_AUX_INDEX = {name: Aux._fields.index(name) for name in COLUMN_NAMES}
+def _layout(full: bool, tyre: bool) -> tuple:
+    """The result's columns after ``time_s`` as ``(name, integer?, row)`` of
+    :func:`~cvtlab.solvers.compiled_output.grid_table`'s float and integer tables, in the
+    order of :func:`cvtlab.solvers.simulate_output.derive_columns` (only
+    :data:`~cvtlab.solvers.simulate_output.SUMMARY_COLUMNS` not ``full``), and the float
+    table's rows to allocate; looked up once per layout."""
+    key = ("layout", full, tyre)
+    found = _KERNELS.get(key)
+    if found is None:
+        from cvtlab.solvers.simulate_output import SUMMARY_COLUMNS
 
-
-def compiled_columns(model: CompiledModel, segments, grid, full=True):
-    """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_columns`:
-    ``(states, aux, tensions, flags)`` arrays on ``grid``: the dense states, the auxiliary
-    values (:data:`Aux` rows), the belt tensions and the mode flags of every grid point in
-    one kernel call on the run's steps (:func:`~cvtlab.solvers.compiled_output.grid_run`;
-    nothing is copied); not ``full``: only the auxiliary values a summary reads
-    (:data:`~cvtlab.solvers.compiled_output.SUMMARY_AUX`), no tensions."""
-    run = segments[0].sol.run
-    n, m = model.n_states, grid.size
-    states, aux, tensions = np.empty((n, m)), np.empty((len(Aux._fields), m)), np.empty((2, m))
-    flags = np.empty((3, m))
-    load()[2].grid_run(grid, *run, model.data, states, aux, tensions, flags, np.empty(n),
-                       np.empty(n), np.empty(len(Aux._fields)), full)
-    return states, aux, tensions, flags
+        out = load()[2]
+        names = ["engine_speed_rpm", "secondary_speed_rpm", "wheel_speed_rpm",
+                 "vehicle_speed_mps", "vehicle_speed_kmh", "distance_m", "cvt_ratio",
+                 "sheave_travel_mm", "sheave_speed_mm_s", "slip_speed_mps", "belt_locked",
+                 "vehicle_held", "throttle", "engine_torque_nm", "belt_torque_nm",
+                 "primary_capacity_nm", "primary_clamp_n", "primary_required_clamp_n",
+                 "secondary_clamp_n", "road_load_n", "engine_power_kw", "ground_power_kw",
+                 "slip_loss_kw", "engine_work_j", "kinetic_energy_j", "road_work_j",
+                 "slip_loss_j", "driveline_loss_j", "shift_work_j"]
+        if tyre:
+            names += ["tire_slip_speed_mps", "tire_traction_n", "tire_normal_load_n",
+                      "tire_traction_coefficient", "tire_spinning", "wheel_surface_speed_mps",
+                      "tire_slip_loss_kw", "tire_slip_loss_j"]
+        names += ["belt_pull_n", "belt_tight_tension_n", "belt_slack_tension_n"]
+        if not full:
+            names = [name for name in SUMMARY_COLUMNS if name in names]
+        columns = tuple((name, True, out.FLAGS.index(name)) if name in out.FLAGS
+                        else (name, False, out.ROWS.index(name)) for name in names)
+        rows = (out.SUMMARY_ROWS if not full else
+                out.FULL_TYRE_ROWS if tyre else out.FULL_ROWS)
+        found = _KERNELS[key] = (columns, rows)
+    return found
 
 
 def compiled_table(model: CompiledModel, segments, grid, output="full") -> dict:
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_table`: the
-    result's columns, the derived ones by :func:`~cvtlab.solvers.compiled_output.
-    output_table` (the others are rows of the kernels' arrays)."""
-    from cvtlab.solvers.simulate_output import SUMMARY_COLUMNS
-
-    kernels = load()[2]
-    states, aux, tensions, flags = compiled_columns(model, segments, grid, output == "full")
-    cvt = model.model
-    constants = model._table_constants
-    derived = np.empty((len(kernels.DERIVED), grid.size))
-    kernels.output_table(aux, flags, cvt.travel, cvt.flyweight_inertia, cvt.secondary_radius,
-                         constants, derived, output == "full")
-    d = dict(zip(kernels.DERIVED, derived, strict=True))
-    a = {name: aux[k] for name, k in _AUX_INDEX.items()}
-    columns = {
-        "time_s": grid, "engine_speed_rpm": d["engine_speed_rpm"],
-        "secondary_speed_rpm": d["secondary_speed_rpm"],
-        "wheel_speed_rpm": d["wheel_speed_rpm"], "vehicle_speed_mps": a["v"],
-        "vehicle_speed_kmh": d["vehicle_speed_kmh"], "distance_m": states[DISTANCE],
-        "cvt_ratio": a["R"], "sheave_travel_mm": d["sheave_travel_mm"],
-        "sheave_speed_mm_s": d["sheave_speed_mm_s"], "slip_speed_mps": d["slip_speed_mps"],
-        "belt_locked": flags[0].astype(int), "vehicle_held": flags[1].astype(int),
-        "throttle": a["throttle"], "engine_torque_nm": a["T_e"],
-        "belt_torque_nm": a["tau_b"], "primary_capacity_nm": a["cap"],
-        "primary_clamp_n": d["primary_clamp_n"], "primary_required_clamp_n": a["F_req"],
-        "secondary_clamp_n": a["F_s"], "road_load_n": a["F_road"],
-        "engine_power_kw": d["engine_power_kw"], "ground_power_kw": d["ground_power_kw"],
-        "slip_loss_kw": d["slip_loss_kw"], "engine_work_j": states[E_ENGINE],
-        "kinetic_energy_j": d["kinetic_energy_j"], "road_work_j": states[E_ROAD],
-        "slip_loss_j": states[E_SLIP], "driveline_loss_j": states[E_DRIVELINE],
-        "shift_work_j": states[E_SHIFT]}
-    if model.tyre is not None:
-        columns.update(
-            tire_slip_speed_mps=a["tyre_slip"], tire_traction_n=a["F_t"],
-            tire_normal_load_n=a["N_t"],
-            tire_traction_coefficient=d["tire_traction_coefficient"],
-            tire_spinning=flags[2].astype(int),
-            wheel_surface_speed_mps=d["wheel_surface_speed_mps"],
-            tire_slip_loss_kw=d["tire_slip_loss_kw"], tire_slip_loss_j=states[E_TYRE])
-    columns.update(belt_pull_n=d["belt_pull_n"], belt_tight_tension_n=tensions[0],
-                   belt_slack_tension_n=tensions[1])
-    if output == "summary":
-        return {name: columns[name] for name in SUMMARY_COLUMNS if name in columns}
-    return columns
+    result's columns on ``grid``, each a row of the tables one kernel call on the run's
+    steps fills (:func:`~cvtlab.solvers.compiled_output.grid_table`: the dense states, the
+    auxiliary values, the belt tensions and the derived columns of every grid point; the
+    mode flags as integers); ``output="summary"``: only the columns a summary reads, no
+    forces or tensions computed."""
+    full = output == "full"
+    columns, rows = _layout(full, model.tyre is not None)
+    n, m = model.n_states, grid.size
+    table, flags = np.empty((rows, m)), np.empty((3, m), dtype=int)
+    load()[2].grid_table(grid, *segments[0].sol.run, model.data, model._table_constants,
+                         table, flags, np.empty(n), np.empty(n), np.empty(len(Aux._fields)),
+                         full)
+    out = {"time_s": grid}
+    for name, integer, row in columns:
+        out[name] = flags[row] if integer else table[row]
+    return out
