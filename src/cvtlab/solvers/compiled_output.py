@@ -57,7 +57,8 @@ from cvtlab.solvers.compiled_rhs import (
     RW_OVER_G,
     TAN_S,
     TYRE,
-    creep_solve_from,
+    creep_finish,
+    creep_start,
     evaluate,
     geometry,
     leaf,
@@ -76,22 +77,20 @@ from cvtlab.solvers.simulate_state import (
 
 
 @leaf
-def belt_tensions(a, par, helix, geo, guess):
-    """The belt's (tight, slack) tensions at the auxiliary values ``a``: creep theory at the
-    secondary clamp (:meth:`CvtModel.belt_state`, ``solve_tensions``): the clamp the helix
-    gives the belt torque ``|tau_b|`` (upshift direction) sets the tension level, the pull
-    ``|tau_b| / r_p`` their split, plus the centrifugal tension ``m' (omega_e r_p)^2``.
-    Also the active arc's exponent, the next point's ``guess`` (the creep closure's Halley
-    iteration starts there: :func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`; < 0:
-    from scratch)."""
+def tension_inputs(a, par, helix, geo):
+    """What the belt's (tight, slack) tensions at the auxiliary values ``a`` are solved
+    from: creep theory at the secondary clamp (:meth:`CvtModel.belt_state`,
+    ``solve_tensions``): the clamp the helix gives the belt torque ``|tau_b|`` (upshift
+    direction) sets the tension level, the pull ``|tau_b| / r_p`` their split, plus the
+    centrifugal tension ``m' (omega_e r_p)^2``. Returns ``(tc, S, D, theta)``: the
+    centrifugal tension and the creep closure's arguments
+    (:func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`'s); the tensions are ``tc + u
+    + diff`` and ``tc + u`` of its ``(u, diff, ...)``."""
     torque = abs(a[A_TAU])
     r_p, r_s = geo[0], geo[1]
     tc = par[M_PER_LENGTH] * (a[A_WE] * r_p) ** 2
     f_s = secondary_clamp(torque * (r_s / r_p), 1, geo, par, helix)
-    u, diff, _, x = creep_solve_from(2.0 * par[TAN_S] * f_s, torque / r_p, geo[3], par[MU_S],
-                                     guess)
-    slack = tc + u
-    return slack + diff, slack, x
+    return tc, 2.0 * par[TAN_S] * f_s, torque / r_p, geo[3]
 
 
 #: The float rows of :func:`grid_table`'s table, by the result's column names: first the
@@ -153,8 +152,10 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
     in one pass, each point's columns (:data:`ROWS`) into ``table``: the states from the
     dense output (Shampine's interpolant of the step holding it), the right-hand side's
     auxiliary values there, the belt's (tight, slack) tensions (the creep closure started
-    from the exponent extrapolated linearly from the previous two points', the previous
-    one's when it is the first or the extrapolation is negative) and the derived columns,
+    from the exponent extrapolated linearly from the previous two points', :func:`_guess`;
+    each point's closure is begun at the next point and finished after that point's
+    right-hand side, which does not depend on it, so their latencies overlap) and the
+    derived columns,
     the arithmetic of :func:`cvtlab.solvers.simulate_output.derive_columns` in its order
     (the kinetic energy with the flyweight inertia and secondary radius interpolated as
     ``CvtModel.at`` does: :func:`interp_row`; the tyre's columns only with a
@@ -166,9 +167,17 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
     J0, Jv, m_b = constants[K_J0], constants[K_JV], constants[K_BELT_MASS]
     mass, tyre = constants[K_VEHICLE_MASS], constants[K_TYRE] != 0.0
     unlocked = 1.0 - (1.0 if mode[0] != BELT_SLIP_CODE else 0.0)
+    mu = par[MU_S]
     last = before = -1.0  # the previous two points' exponents (< 0: none)
+    tc = S = D = theta = 0.0  # the previous point's tension_inputs
+    started = creep_start(S, D, theta, mu, -1.0)
     j_fw = j_rs = 0  # the travel grid's segments of the previous point
     for p in range(lo, hi):
+        if full and p > lo:
+            # the previous point's creep closure, its first Halley step (a chain of expm1
+            # and divisions: each point's start is the previous ones' result) issued before
+            # this point's independent work, finished after it
+            started = creep_start(S, D, theta, mu, _guess(last, before))
         t = grid[p]
         j = step_of(ends, ends.size, t)
         dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
@@ -207,12 +216,34 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
             table[34, p] = traction / (normal if normal > 0.0 else math.nan)
             table[35, p] = v + tread
             table[36, p] = traction * tread / 1e3
-        geo = geometry(s, par, travel, values, slopes)
-        guess = last
-        if before >= 0.0 and last >= 0.0 and 2.0 * last - before >= 0.0:
-            guess = 2.0 * last - before
-        before = last
-        table[29, p], table[30, p], last = belt_tensions(a, par, helix, geo, guess)
+        if p > lo:
+            before, last = last, _tensions(table, p - 1, tc, S, D, theta, mu, started)
+        tc, S, D, theta = tension_inputs(a, par, helix, geometry(s, par, travel, values,
+                                                                 slopes))
+    if full and hi > lo:
+        _tensions(table, hi - 1, tc, S, D, theta, mu,
+                  creep_start(S, D, theta, mu, _guess(last, before)))
+
+
+@leaf
+def _guess(last, before):
+    """The creep closure's start at a grid point: the exponent extrapolated linearly from
+    the previous two points' (the previous one's when there is one only or the
+    extrapolation is negative; < 0: none)."""
+    if before >= 0.0 and last >= 0.0 and 2.0 * last - before >= 0.0:
+        return 2.0 * last - before
+    return last
+
+
+@leaf
+def _tensions(table, p, tc, S, D, theta, mu, started):
+    """The belt's tight and slack tensions of point ``p`` into ``table`` from its
+    :func:`tension_inputs` and the creep closure's first step ``started``; returns the
+    converged exponent (the next points' start)."""
+    u, diff, _, x = creep_finish(S, D, theta, mu, started)
+    slack = tc + u
+    table[29, p], table[30, p] = slack + diff, slack
+    return x
 
 
 @leaf

@@ -196,22 +196,50 @@ def creep_solve_from(S, D, theta, mu_eff, guess):
     of three (and no start-up sqrt and log1p). The last step's ``expm1`` is carried over to
     the converged exponent (``expm1(x - h) = expm1(x) + (expm1(x) + 1) expm1(-h)``, the
     latter by its series: ``|h| <= 1e-7 x``) instead of evaluated again. Where the warm
-    iteration does not converge in 4 steps, :func:`creep_solve` itself is run."""
+    iteration does not converge in 4 steps, :func:`creep_solve` itself is run.
+
+    It is :func:`creep_start` (the first step) then :func:`creep_finish` (the rest): a
+    caller with other work may do that work between the two, while the first step's
+    ``expm1`` and divisions are under way."""
+    return creep_finish(S, D, theta, mu_eff, creep_start(S, D, theta, mu_eff, guess))
+
+
+@leaf
+def creep_start(S, D, theta, mu_eff, guess):
+    """The first Halley step of :func:`creep_solve_from`: ``(warm, q, Th, x, em, step,
+    moved)`` for :func:`creep_finish` (``warm`` False: gross slip, no pull or no guess,
+    nothing iterated)."""
     Th = mu_eff * theta
     if mu_eff * S < D or D == 0.0 or not guess >= 0.0:
+        return False, 0.0, Th, 0.0, 0.0, 0.0, 0.0
+    q = min((mu_eff * S - D) / D, 1e300)
+    x = guess if guess < Th else Th
+    em = math.expm1(x)
+    f = q * em - (Th - x)
+    d1 = q * em + (q + 1.0)
+    step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
+    moved = x - step
+    return True, q, Th, min(max(moved, 0.0), Th), em, step, moved
+
+
+@leaf
+def creep_finish(S, D, theta, mu_eff, started):
+    """:func:`creep_solve_from`'s result from its first step ``started``
+    (:func:`creep_start`'s): the stopping test, up to three more steps, the tension."""
+    warm, q, Th, x, em, step, moved = started
+    if not warm:
         u, diff, alpha = creep_solve(S, D, theta, mu_eff)
         if mu_eff * S < D or D == 0.0:
             return u, diff, alpha, -1.0
         return u, diff, alpha, alpha * mu_eff
-    q = min((mu_eff * S - D) / D, 1e300)
-    x = guess if guess < Th else Th
-    for _ in range(4):
-        em = math.expm1(x)
-        f = q * em - (Th - x)
-        d1 = q * em + (q + 1.0)
-        step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
-        moved = x - step
-        x = min(max(moved, 0.0), Th)
+    for k in range(4):
+        if k > 0:
+            em = math.expm1(x)
+            f = q * em - (Th - x)
+            d1 = q * em + (q + 1.0)
+            step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
+            moved = x - step
+            x = min(max(moved, 0.0), Th)
         if abs(step) <= 1e-7 * x:
             alpha = x / mu_eff
             if q >= 1.0:
