@@ -34,6 +34,7 @@ sheave's default) and the other SciPy methods run on the reference path; with
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import time
 
@@ -275,12 +276,40 @@ class StepsDense:
     :class:`cvtlab.solvers.integrate.DenseSolution`: a float gives the states, an array of
     times an (n_states, n_times) array. DOPRI5's steps (``Qs`` m x n x 4) interpolate with
     Shampine's quartic, Radau's (m x n x 3) with their cubic collocation polynomial
-    ``y_old + Q [x, x^2, x^3]``."""
+    ``y_old + Q [x, x^2, x^3]``. :meth:`of_run`: a segment's steps as slices of the whole
+    run's, taken when first read (a run's summary reads those of a few segments)."""
 
     def __init__(self, ends, t_olds, hs, y_olds, Qs, run=None):
         self.ends, self.t_olds, self.hs, self.y_olds, self.Qs = ends, t_olds, hs, y_olds, Qs
         #: the whole run's segments and steps (``compiled_output.grid_table``'s arguments)
         self.run = run
+
+    @classmethod
+    def of_run(cls, run, first, stop):
+        """The segment whose steps are ``first:stop`` of the ``run``'s."""
+        dense = cls.__new__(cls)
+        dense.run, dense._steps = run, slice(first, stop)
+        return dense
+
+    @functools.cached_property
+    def ends(self):
+        return self.run[3][self._steps]
+
+    @functools.cached_property
+    def t_olds(self):
+        return self.run[4][self._steps]
+
+    @functools.cached_property
+    def hs(self):
+        return self.run[5][self._steps]
+
+    @functools.cached_property
+    def y_olds(self):
+        return self.run[6][self._steps]
+
+    @functools.cached_property
+    def Qs(self):  # noqa: N802 (the attribute of __init__)
+        return self.run[7][self._steps]
 
     def __call__(self, t):
         if np.ndim(t) == 0:
@@ -386,15 +415,13 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
     segments = []
     run = (np.ascontiguousarray(seg_t[:, 0]), seg_first, seg_modes, ends, t_olds, hs, y_olds,
            Qs)
-    for k in range(seg_t.shape[0]):
+    first = seg_first.tolist()
+    for k, (t0, t1) in enumerate(seg_t.tolist()):
         key = seg_modes[k].tobytes()
         mode = modes.get(key)
         if mode is None:
             mode = modes[key] = mode_of(seg_modes[k])
-        a, b = seg_first[k], seg_first[k + 1]
-        segments.append(Segment(float(seg_t[k, 0]), float(seg_t[k, 1]),
-                                StepsDense(ends[a:b], t_olds[a:b], hs[a:b], y_olds[a:b],
-                                           Qs[a:b], run), mode))
+        segments.append(Segment(t0, t1, StepsDense.of_run(run, first[k], first[k + 1]), mode))
     if status < 0:
         start, current = segments[-1].t0, segments[-1].mode
         if status == integrate.STEP_TOO_SMALL:
@@ -470,7 +497,8 @@ def compiled_table(model: CompiledModel, segments, grid, output="full") -> dict:
     load()[2].grid_table(grid, *segments[0].sol.run, model.data, model._table_constants,
                          table, flags, np.empty(n), np.empty(n), np.empty(len(Aux._fields)),
                          full)
+    floats, integers = list(table), list(flags)  # the rows, as views
     out = {"time_s": grid}
     for name, integer, row in columns:
-        out[name] = flags[row] if integer else table[row]
+        out[name] = integers[row] if integer else floats[row]
     return out
