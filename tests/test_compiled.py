@@ -431,6 +431,36 @@ def test_compiled_moving_median_and_grid_output_are_the_reference_ones():
 
 
 @needs_numba
+def test_grid_kernels_travel_interpolation_is_numpys_bit_for_bit():
+    """The kinetic energy's flyweight inertia and secondary radius come from one walk of the
+    travel grid per point (:func:`~cvtlab.solvers.compiled_output.interp_row`): the very
+    values of ``np.interp`` (the reference's ``CvtModel.at``) on and between grid points, at
+    and beyond the ends, for NaN, and where the slope is infinite or the table holds a NaN
+    (numpy's other-side rule), whichever segment the previous point left it on."""
+    simulate_compiled.load()
+    from cvtlab.solvers.compiled_output import interp_row
+
+    rng = np.random.default_rng(11)
+    for uniform in (True, False):
+        n = 41
+        travel = (np.linspace(0.0, 0.02, n) if uniform
+                  else np.cumsum(rng.uniform(1e-4, 1e-3, n)) - 5e-4)
+        values = np.ascontiguousarray(rng.normal(size=(n, 8)))
+        values[7, 3], values[20, 3] = np.inf, np.nan
+        values[30:32, 3] = np.inf  # inf - inf: NaN both ways, the equal ends' value
+        slopes = np.diff(values, axis=0) / np.diff(travel)[:, None]
+        x = np.concatenate([travel, travel[[0, -1]] + [-1e-3, 1e-3], [np.nan],
+                            rng.uniform(travel[0] - 1e-3, travel[-1] + 1e-3, 300)])
+        x = np.concatenate([x, np.sort(x)])
+        for col in range(8):
+            expected = np.interp(x, travel, values[:, col])
+            j, got = 0, np.empty(x.size)
+            for i, value in enumerate(x):
+                got[i], j = interp_row(value, travel, values, slopes, col, j)
+            assert got.tobytes() == expected.tobytes(), (uniform, col)
+
+
+@needs_numba
 def test_creep_closure_is_the_scalar_one_bit_for_bit():
     """The compiled creep closure (which skips the Halley iteration where its result is
     not used: gross slip, no pull) returns exactly what FastPieces' does."""
@@ -713,3 +743,8 @@ def test_a_repeated_run_enters_its_compiled_kernels_without_typing(example, meth
     monkeypatch.setattr(CPUDispatcher, "_compile_for_args", refuse)
     run = simulate(built, Experiment.launch("2 s"), options)
     assert run.success and run.statistics["path"] == "compiled"
+    # a summary-only run enters the same grid kernel (its output flag a bool, its tables of
+    # the same types), without typing either
+    summary = simulate(built, Experiment.launch("2 s"),
+                       SolverOptions(compiled="compiled", method=method, output="summary"))
+    assert summary.summary["final_distance_m"] == run.summary["final_distance_m"]
