@@ -155,11 +155,11 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
     from the exponent extrapolated linearly from the previous two points', :func:`_guess`;
     each point's closure is begun at the next point and finished after that point's
     right-hand side, which does not depend on it, so their latencies overlap) and the
-    derived columns,
-    the arithmetic of :func:`cvtlab.solvers.simulate_output.derive_columns` in its order
-    (the kinetic energy with the flyweight inertia and secondary radius interpolated as
-    ``CvtModel.at`` does: :func:`interp_row`; the tyre's columns only with a
-    traction-limited tyre); ``y``, ``dy``, ``a`` are scratch. Not ``full``: only the
+    derived columns, the arithmetic of :func:`cvtlab.solvers.simulate_output.
+    derive_columns` in its order (the kinetic energy with the flyweight inertia and
+    secondary radius interpolated as ``CvtModel.at`` does: :func:`interp_row`; the tyre's
+    columns only with a traction-limited tyre); a row number is the column's place in
+    :data:`ROWS`. ``y``, ``dy``, ``a`` are scratch. Not ``full``: only the
     :data:`SUMMARY_ROWS`, from the auxiliary values of :func:`summary_aux`, no tensions.
     (A kernel without reference counting: the views it takes per point cost nothing.)"""
     par, travel, values, slopes, helix = data[0], data[1], data[2], data[3], data[4]
@@ -248,10 +248,10 @@ def _tensions(table, p, tc, S, D, theta, mu, started):
 
 @leaf
 def summary_aux(t, y, mode, data, a):
-    """The auxiliary values a summary-only run's columns read (:data:`SUMMARY_AUX`:
-    speeds, travel, ratio, radii, throttle, clamp, capacity, slip), by the right-hand
-    side's own operations in its order (:func:`cvtlab.solvers.compiled_rhs.evaluate`), so
-    the same bits, without its forces and derivatives."""
+    """The auxiliary values a summary-only run's columns read (speeds, travel, ratio,
+    radii, throttle, clamp, capacity, slip), by the right-hand side's own operations in
+    its order (:func:`cvtlab.solvers.compiled_rhs.evaluate`), so the same bits, without
+    its forces and derivatives."""
     par, travel, values, slopes, steps, table = data[0], data[1], data[2], data[3], data[7], \
         data[8]
     we, ws, s, integral = y[0], y[1], y[2], y[10]
