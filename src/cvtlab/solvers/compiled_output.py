@@ -57,7 +57,8 @@ from cvtlab.solvers.compiled_rhs import (
     RW_OVER_G,
     TAN_S,
     TYRE,
-    creep_finish,
+    creep_iterate,
+    creep_result,
     creep_start,
     evaluate,
     geometry,
@@ -153,8 +154,8 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
     dense output (Shampine's interpolant of the step holding it), the right-hand side's
     auxiliary values there, the belt's (tight, slack) tensions (the creep closure started
     from the exponent extrapolated linearly from the previous two points', :func:`_guess`;
-    each point's closure is begun at the next point and finished after that point's
-    right-hand side, which does not depend on it, so their latencies overlap) and the
+    each point's closure is begun at the next point and carried on between that point's
+    own steps, which do not depend on it, so their latencies overlap) and the
     derived columns, the arithmetic of :func:`cvtlab.solvers.simulate_output.
     derive_columns` in its order (the kinetic energy with the flyweight inertia and
     secondary radius interpolated as ``CvtModel.at`` does: :func:`interp_row`; the tyre's
@@ -174,9 +175,10 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
     j_fw = j_rs = 0  # the travel grid's segments of the previous point
     for p in range(lo, hi):
         if full and p > lo:
-            # the previous point's creep closure, its first Halley step (a chain of expm1
-            # and divisions: each point's start is the previous ones' result) issued before
-            # this point's independent work, finished after it
+            # the previous point's creep closure (a chain of expm1 and divisions: each
+            # point's start is the previous ones' result): its first Halley step issued
+            # before this point's independent work, the others after its right-hand side,
+            # the tensions after its derived columns
             started = creep_start(S, D, theta, mu, _guess(last, before))
         t = grid[p]
         j = step_of(ends, ends.size, t)
@@ -197,6 +199,8 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
         table[11, p] = f_av if f_av >= 0.0 or f_av != f_av else 0.0  # np.maximum(F_av, 0)
         if not full:
             continue
+        if p > lo:
+            started = creep_iterate(started)  # the previous closure's further steps
         R, tau, slip = a[A_R], a[A_TAU], a[A_SLIP]
         table[18, p], table[19, p], table[20, p] = a[A_SD] * 1e3, a[A_TE], tau
         table[21, p], table[22, p], table[23, p] = a[A_FREQ], a[A_FS], a[A_FROAD]
@@ -222,7 +226,7 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
                                                                  slopes))
     if full and hi > lo:
         _tensions(table, hi - 1, tc, S, D, theta, mu,
-                  creep_start(S, D, theta, mu, _guess(last, before)))
+                  creep_iterate(creep_start(S, D, theta, mu, _guess(last, before))))
 
 
 @leaf
@@ -236,11 +240,11 @@ def _guess(last, before):
 
 
 @leaf
-def _tensions(table, p, tc, S, D, theta, mu, started):
+def _tensions(table, p, tc, S, D, theta, mu, state):
     """The belt's tight and slack tensions of point ``p`` into ``table`` from its
-    :func:`tension_inputs` and the creep closure's first step ``started``; returns the
+    :func:`tension_inputs` and the creep closure's iterated ``state``; returns the
     converged exponent (the next points' start)."""
-    u, diff, _, x = creep_finish(S, D, theta, mu, started)
+    u, diff, _, x = creep_result(S, D, theta, mu, state)
     slack = tc + u
     table[29, p], table[30, p] = slack + diff, slack
     return x

@@ -198,20 +198,21 @@ def creep_solve_from(S, D, theta, mu_eff, guess):
     latter by its series: ``|h| <= 1e-7 x``) instead of evaluated again. Where the warm
     iteration does not converge in 4 steps, :func:`creep_solve` itself is run.
 
-    It is :func:`creep_start` (the first step) then :func:`creep_finish` (the rest): a
-    caller with other work may do that work between the two, while the first step's
-    ``expm1`` and divisions are under way."""
-    return creep_finish(S, D, theta, mu_eff, creep_start(S, D, theta, mu_eff, guess))
+    It is :func:`creep_start` (the first step), :func:`creep_iterate` (the others) and
+    :func:`creep_result` (the tension): a caller with other work may do some of it between
+    them, while a step's ``expm1`` and divisions are under way."""
+    return creep_result(S, D, theta, mu_eff,
+                        creep_iterate(creep_start(S, D, theta, mu_eff, guess)))
 
 
 @leaf
 def creep_start(S, D, theta, mu_eff, guess):
-    """The first Halley step of :func:`creep_solve_from`: ``(warm, q, Th, x, em, step,
-    moved)`` for :func:`creep_finish` (``warm`` False: gross slip, no pull or no guess,
-    nothing iterated)."""
+    """The first Halley step of :func:`creep_solve_from`: its state ``(warm, converged, q,
+    Th, x, em, step, moved)`` (``warm`` False: gross slip, no pull or no guess, nothing
+    iterated; ``converged``: the step met the stopping rule)."""
     Th = mu_eff * theta
     if mu_eff * S < D or D == 0.0 or not guess >= 0.0:
-        return False, 0.0, Th, 0.0, 0.0, 0.0, 0.0
+        return False, False, 0.0, Th, 0.0, 0.0, 0.0, 0.0
     q = min((mu_eff * S - D) / D, 1e300)
     x = guess if guess < Th else Th
     em = math.expm1(x)
@@ -219,41 +220,51 @@ def creep_start(S, D, theta, mu_eff, guess):
     d1 = q * em + (q + 1.0)
     step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
     moved = x - step
-    return True, q, Th, min(max(moved, 0.0), Th), em, step, moved
+    x = min(max(moved, 0.0), Th)
+    return True, abs(step) <= 1e-7 * x, q, Th, x, em, step, moved
 
 
 @leaf
-def creep_finish(S, D, theta, mu_eff, started):
-    """:func:`creep_solve_from`'s result from its first step ``started``
-    (:func:`creep_start`'s): the stopping test, up to three more steps, the tension."""
-    warm, q, Th, x, em, step, moved = started
-    if not warm:
+def creep_iterate(state):
+    """:func:`creep_solve_from`'s further steps from :func:`creep_start`'s ``state``, to
+    the stopping rule or four steps in all; the state after them."""
+    warm, converged, q, Th, x, em, step, moved = state
+    if not warm or converged:
+        return state
+    for _ in range(3):
+        em = math.expm1(x)
+        f = q * em - (Th - x)
+        d1 = q * em + (q + 1.0)
+        step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
+        moved = x - step
+        x = min(max(moved, 0.0), Th)
+        if abs(step) <= 1e-7 * x:
+            return True, True, q, Th, x, em, step, moved
+    return True, False, q, Th, x, em, step, moved
+
+
+@leaf
+def creep_result(S, D, theta, mu_eff, state):
+    """:func:`creep_solve_from`'s ``(u, diff, alpha, x)`` from the iteration's final
+    ``state`` (:func:`creep_iterate`'s): from its exponent where it converged, else
+    :func:`creep_solve`'s."""
+    warm, converged, q, _, x, em, step, moved = state
+    if not warm or not converged:
         u, diff, alpha = creep_solve(S, D, theta, mu_eff)
         if mu_eff * S < D or D == 0.0:
             return u, diff, alpha, -1.0
         return u, diff, alpha, alpha * mu_eff
-    for k in range(4):
-        if k > 0:
+    alpha = x / mu_eff
+    if q >= 1.0:
+        u = (S - D / mu_eff) / (theta - alpha)
+    else:
+        if x == moved:
+            h = -step
+            em = em + (em + 1.0) * (h * (1.0 + h * (0.5 + h * (1.0 / 6.0))))
+        else:
             em = math.expm1(x)
-            f = q * em - (Th - x)
-            d1 = q * em + (q + 1.0)
-            step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
-            moved = x - step
-            x = min(max(moved, 0.0), Th)
-        if abs(step) <= 1e-7 * x:
-            alpha = x / mu_eff
-            if q >= 1.0:
-                u = (S - D / mu_eff) / (theta - alpha)
-            else:
-                if x == moved:
-                    h = -step
-                    em = em + (em + 1.0) * (h * (1.0 + h * (0.5 + h * (1.0 / 6.0))))
-                else:
-                    em = math.expm1(x)
-                u = D / em
-            return u, D, alpha, x
-    u, diff, alpha = creep_solve(S, D, theta, mu_eff)
-    return u, diff, alpha, alpha * mu_eff
+        u = D / em
+    return u, D, alpha, x
 
 
 @leaf
