@@ -34,7 +34,6 @@ sheave's default) and the other SciPy methods run on the reference path; with
 
 from __future__ import annotations
 
-import functools
 import importlib.util
 import time
 
@@ -276,40 +275,12 @@ class StepsDense:
     :class:`cvtlab.solvers.integrate.DenseSolution`: a float gives the states, an array of
     times an (n_states, n_times) array. DOPRI5's steps (``Qs`` m x n x 4) interpolate with
     Shampine's quartic, Radau's (m x n x 3) with their cubic collocation polynomial
-    ``y_old + Q [x, x^2, x^3]``. :meth:`of_run`: a segment's steps as slices of the whole
-    run's, taken when first read (a run's summary reads those of a few segments)."""
+    ``y_old + Q [x, x^2, x^3]``."""
 
     def __init__(self, ends, t_olds, hs, y_olds, Qs, run=None):
         self.ends, self.t_olds, self.hs, self.y_olds, self.Qs = ends, t_olds, hs, y_olds, Qs
         #: the whole run's segments and steps (``compiled_output.grid_table``'s arguments)
         self.run = run
-
-    @classmethod
-    def of_run(cls, run, first, stop):
-        """The segment whose steps are ``first:stop`` of the ``run``'s."""
-        dense = cls.__new__(cls)
-        dense.run, dense._steps = run, slice(first, stop)
-        return dense
-
-    @functools.cached_property
-    def ends(self):
-        return self.run[3][self._steps]
-
-    @functools.cached_property
-    def t_olds(self):
-        return self.run[4][self._steps]
-
-    @functools.cached_property
-    def hs(self):
-        return self.run[5][self._steps]
-
-    @functools.cached_property
-    def y_olds(self):
-        return self.run[6][self._steps]
-
-    @functools.cached_property
-    def Qs(self):  # noqa: N802 (the attribute of __init__)
-        return self.run[7][self._steps]
 
     def __call__(self, t):
         if np.ndim(t) == 0:
@@ -421,7 +392,9 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
         mode = modes.get(key)
         if mode is None:
             mode = modes[key] = mode_of(seg_modes[k])
-        segments.append(Segment(t0, t1, StepsDense.of_run(run, first[k], first[k + 1]), mode))
+        a, b = first[k], first[k + 1]
+        segments.append(Segment(t0, t1, StepsDense(ends[a:b], t_olds[a:b], hs[a:b],
+                                                   y_olds[a:b], Qs[a:b], run), mode))
     if status < 0:
         start, current = segments[-1].t0, segments[-1].mode
         if status == integrate.STEP_TOO_SMALL:
