@@ -22,9 +22,10 @@ derivative reads; the others' columns of the Jacobian are zero, so the rest of t
 is its diagonal) and solved by substitution, on Python scalars (:class:`IterationMatrix`),
 not inverted by LAPACK and multiplied by BLAS, which sum in the library's order; the
 stage sums ``T W``, ``TI F``, ``Z^T E``, ``Z^T P`` and the dense output are written term by
-term, and the error norms summed one by one. A CVT launch takes ~30 % longer than with
-NumPy's inverse and products (the Python loops of the small solves), for agreement with
-the compiled path to rounding where it was ~1e-4 before.
+term, and the error norms summed one by one. The small solves' Python loops cost a third
+more time than NumPy's inverse and products did (``peer-reference-b``'s 30 s launch 47.8
+against 35.0 ms, alternated in one process), for agreement with the compiled path to
+rounding (6.5e-16 of a column) where it was 9.5e-5.
 
 Written so that the stiff moving-sheave model runs without :mod:`scipy.integrate`, whose
 import (~0.25 s, most of a short command's run) pulls in much of SciPy, and without its
