@@ -40,7 +40,8 @@ EXPERIMENTS = {
     "throttle": dict(throttle_table=[(0.0, 0.3), (2.0, 1.0), (5.0, 0.2)], duration="8 s"),
     "cruise": dict(speed="8 m/s", duration="10 s")}
 #: peer-reference-b's moving-sheave mass is stiff for RK45 (~10^4 calls per second of run):
-#: shorter runs, and RK45 asked for (its default is Radau, which only the reference has)
+#: shorter runs, and RK45 asked for (these hold the DOPRI5 twins; its default, Radau, is
+#: held by RADAU_CASES)
 PEER = {
     "launch": dict(duration="2 s"), "drag": dict(distance="15 ft"),
     "hill": dict(duration="2 s"), "load_step": dict(step_time="1 s", duration="2 s"),
