@@ -22,7 +22,7 @@ from cvtlab.experiments import Experiment
 from cvtlab.metrics import run_metrics
 from cvtlab.model import build_model
 from cvtlab.solvers.simulate import SolverOptions, simulate
-from cvtlab.solvers.simulate_output import SUMMARY_COLUMNS
+from cvtlab.solvers.simulate_output import SUMMARY_COLUMNS, column_names
 
 PATHS = ["reference"] + (["compiled"] if importlib.util.find_spec("numba") else [])
 # baja-gx9-ch440 has the traction-limited tyre (its columns) and the lagging governor;
@@ -93,3 +93,16 @@ def test_the_tuning_tiers_launch_metrics_come_from_a_summary_run(monkeypatch):
     assert _same(metrics["time_domain_held_shift_speed_rpm"],
                  expected["held_shift_speed_rpm"])
     assert _same(metrics["time_domain_lock_up_time_s"], run.summary.get("lock_up_time_s"))
+
+
+@pytest.mark.parametrize("example, tyre", [("thesis-arctic-cat-2004", False),
+                                           ("baja-gx9-ch440", True)])
+def test_a_runs_columns_are_the_listed_ones_in_their_order(example, tyre):
+    """The reference path's columns are :func:`column_names`, the list the compiled path lays
+    its table out by: a column added to one and not the other fails here (on the compiled
+    path ``tests/test_compiled.py`` holds it to the reference's). The snowmobile's track is
+    rigid; the Baja car's tyre is traction-limited."""
+    run = simulate(build_model(cvtlab.example(example)), Experiment.launch("1 s"),
+                   SolverOptions(compiled="reference"))
+    assert list(run.columns) == list(column_names(tyre))
+    assert ("tire_spinning" in run.columns) == tyre

@@ -422,28 +422,16 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
 def _layout(full: bool, tyre: bool) -> tuple:
     """The result's columns after ``time_s`` as ``(name, integer?, row)`` of
     :func:`~cvtlab.solvers.compiled_output.grid_table`'s float and integer tables, in the
-    order of :func:`cvtlab.solvers.simulate_output.derive_columns` (only
+    order of :func:`cvtlab.solvers.simulate_output.column_names` (only
     :data:`~cvtlab.solvers.simulate_output.SUMMARY_COLUMNS` not ``full``), and the float
     table's rows to allocate; looked up once per layout."""
     key = ("layout", full, tyre)
     found = _KERNELS.get(key)
     if found is None:
-        from cvtlab.solvers.simulate_output import SUMMARY_COLUMNS
+        from cvtlab.solvers.simulate_output import SUMMARY_COLUMNS, column_names
 
         out = load()[2]
-        names = ["engine_speed_rpm", "secondary_speed_rpm", "wheel_speed_rpm",
-                 "vehicle_speed_mps", "vehicle_speed_kmh", "distance_m", "cvt_ratio",
-                 "sheave_travel_mm", "sheave_speed_mm_s", "slip_speed_mps", "belt_locked",
-                 "vehicle_held", "throttle", "engine_torque_nm", "belt_torque_nm",
-                 "primary_capacity_nm", "primary_clamp_n", "primary_required_clamp_n",
-                 "secondary_clamp_n", "road_load_n", "engine_power_kw", "ground_power_kw",
-                 "slip_loss_kw", "engine_work_j", "kinetic_energy_j", "road_work_j",
-                 "slip_loss_j", "driveline_loss_j", "shift_work_j"]
-        if tyre:
-            names += ["tire_slip_speed_mps", "tire_traction_n", "tire_normal_load_n",
-                      "tire_traction_coefficient", "tire_spinning", "wheel_surface_speed_mps",
-                      "tire_slip_loss_kw", "tire_slip_loss_j"]
-        names += ["belt_pull_n", "belt_tight_tension_n", "belt_slack_tension_n"]
+        names = column_names(tyre)[1:]  # after time_s
         if not full:
             names = [name for name in SUMMARY_COLUMNS if name in names]
         columns = tuple((name, True, out.FLAGS.index(name)) if name in out.FLAGS

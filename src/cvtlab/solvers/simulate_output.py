@@ -115,6 +115,29 @@ def reference_columns(model, segments, grid, tensions=True):
     return states, cols, belt.tight_tension, belt.slack_tension
 
 
+#: The result's columns in their order (:func:`column_names`): every run's, the
+#: traction-limited tyre's (:func:`tyre_columns`), the belt's tensions. The compiled path
+#: lays its table out by these (:mod:`cvtlab.solvers.simulate_compiled`).
+BASE_COLUMNS = ("time_s", "engine_speed_rpm", "secondary_speed_rpm", "wheel_speed_rpm",
+                "vehicle_speed_mps", "vehicle_speed_kmh", "distance_m", "cvt_ratio",
+                "sheave_travel_mm", "sheave_speed_mm_s", "slip_speed_mps", "belt_locked",
+                "vehicle_held", "throttle", "engine_torque_nm", "belt_torque_nm",
+                "primary_capacity_nm", "primary_clamp_n", "primary_required_clamp_n",
+                "secondary_clamp_n", "road_load_n", "engine_power_kw", "ground_power_kw",
+                "slip_loss_kw", "engine_work_j", "kinetic_energy_j", "road_work_j",
+                "slip_loss_j", "driveline_loss_j", "shift_work_j")
+TYRE_COLUMNS = ("tire_slip_speed_mps", "tire_traction_n", "tire_normal_load_n",
+                "tire_traction_coefficient", "tire_spinning", "wheel_surface_speed_mps",
+                "tire_slip_loss_kw", "tire_slip_loss_j")
+BELT_COLUMNS = ("belt_pull_n", "belt_tight_tension_n", "belt_slack_tension_n")
+
+
+def column_names(tyre: bool) -> tuple:
+    """The names of a run's columns, in their order (with a traction-limited ``tyre``, its
+    columns too)."""
+    return BASE_COLUMNS + (TYRE_COLUMNS if tyre else ()) + BELT_COLUMNS
+
+
 #: The columns of a summary-only run (``SolverOptions(output="summary")``): those its
 #: summary reads, and the energies; with a traction-limited tyre also the tyre's flag and
 #: slip loss.
@@ -127,8 +150,8 @@ SUMMARY_COLUMNS = ("time_s", "engine_speed_rpm", "secondary_speed_rpm", "wheel_s
 
 
 def derive_columns(model, grid, states, cols, tight, slack) -> dict:
-    """The result's columns (in their order) from the dense states, the auxiliary values
-    and the belt tensions on ``grid``."""
+    """The result's columns (in the order of :func:`column_names`) from the dense states,
+    the auxiliary values and the belt tensions on ``grid``."""
     cvt = model.model
     jfw = cvt.at(cvt.flyweight_inertia, cols["s"])
     r_s = cvt.at(cvt.secondary_radius, cols["s"])
