@@ -150,6 +150,19 @@ def secondary_clamp(secondary_torque, direction, geo, par, helix):
 
 
 @leaf
+def _creep_halley_step(q, Th, x):
+    """One safeguarded Halley step of the creep closure's exponent equation ``q (e^x - 1) =
+    Th - x`` from ``x``: ``(x_new, expm1(x), step, unclamped x_new)``, the new exponent
+    clamped to ``[0, Th]``."""
+    em = math.expm1(x)
+    f = q * em - (Th - x)
+    d1 = q * em + (q + 1.0)
+    step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
+    moved = x - step
+    return min(max(moved, 0.0), Th), em, step, moved
+
+
+@leaf
 def creep_solve(S, D, theta, mu_eff):
     """Creep closure at one sheave (``simulate_pieces._creep_solve``): (T2 - Tc, T1 - T2,
     alpha), the safeguarded Halley iteration of :func:`cvtlab.physics.belt.solve_tensions`."""
@@ -168,11 +181,7 @@ def creep_solve(S, D, theta, mu_eff):
         if q > 0.0:
             x = min(x, math.log1p(Th / q))
         for _ in range(6):
-            em = math.expm1(x)
-            f = q * em - (Th - x)
-            d1 = q * em + (q + 1.0)
-            step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
-            x = min(max(x - step, 0.0), Th)
+            x, _, step, _ = _creep_halley_step(q, Th, x)
             if abs(step) <= 1e-7 * x:
                 break
     diff = mu_eff * S if slips else D
@@ -214,13 +223,7 @@ def creep_start(S, D, theta, mu_eff, guess):
     if mu_eff * S < D or D == 0.0 or not guess >= 0.0:
         return False, False, 0.0, Th, 0.0, 0.0, 0.0, 0.0
     q = min((mu_eff * S - D) / D, 1e300)
-    x = guess if guess < Th else Th
-    em = math.expm1(x)
-    f = q * em - (Th - x)
-    d1 = q * em + (q + 1.0)
-    step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
-    moved = x - step
-    x = min(max(moved, 0.0), Th)
+    x, em, step, moved = _creep_halley_step(q, Th, guess if guess < Th else Th)
     return True, abs(step) <= 1e-7 * x, q, Th, x, em, step, moved
 
 
@@ -232,12 +235,7 @@ def creep_iterate(state):
     if not warm or converged:
         return state
     for _ in range(3):
-        em = math.expm1(x)
-        f = q * em - (Th - x)
-        d1 = q * em + (q + 1.0)
-        step = f / max(d1 - 0.5 * f * (d1 - 1.0) / d1, 0.5 * d1)
-        moved = x - step
-        x = min(max(moved, 0.0), Th)
+        x, em, step, moved = _creep_halley_step(q, Th, x)
         if abs(step) <= 1e-7 * x:
             return True, True, q, Th, x, em, step, moved
     return True, False, q, Th, x, em, step, moved
