@@ -245,7 +245,8 @@ def _attempt(t, y, h, t_new, mode, data, K, stage, y_new, aux, atol, rtol):
         e = h * (E[0] * K[0, i] + E[2] * K[2, i] + E[3] * K[3, i] + E[4] * K[4, i]
                  + E[5] * K[5, i] + E[6] * K[6, i])
         sc = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
-        error += (e / sc) ** 2.0
+        ratio = e / sc
+        error += ratio * ratio  # the square, not pow (as the reference's dopri5)
     error = math.sqrt(error / n)
     return error
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from cvtlab.solvers.compiled_integrate import dense_at, step_of
 from cvtlab.solvers.compiled_rhs import (
@@ -54,6 +54,7 @@ from cvtlab.solvers.compiled_rhs import (
     K_CAP,
     M_PER_LENGTH,
     MU_S,
+    N_AUX,
     RW_OVER_G,
     TAN_S,
     TYRE,
@@ -153,7 +154,7 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
     in one pass, each point's columns (:data:`ROWS`) into ``table``: the states from the
     dense output (Shampine's interpolant of the step holding it), the right-hand side's
     auxiliary values there, the belt's (tight, slack) tensions (the creep closure started
-    from the exponent extrapolated linearly from the previous two points', :func:`_guess`;
+    from the exponent extrapolated from the previous three points', :func:`_guess`;
     each point's closure is begun at the next point and carried on between that point's
     own steps, which do not depend on it, so their latencies overlap) and the
     derived columns, the arithmetic of :func:`cvtlab.solvers.simulate_output.
@@ -169,7 +170,7 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
     mass, tyre = constants[K_VEHICLE_MASS], constants[K_TYRE] != 0.0
     unlocked = 1.0 - (1.0 if mode[0] != BELT_SLIP_CODE else 0.0)
     mu = par[MU_S]
-    last = before = -1.0  # the previous two points' exponents (< 0: none)
+    last = before = earlier = -1.0  # the previous three points' exponents (< 0: none)
     tc = S = D = theta = 0.0  # the previous point's tension_inputs
     started = creep_start(S, D, theta, mu, -1.0)
     j_fw = j_rs = 0  # the travel grid's segments of the previous point
@@ -179,7 +180,7 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
             # point's start is the previous ones' result): its first Halley step issued
             # before this point's independent work, the others after its right-hand side,
             # the tensions after its derived columns
-            started = creep_start(S, D, theta, mu, _guess(last, before))
+            started = creep_start(S, D, theta, mu, _guess(last, before, earlier))
         t = grid[p]
         j = step_of(ends, ends.size, t)
         dense_at(t_olds[j], hs[j], y_olds[j], Qs[j], t, y)
@@ -221,19 +222,27 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
             table[35, p] = v + tread
             table[36, p] = traction * tread / 1e3
         if p > lo:
-            before, last = last, _tensions(table, p - 1, tc, S, D, theta, mu, started)
+            earlier, before, last = before, last, _tensions(table, p - 1, tc, S, D, theta,
+                                                            mu, started)
         tc, S, D, theta = tension_inputs(a, par, helix, geometry(s, par, travel, values,
                                                                  slopes))
     if full and hi > lo:
         _tensions(table, hi - 1, tc, S, D, theta, mu,
-                  creep_iterate(creep_start(S, D, theta, mu, _guess(last, before))))
+                  creep_iterate(creep_start(S, D, theta, mu, _guess(last, before, earlier))))
 
 
 @leaf
-def _guess(last, before):
-    """The creep closure's start at a grid point: the exponent extrapolated linearly from
-    the previous two points' (the previous one's when there is one only or the
-    extrapolation is negative; < 0: none)."""
+def _guess(last, before, earlier):
+    """The creep closure's start at a grid point: the exponent extrapolated from the
+    previous three points' by the parabola through them (``3 last - 3 before + earlier``:
+    on the 10 ms grid it is within the stopping rule's 1e-7 at most points, one Halley
+    step where the line through two takes two at half of them), else the line through the
+    previous two, else the previous one (where there are fewer points or the extrapolation
+    is negative; < 0: none)."""
+    if earlier >= 0.0 and before >= 0.0 and last >= 0.0:
+        parabola = 3.0 * last - 3.0 * before + earlier
+        if parabola >= 0.0:
+            return parabola
     if before >= 0.0 and last >= 0.0 and 2.0 * last - before >= 0.0:
         return 2.0 * last - before
     return last
@@ -279,23 +288,24 @@ def summary_aux(t, y, mode, data, a):
 
 
 @leaf
-def grid_table(grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data, constants,
-               table, flags, y, dy, a, full):
-    """:func:`grid_segment` over a whole run in one call: the segments (their start times
-    ``starts``, modes ``modes``, steps ``first[k]:first[k + 1]`` of the run's ``ends`` ...
-    ``Qs``, as :func:`cvtlab.solvers.compiled_hybrid.run` returns them) each take the grid
-    points from their start to the next one's (``searchsorted(starts, t, "right") - 1``,
-    as :func:`cvtlab.solvers.simulate_result.dense_states` finds them), with the same
-    per-segment warm start of the creep closure; ``flags`` (3 x m integers) gets the belt
-    locked, the vehicle held and the tyre spinning of each point's mode (:data:`FLAGS`);
-    ``full`` as :func:`grid_segment`'s."""
-    n_seg, m = starts.size, grid.size
-    k = start = 0
-    while start < m:
+def grid_table(p0, p1, grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data,
+               constants, table, flags, y, dy, a, full):
+    """:func:`grid_segment` over the grid points ``p0:p1`` of a run in one call: the
+    segments (their start times ``starts``, modes ``modes``, steps ``first[k]:first[k + 1]``
+    of the run's ``ends`` ... ``Qs``, as :func:`cvtlab.solvers.compiled_hybrid.run` returns
+    them) each take the points from their start to the next one's (``searchsorted(starts,
+    t, "right") - 1``, as :func:`cvtlab.solvers.simulate_result.dense_states` finds them),
+    with the per-segment warm start of the creep closure (begun afresh at ``p0``);
+    ``flags`` (3 x m integers) gets the belt locked, the vehicle held and the tyre spinning
+    of each point's mode (:data:`FLAGS`); ``full`` as :func:`grid_segment`'s."""
+    n_seg = starts.size
+    k = 0
+    start = p0
+    while start < p1:
         while k + 1 < n_seg and starts[k + 1] <= grid[start]:
             k += 1  # the last segment starting at or before the point
         stop = start + 1
-        while stop < m and (k + 1 >= n_seg or starts[k + 1] > grid[stop]):
+        while stop < p1 and (k + 1 >= n_seg or starts[k + 1] > grid[stop]):
             stop += 1
         lo, hi = first[k], first[k + 1]
         mode = modes[k]
@@ -307,6 +317,43 @@ def grid_table(grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data, c
         for q in range(start, stop):
             flags[0, q], flags[1, q], flags[2, q] = locked, held, spinning
         start = stop
+
+
+#: Floats per row of a chunk's scratch (:func:`grid_chunks`): 512 bytes, so that no two
+#: threads' scratch rows share a cache line (N_AUX and the states fit in it).
+SCRATCH = 64
+
+
+@leaf
+def grid_chunk(c, chunks, grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data,
+               constants, table, flags, scratch, full):
+    """:func:`grid_table` on the chunk ``chunks[c]:chunks[c + 1]`` of the grid points, with
+    the scratch rows ``scratch[c]`` (chunks x 3 x :data:`SCRATCH`)."""
+    n = y_olds.shape[1]
+    grid_table(chunks[c], chunks[c + 1], grid, starts, first, modes, ends, t_olds, hs, y_olds,
+               Qs, data, constants, table, flags, scratch[c, 0, :n], scratch[c, 1, :n],
+               scratch[c, 2, :N_AUX], full)
+
+
+@leaf
+def grid_chunks(chunks, grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data,
+                constants, table, flags, scratch, full):
+    """Every chunk of the grid points in turn (:func:`grid_chunk`): the very values of
+    :func:`grid_chunks_threaded`, which runs them at once."""
+    for c in range(chunks.size - 1):
+        grid_chunk(c, chunks, grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data,
+                   constants, table, flags, scratch, full)
+
+
+@njit(cache=True, parallel=True)
+def grid_chunks_threaded(chunks, grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs,
+                         data, constants, table, flags, scratch, full):
+    """:func:`grid_chunks` with the chunks on numba's threads (``prange``): a chunk reads
+    nothing another writes (it has its own scratch rows and its own columns of the tables;
+    its creep closure starts afresh), so the values are the same whatever the threads."""
+    for c in prange(chunks.size - 1):
+        grid_chunk(c, chunks, grid, starts, first, modes, ends, t_olds, hs, y_olds, Qs, data,
+                   constants, table, flags, scratch, full)
 
 
 @njit(cache=True)

@@ -323,11 +323,14 @@ def engine_torque(omega, throttle, par, engine, governor_speed):
         depth = 0.0 if depth < 0.0 else (1.0 if depth > 1.0 else depth)
         exponent = par[GOVERNOR_EXPONENT]
         # pow(1, e) = 1 and pow(+-0, e > 0) = +-0 exactly (1 - power is the same): the
-        # governor fully closed or not acting costs no pow
+        # governor fully closed or not acting costs no pow; the default exponent 2 is the
+        # square (SimulationModel.governor_share's arithmetic)
         if depth == 1.0:
             power = 1.0
         elif depth == 0.0 and exponent > 0.0:
             power = 0.0
+        elif exponent == 2.0:
+            power = depth * depth
         else:
             power = depth ** exponent
         throttle = throttle * (1.0 - power)

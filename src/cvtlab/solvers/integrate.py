@@ -212,7 +212,8 @@ def dopri5(fun, t0: float, t_bound: float, y0, *, rtol: float, atol, events=()):
                 e = h * (E[0] * k0[i] + E[2] * k2[i] + E[3] * k3[i] + E[4] * k4[i]
                          + E[5] * k5[i] + E[6] * f_new[i])
                 scale = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
-                error += (e / scale) ** 2
+                ratio = e / scale
+                error += ratio * ratio  # the square (x ** 2 is pow, five times slower)
             error = math.sqrt(error / n)
             if error < 1.0:
                 factor = MAX_FACTOR if error == 0.0 else min(

@@ -89,6 +89,13 @@ class SolverOptions:
         always the Python path; ``"compiled"``: the compiled path, or a SetupError saying
         why it cannot. The result's ``statistics["path"]`` says which ran (and
         ``meta["compiled_reason"]`` why not the compiled one).
+    threads : int, optional
+        The compiled path's output grid pass on up to this many threads (numba's, on GNU
+        OpenMP or TBB): its points are cut into the same chunks on any machine, so the
+        values do not depend on it. Default: the cores this process may use (at most
+        ``OMP_NUM_THREADS``) with ``output="full"``, one with ``output="summary"`` (a
+        sweep's launches run side by side). The result's ``statistics["grid_threads"]``
+        says how many ran.
     """
 
     rtol: float = 1e-6
@@ -99,6 +106,7 @@ class SolverOptions:
     pieces: str = "fast"
     compiled: str = "auto"
     integrator: str = "cvtlab"
+    threads: int | None = None
 
     def __post_init__(self):
         if not (isinstance(self.rtol, int | float) and math.isfinite(self.rtol)
@@ -122,6 +130,10 @@ class SolverOptions:
         if self.integrator not in ("cvtlab", "scipy"):
             raise SetupError("expected 'cvtlab' or 'scipy'", key="integrator",
                              value=self.integrator)
+        if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(
+                self.threads, int) or self.threads < 1):
+            raise SetupError("expected a whole number of threads >= 1", key="threads",
+                             value=self.threads)
         if self.method not in (None, "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"):
             raise SetupError("expected a solve_ivp method (RK45, RK23, DOP853, Radau, BDF, "
                              "LSODA)", key="method", value=self.method)
@@ -451,7 +463,8 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
     if path == "compiled":
         from cvtlab.solvers.simulate_compiled import compiled_table
 
-        table = compiled_table
+        def table(model, segments, grid, output):
+            return compiled_table(model, segments, grid, output, options.threads)
     rtol = options.rtol
     base = BASE_ATOL[:model.n_states if model.governor_index is None else model.governor_index]
     atol = options.atol if options.atol is not None else [
@@ -493,7 +506,12 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,
         "integration_time_s": integrated - build,
         "output_time_s": _time.perf_counter() - integrated,
-        "summary_time_s": result.meta.pop("summary_time_s")}
+        "summary_time_s": result.meta.pop("summary_time_s"), "grid_threads": 1}
+    if path == "compiled":
+        from cvtlab.solvers.simulate_compiled import grid_threads
+
+        result.statistics["grid_threads"] = grid_threads(
+            options.threads, options.output == "full", len(result["time_s"]))
     result.meta.update(result.statistics)  # flat copies, as before
     result._setup = built.setup
     result._model = built

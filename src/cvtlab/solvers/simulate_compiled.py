@@ -32,7 +32,9 @@ sheave's default) and the other SciPy methods run on the reference path; with
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
+import os
 import time
 
 import numpy as np
@@ -442,22 +444,103 @@ def _layout(full: bool, tyre: bool) -> tuple:
     return found
 
 
-def compiled_table(model: CompiledModel, segments, grid, output="full") -> dict:
+#: The output grid's points are cut into this many chunks (of at least
+#: :data:`GRID_CHUNK_POINTS` each), on any machine: a chunk's belt tensions start their warm
+#: start afresh, so the chunks, and not the threads that run them, set the bits.
+GRID_CHUNKS, GRID_CHUNK_POINTS = 4, 256
+
+
+def grid_chunks(m: int) -> np.ndarray:
+    """The chunks' first points and the end ``m`` (:data:`GRID_CHUNKS`)."""
+    count = max(1, min(GRID_CHUNKS, m // GRID_CHUNK_POINTS))
+    return (np.arange(count + 1, dtype=np.int64) * m) // count
+
+
+def _forked():
+    """In a child process made by ``fork``: GNU OpenMP's threads did not come along (numba
+    stops a child that uses them), so the grid pass runs on this thread."""
+    _KERNELS["forked"] = True
+
+
+os.register_at_fork(after_in_child=_forked)
+
+
+def threads_available() -> bool:
+    """Whether the grid pass may run on numba's threads: a thread-safe threading layer (GNU
+    OpenMP or TBB; the ``workqueue`` fallback is not thread-safe and starts its threads at
+    every call) and not in a forked child (:func:`_forked`); looked up once."""
+    if _KERNELS.get("forked"):
+        return False
+    found = _KERNELS.get("threads")
+    if found is None:
+        import numba
+
+        found = numba.config.THREADING_LAYER not in ("workqueue",)
+        if found:
+            found = any(importlib.util.find_spec(f"numba.np.ufunc.{pool}") is not None
+                        and _loads(pool) for pool in ("tbbpool", "omppool"))
+        _KERNELS["threads"] = found
+    return found
+
+
+def _loads(pool: str) -> bool:
+    """Whether numba's threading pool ``pool`` loads (its library is on this machine)."""
+    try:
+        importlib.import_module(f"numba.np.ufunc.{pool}")
+    except ImportError:
+        return False
+    return True
+
+
+def default_threads() -> int:
+    """The grid pass's threads when none are asked for: the cores this process may run on,
+    at most numba's thread count and ``OMP_NUM_THREADS`` (which a Dask worker sets to 1);
+    looked up once per process."""
+    found = _KERNELS.get("default_threads")
+    if found is None:
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+            os.cpu_count() or 1)
+        limit = os.environ.get("OMP_NUM_THREADS", "")
+        if limit.isdigit() and int(limit) > 0:
+            cores = min(cores, int(limit))
+        import numba
+
+        found = _KERNELS["default_threads"] = max(1, min(cores,
+                                                         numba.config.NUMBA_NUM_THREADS))
+    return found
+
+
+def grid_threads(threads, full: bool, m: int) -> int:
+    """The threads the grid pass of ``m`` points runs on: ``threads`` (None: by default
+    :func:`default_threads` with the full output, one for a summary's, whose grid pass is
+    short and whose launches a sweep runs side by side), at most one per chunk
+    (:func:`grid_chunks`), one where :func:`threads_available` says no."""
+    if threads is None:
+        threads = default_threads() if full else 1
+    threads = min(threads, grid_chunks(m).size - 1)
+    return threads if threads == 1 or threads_available() else 1
+
+
+def compiled_table(model: CompiledModel, segments, grid, output="full", threads=None) -> dict:
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_table`: the
-    result's columns on ``grid``, each a row of the tables one kernel call on the run's
-    steps fills (:func:`~cvtlab.solvers.compiled_output.grid_table`: the dense states, the
+    result's columns on ``grid``, each a row of the tables the kernels on the run's steps
+    fill (:func:`~cvtlab.solvers.compiled_output.grid_chunks`: the dense states, the
     auxiliary values, the belt tensions and the derived columns of every grid point; the
-    mode flags as integers); ``output="summary"``: only the columns a summary reads, no
-    forces or tensions computed."""
+    mode flags as integers), the grid's chunks (:func:`grid_chunks`) on
+    :func:`grid_threads` threads: the same values on any number; ``output="summary"``: only
+    the columns a summary reads, no forces or tensions computed."""
     full = output == "full"
     columns, rows = _layout(full, model.tyre is not None)
-    n, m = model.n_states, grid.size
+    out = load()[2]
+    m = grid.size
     table, flags = np.empty((rows, m)), np.empty((3, m), dtype=int)
-    load()[2].grid_table(grid, *segments[0].sol.run, model.data, model._table_constants,
-                         table, flags, np.empty(n), np.empty(n), np.empty(len(Aux._fields)),
-                         full)
+    chunks = grid_chunks(m)
+    scratch = np.empty((chunks.size - 1, 3, out.SCRATCH))
+    (out.grid_chunks_threaded if grid_threads(threads, full, m) > 1 else out.grid_chunks)(
+        chunks, grid, *segments[0].sol.run, model.data, model._table_constants, table, flags,
+        scratch, full)
     floats, integers = list(table), list(flags)  # the rows, as views
-    out = {"time_s": grid}
+    found = {"time_s": grid}
     for name, integer, row in columns:
-        out[name] = integers[row] if integer else floats[row]
-    return out
+        found[name] = integers[row] if integer else floats[row]
+    return found
