@@ -18,7 +18,10 @@ Besides, in the same loop, the compiled path with ``SolverOptions(output="summar
 sweep's launch: the summary and the columns it reads), checked to give the very summary and
 columns of the full compiled run; and then each output on the compiled path in a block of
 launches one after the other, as a sweep runs them (the alternated pairs run each compiled
-launch after a reference one, whose ~30 ms of Python leave the caches cold).
+launch after a reference one, whose ~30 ms of Python leave the caches cold): the full
+output on the default threads of its grid pass and on one (``SolverOptions(threads=1)``),
+and the summary's, with each block's CPU time a launch (the grid pass's idle thread spins
+before it sleeps, so a threaded launch's CPU time exceeds its wall time).
 
 Each example runs its default method on both sides: RK45 (DOPRI5) for baja-gx9-ch440 and
 thesis-arctic-cat-2004, Radau for peer-reference-b (a moving-sheave mass); on both methods
@@ -40,6 +43,9 @@ from rich.table import Table
 
 EXAMPLES = ("baja-gx9-ch440", "thesis-arctic-cat-2004", "peer-reference-b")
 PARTS = ("build_time_s", "integration_time_s", "output_time_s", "summary_time_s")
+#: the blocks of launches one after the other: (name, output, threads)
+BLOCKS = (("full", "full", None), ("full, one thread", "full", 1),
+          ("summary", "summary", None))
 COLD = """
 import time
 start = time.perf_counter()
@@ -65,10 +71,10 @@ def launcher(example: str):
     experiment = Experiment.launch("30 s")
     method = None
 
-    def launch(path: str, output: str = "full"):
+    def launch(path: str, output: str = "full", threads=None):
         start = time.perf_counter()
         result = simulate(built, experiment, SolverOptions(compiled=path, method=method,
-                                                           output=output))
+                                                           output=output, threads=threads))
         return time.perf_counter() - start, result
 
     return launch, method
@@ -108,9 +114,14 @@ def compare(example: str, repeat: int, with_cold: bool) -> dict:
     for _ in range(repeat):
         pairs.append((launch("compiled"), launch("reference")))
         summaries.append(launch("compiled", "summary"))
-    # a sweep's condition: compiled launches one after the other, nothing in between
-    blocks = {output: [launch("compiled", output)[0] for _ in range(repeat)]
-              for output in ("full", "summary")}
+    # a sweep's condition: compiled launches one after the other, nothing in between; the
+    # full output on the default threads and on one, each block's CPU time a launch
+    blocks = {}
+    for key, output, threads in BLOCKS:
+        cpu = time.process_time()
+        walls = [launch("compiled", output, threads)[0] for _ in range(repeat)]
+        blocks[key] = (walls, (time.process_time() - cpu) / repeat,
+                       launch("compiled", output, threads)[1].statistics["grid_threads"])
     (_, c), (_, r) = pairs[-1]
     s = summaries[-1][1]
     same = ([(t["event"], t["mode"]) for t in c.meta["transitions"]]
@@ -173,11 +184,15 @@ def main():
             colds[example] = r["cold"]
     console.print(table)
     block = Table(title=f"the compiled path's launches one after the other, as in a sweep "
-                        f"({args.repeat} in a row each; ms, median (min-max))")
-    for column in ("example", "output='full'", "output='summary'"):
-        block.add_column(column)
+                        f"({args.repeat} in a row each; wall ms, median (min-max); CPU ms a "
+                        f"launch; the grid pass's threads)")
+    block.add_column("example")
+    for key, _, _ in BLOCKS:
+        block.add_column(key)
     for example, r in results.items():
-        block.add_row(example, spread(r["blocks"]["full"]), spread(r["blocks"]["summary"]))
+        block.add_row(example, *(f"{spread(walls)}; CPU {cpu * 1e3:.2f}; {threads} thread"
+                                 f"{'s' if threads > 1 else ''}"
+                                 for walls, cpu, threads in r["blocks"].values()))
     console.print(block)
     for example, found in colds.items():
         console.print(f"{example}, fresh interpreter (import + build / first simulate, s): " +

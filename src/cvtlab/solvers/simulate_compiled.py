@@ -484,7 +484,7 @@ def threads_available() -> bool:
 
 
 def _loads(pool: str) -> bool:
-    """Whether numba's threading pool ``pool`` loads (its library is on this machine)."""
+    """Whether numba's threading pool ``pool`` loads (its library is installed)."""
     try:
         importlib.import_module(f"numba.np.ufunc.{pool}")
     except ImportError:
