@@ -286,7 +286,7 @@ def _stiff_systems():
     from numba import njit
 
     @njit
-    def rhs(t, y, mode, data, dy, aux):
+    def rhs(t, y, mode, data, dy, aux, events=True):  # events: as compiled_rhs.evaluate
         k = data[0]
         if mode[0] == 0:
             dy[0] = -k[0] * y[0] + k[2] * y[1] * y[2]

@@ -221,21 +221,21 @@ def _attempt(t, y, h, t_new, mode, data, K, stage, y_new, aux, atol, rtol):
     n = y.size
     for i in range(n):
         stage[i] = y[i] + h * _A2[0] * K[0, i]
-    evaluate(t + C[1] * h, stage, mode, data, K[1], aux)
+    evaluate(t + C[1] * h, stage, mode, data, K[1], aux, False)
     for i in range(n):
         stage[i] = y[i] + h * (_A3[0] * K[0, i] + _A3[1] * K[1, i])
-    evaluate(t + C[2] * h, stage, mode, data, K[2], aux)
+    evaluate(t + C[2] * h, stage, mode, data, K[2], aux, False)
     for i in range(n):
         stage[i] = y[i] + h * (_A4[0] * K[0, i] + _A4[1] * K[1, i] + _A4[2] * K[2, i])
-    evaluate(t + C[3] * h, stage, mode, data, K[3], aux)
+    evaluate(t + C[3] * h, stage, mode, data, K[3], aux, False)
     for i in range(n):
         stage[i] = y[i] + h * (_A5[0] * K[0, i] + _A5[1] * K[1, i] + _A5[2] * K[2, i]
                                + _A5[3] * K[3, i])
-    evaluate(t + C[4] * h, stage, mode, data, K[4], aux)
+    evaluate(t + C[4] * h, stage, mode, data, K[4], aux, False)
     for i in range(n):
         stage[i] = y[i] + h * (_A6[0] * K[0, i] + _A6[1] * K[1, i] + _A6[2] * K[2, i]
                                + _A6[3] * K[3, i] + _A6[4] * K[4, i])
-    evaluate(t + h, stage, mode, data, K[5], aux)
+    evaluate(t + h, stage, mode, data, K[5], aux, False)
     for i in range(n):
         y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i]
                                + B[4] * K[4, i] + B[5] * K[5, i])

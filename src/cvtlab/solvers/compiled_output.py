@@ -189,7 +189,7 @@ def grid_segment(grid, lo, hi, ends, t_olds, hs, y_olds, Qs, mode, data, constan
         if tyre:
             table[17, p] = y[E_TYRE]
         if full:
-            evaluate(t, y, mode, data, dy, a)
+            evaluate(t, y, mode, data, dy, a, False)
         else:
             summary_aux(t, y, mode, data, a)
         we, ws, v, s = a[A_WE], a[A_WS], a[A_V], a[A_S]

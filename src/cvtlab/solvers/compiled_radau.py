@@ -176,7 +176,7 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active,
     for j in active:
         for i in range(n):
             work[i] = y[i] + (h[j] if i == j else 0.0)
-        evaluate(t, work, mode, data, f_new, aux)
+        evaluate(t, work, mode, data, f_new, aux, False)
         calls += 1
         row, top = 0, -1.0
         for i in range(n):
@@ -192,7 +192,7 @@ def num_jac(t, y, f, threshold, factor, J, mode, data, work, f_new, aux, active,
         h_new = (y[j] + new_factor * y_scale[j]) - y[j]
         for i in range(n):
             work[i] = y[i] + (h_new if i == j else 0.0)
-        evaluate(t, work, mode, data, f_new, aux)
+        evaluate(t, work, mode, data, f_new, aux, False)
         calls += 1
         row, top = 0, -1.0
         for i in range(n):
@@ -252,7 +252,7 @@ def _collocation(t, y, h, Z0, scale, tol, lu_real, piv_real, lu_complex, piv_com
         for i in range(3):
             for m in range(n):
                 work[m] = y[m] + Z[i, m]
-            evaluate(t + h * C[i], work, mode, data, F[i], aux)
+            evaluate(t + h * C[i], work, mode, data, F[i], aux, False)
             for m in range(n):
                 if not math.isfinite(F[i, m]):
                     finite = False
@@ -478,7 +478,7 @@ def segment(t0, t_bound, y0, mode, data, rtol, atol, codes, params, directions):
             if rejected and error_norm > 1.0:
                 for m in range(n):
                     scratch_y[m] = y[m] + error[m]
-                evaluate(t, scratch_y, mode, data, error, scratch_aux)
+                evaluate(t, scratch_y, mode, data, error, scratch_aux, False)
                 counts[0] += 1
                 for m in range(n):
                     error[m] += ZE[m]

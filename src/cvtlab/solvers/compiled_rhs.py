@@ -429,10 +429,13 @@ def rate_overdamped(F_av, tau0, g, we, torsion, den_up, den_down, geo, par):
 
 # ---- the right-hand side ------------------------------------------------------------------
 @leaf
-def evaluate(t, y, mode, data, dy, aux):
+def evaluate(t, y, mode, data, dy, aux, events=True):
     """``SimulationModel.evaluate``: the derivatives into ``dy`` and the auxiliary values
     (:data:`Aux` order) into ``aux`` at ``(t, y)`` in ``mode``. ``data`` is the tuple of
-    :func:`~cvtlab.solvers.simulate_compiled.pack`."""
+    :func:`~cvtlab.solvers.simulate_compiled.pack`. Not ``events``: the values only the
+    mode logic reads are left NaN (the net force off a stop, the limited belt's demanded
+    torque and slip rate, each a clamp solve more; no derivative reads them), for the calls
+    that read the derivatives (an integrator's stages, its Jacobian) or the columns."""
     par, travel, values, slopes, helix, engine, cases, steps, table = data
     tyre_model = par[TYRE] != 0.0
     we, ws, s, sd, integral = y[0], y[1], y[2], y[3], y[10]
@@ -521,13 +524,15 @@ def evaluate(t, y, mode, data, dy, aux):
             if belt == BELT_LIMIT_CODE:
                 # zero slip with the belt at its capacity: the ratio moves as fast as the
                 # capacity lets it; the demanded rate (and torque) decide when to relock
-                tau_demand = tau0 + g * sd
+                if events:
+                    tau_demand = tau0 + g * sd
                 sd = (sign * cap - tau0) / g
-                alt = rate_overdamped(F_av, sign * cap, 0.0, we, torsion, den_up, den_down,
-                                      geo, par)[0]
-                dslip = ((T_e - sign * cap - djfw * alt * we) / J_e
-                         - R * (R * sign * cap - T_L - m_b * r_s * drs * alt * ws)
-                         / (Jv + m_b * r_s * r_s) - dR * alt * ws)
+                if events:
+                    alt = rate_overdamped(F_av, sign * cap, 0.0, we, torsion, den_up,
+                                          den_down, geo, par)[0]
+                    dslip = ((T_e - sign * cap - djfw * alt * we) / J_e
+                             - R * (R * sign * cap - T_L - m_b * r_s * drs * alt * ws)
+                             / (Jv + m_b * r_s * r_s) - dR * alt * ws)
             a = (rhs0 - K * sd) / Pm
             tau_b = Q * a + W * sd + T_L / R
             dwe = R * a + dR * sd * ws
@@ -539,10 +544,10 @@ def evaluate(t, y, mode, data, dy, aux):
     F_req, F_s = _required(tau_b, we, d_req, torsion, den_req, geo, par)
     if mass > 0.0 and not frozen:
         sdd = (F_av - F_req - c * sd) / mass
-    if sheave == SHEAVE_LOW or sheave == SHEAVE_STUCK:
+    if events and (sheave == SHEAVE_LOW or sheave == SHEAVE_STUCK):
         force_up = F_av - (F_req if d_req == 1 else
                            _required(tau_b, we, 1, torsion, den_up, geo, par)[0])
-    if sheave == SHEAVE_HIGH or sheave == SHEAVE_STUCK:
+    if events and (sheave == SHEAVE_HIGH or sheave == SHEAVE_STUCK):
         force_down = F_av - (F_req if d_req == -1 else
                              _required(tau_b, we, -1, torsion, den_down, geo, par)[0])
     if not tau_b > 0.0:
