@@ -373,7 +373,13 @@ def compiled_hybrid_loop(model: CompiledModel, y0, duration, *, stop_distance, r
             config_vector(model, stop_distance), np.asarray(model.schedule, float),
             breakpoints)
     config, schedule, breakpoints = prepared
-    atol = np.asarray(atol, float) * np.ones(len(y0))
+    key = ("atol", len(y0), atol if np.ndim(atol) == 0 else tuple(atol))
+    found = model._event_tables.get(key)
+    if found is None:
+        found = np.asarray(atol, float) * np.ones(len(y0))
+        if len(model._event_tables) < 64:  # the tolerances a model is run with
+            model._event_tables[key] = found
+    atol = found
     try:
         (status, detail, last, t_end, y_end, counts, seg_t, seg_modes, seg_first, ends, t_olds,
          hs, y_olds, Qs, tr_t, tr_kind, tr_modes) = (
@@ -451,9 +457,16 @@ GRID_CHUNKS, GRID_CHUNK_POINTS = 4, 256
 
 
 def grid_chunks(m: int) -> np.ndarray:
-    """The chunks' first points and the end ``m`` (:data:`GRID_CHUNKS`)."""
-    count = max(1, min(GRID_CHUNKS, m // GRID_CHUNK_POINTS))
-    return (np.arange(count + 1, dtype=np.int64) * m) // count
+    """The chunks' first points and the end ``m`` (:data:`GRID_CHUNKS`; kept by ``m``: not
+    to be written to)."""
+    key = ("chunks", m)
+    found = _KERNELS.get(key)
+    if found is None:
+        count = max(1, min(GRID_CHUNKS, m // GRID_CHUNK_POINTS))
+        found = (np.arange(count + 1, dtype=np.int64) * m) // count
+        if len(_KERNELS) < 256:  # a few grid sizes a process
+            _KERNELS[key] = found
+    return found
 
 
 def _forked():
