@@ -20,8 +20,9 @@ columns of the full compiled run; and then each output on the compiled path in a
 launches one after the other, as a sweep runs them (the alternated pairs run each compiled
 launch after a reference one, whose ~30 ms of Python leave the caches cold): the full
 output on the default threads of its grid pass and on one (``SolverOptions(threads=1)``),
-and the summary's, with each block's CPU time a launch (the grid pass's idle thread spins
-before it sleeps, so a threaded launch's CPU time exceeds its wall time).
+and the summary's, alternated launch by launch for the wall times, then each in a block of
+its own for its CPU time a launch (the grid pass's idle thread spins before it sleeps, so
+a threaded launch's CPU time exceeds its wall time).
 
 Each example runs its default method on both sides: RK45 (DOPRI5) for baja-gx9-ch440 and
 thesis-arctic-cat-2004, Radau for peer-reference-b (a moving-sheave mass); on both methods
@@ -114,13 +115,20 @@ def compare(example: str, repeat: int, with_cold: bool) -> dict:
     for _ in range(repeat):
         pairs.append((launch("compiled"), launch("reference")))
         summaries.append(launch("compiled", "summary"))
-    # a sweep's condition: compiled launches one after the other, nothing in between; the
-    # full output on the default threads and on one, each block's CPU time a launch
+    # a sweep's condition: compiled launches one after the other, nothing in between. The
+    # wall times with the blocks' launches alternated (A B C A B C: the machine's state
+    # changes over seconds), then each block's CPU time a launch, in a block of its own
+    # (the grid pass's idle thread spins on after a threaded launch)
+    walls = {key: [] for key, _, _ in BLOCKS}
+    for _ in range(repeat):
+        for key, output, threads in BLOCKS:
+            walls[key].append(launch("compiled", output, threads)[0])
     blocks = {}
     for key, output, threads in BLOCKS:
         cpu = time.process_time()
-        walls = [launch("compiled", output, threads)[0] for _ in range(repeat)]
-        blocks[key] = (walls, (time.process_time() - cpu) / repeat,
+        for _ in range(repeat):
+            launch("compiled", output, threads)
+        blocks[key] = (walls[key], (time.process_time() - cpu) / repeat,
                        launch("compiled", output, threads)[1].statistics["grid_threads"])
     (_, c), (_, r) = pairs[-1]
     s = summaries[-1][1]
@@ -184,8 +192,8 @@ def main():
             colds[example] = r["cold"]
     console.print(table)
     block = Table(title=f"the compiled path's launches one after the other, as in a sweep "
-                        f"({args.repeat} in a row each; wall ms, median (min-max); CPU ms a "
-                        f"launch; the grid pass's threads)")
+                        f"({args.repeat} of each, alternated; wall ms, median (min-max); CPU "
+                        f"ms a launch, in a block of {args.repeat}; the grid pass's threads)")
     block.add_column("example")
     for key, _, _ in BLOCKS:
         block.add_column(key)
