@@ -108,3 +108,18 @@ def test_the_workqueue_layer_keeps_the_grid_pass_on_one_thread(monkeypatch):
     run = _run("thesis-arctic-cat-2004", threads=2)
     assert run.statistics["grid_threads"] == 1
     monkeypatch.delitem(simulate_compiled._KERNELS, "threads")  # looked up afresh after
+
+
+@needs_numba
+def test_numbas_own_thread_count_caps_the_grid_pass():
+    import numba
+
+    if not simulate_compiled.threads_available():
+        pytest.skip("no thread-safe threading layer: the grid pass runs on one thread")
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        run = _run("baja-gx9-ch440", threads=2)
+    finally:
+        numba.set_num_threads(before)
+    assert run.statistics["grid_threads"] == 1

@@ -527,11 +527,16 @@ def grid_threads(threads, full: bool, m: int) -> int:
     """The threads the grid pass of ``m`` points runs on: ``threads`` (None: by default
     :func:`default_threads` with the full output, one for a summary's, whose grid pass is
     short and whose launches a sweep runs side by side), at most one per chunk
-    (:func:`grid_chunks`), one where :func:`threads_available` says no."""
+    (:func:`grid_chunks`) and numba's thread count on this thread, one where
+    :func:`threads_available` says no."""
     if threads is None:
         threads = default_threads() if full else 1
     threads = min(threads, grid_chunks(m).size - 1)
-    return threads if threads == 1 or threads_available() else 1
+    if threads == 1 or not threads_available():
+        return 1
+    import numba
+
+    return min(threads, numba.get_num_threads())  # numba.set_num_threads lowers it
 
 
 def compiled_table(model: CompiledModel, segments, grid, output="full", threads=None) -> dict:
