@@ -123,3 +123,19 @@ def test_numbas_own_thread_count_caps_the_grid_pass():
     finally:
         numba.set_num_threads(before)
     assert run.statistics["grid_threads"] == 1
+
+
+@needs_numba
+def test_a_workqueue_layer_found_at_the_first_threaded_call_stops_the_threads(monkeypatch):
+    import numba
+
+    if not simulate_compiled.threads_available():
+        pytest.skip("no thread-safe threading layer: the grid pass runs on one thread")
+    # as if numba had fallen back to workqueue when it launched its threads
+    monkeypatch.setattr(numba, "threading_layer", lambda: "workqueue")
+    monkeypatch.delitem(simulate_compiled._KERNELS, "layer", raising=False)
+    monkeypatch.setitem(simulate_compiled._KERNELS, "threads", True)
+    first = _run("baja-gx9-ch440", threads=2)
+    assert first.statistics["grid_threads"] == 2  # the call that found it out
+    assert not simulate_compiled.threads_available()
+    assert _run("baja-gx9-ch440", threads=2).statistics["grid_threads"] == 1

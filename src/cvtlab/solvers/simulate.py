@@ -460,11 +460,14 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
     if duration / output_step > MAX_OUTPUT_POINTS:
         output_step = duration / MAX_OUTPUT_POINTS  # long runs: memory stays bounded
     table = None
+    grid_threads = [1]  # the compiled grid pass's threads
     if path == "compiled":
         from cvtlab.solvers.simulate_compiled import compiled_table
 
         def table(model, segments, grid, output):
-            return compiled_table(model, segments, grid, output, options.threads)
+            columns, grid_threads[0] = compiled_table(model, segments, grid, output,
+                                                      options.threads)
+            return columns
     rtol = options.rtol
     base = BASE_ATOL[:model.n_states if model.governor_index is None else model.governor_index]
     atol = options.atol if options.atol is not None else [
@@ -506,12 +509,7 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,
         "integration_time_s": integrated - build,
         "output_time_s": _time.perf_counter() - integrated,
-        "summary_time_s": result.meta.pop("summary_time_s"), "grid_threads": 1}
-    if path == "compiled":
-        from cvtlab.solvers.simulate_compiled import grid_threads
-
-        result.statistics["grid_threads"] = grid_threads(
-            options.threads, options.output == "full", len(result["time_s"]))
+        "summary_time_s": result.meta.pop("summary_time_s"), "grid_threads": grid_threads[0]}
     result.meta.update(result.statistics)  # flat copies, as before
     result._setup = built.setup
     result._model = built

@@ -500,7 +500,7 @@ def _loads(pool: str) -> bool:
     """Whether numba's threading pool ``pool`` loads (its library is installed)."""
     try:
         importlib.import_module(f"numba.np.ufunc.{pool}")
-    except ImportError:
+    except (ImportError, OSError):
         return False
     return True
 
@@ -539,14 +539,16 @@ def grid_threads(threads, full: bool, m: int) -> int:
     return min(threads, numba.get_num_threads())  # numba.set_num_threads lowers it
 
 
-def compiled_table(model: CompiledModel, segments, grid, output="full", threads=None) -> dict:
+def compiled_table(model: CompiledModel, segments, grid, output="full",
+                   threads=None) -> tuple[dict, int]:
     """The compiled twin of :func:`cvtlab.solvers.simulate_output.reference_table`: the
     result's columns on ``grid``, each a row of the tables the kernels on the run's steps
     fill (:func:`~cvtlab.solvers.compiled_output.grid_chunks`: the dense states, the
     auxiliary values, the belt tensions and the derived columns of every grid point; the
     mode flags as integers), the grid's chunks (:func:`grid_chunks`) on
     :func:`grid_threads` threads: the same values on any number; ``output="summary"``: only
-    the columns a summary reads, no forces or tensions computed."""
+    the columns a summary reads, no forces or tensions computed. Returns the columns and
+    the threads the pass ran on."""
     full = output == "full"
     columns, rows = _layout(full, model.tyre is not None)
     out = load()[2]
@@ -554,11 +556,19 @@ def compiled_table(model: CompiledModel, segments, grid, output="full", threads=
     table, flags = np.empty((rows, m)), np.empty((3, m), dtype=int)
     chunks = grid_chunks(m)
     scratch = np.empty((chunks.size - 1, 3, out.SCRATCH))
-    (out.grid_chunks_threaded if grid_threads(threads, full, m) > 1 else out.grid_chunks)(
+    used = grid_threads(threads, full, m)
+    (out.grid_chunks_threaded if used > 1 else out.grid_chunks)(
         chunks, grid, *segments[0].sol.run, model.data, model._table_constants, table, flags,
         scratch, full)
+    if used > 1 and "layer" not in _KERNELS:
+        import numba
+
+        # the layer numba chose at its first parallel call: not workqueue after all, or
+        # the grid pass stays on one thread from now on
+        _KERNELS["layer"] = numba.threading_layer()
+        _KERNELS["threads"] = _KERNELS["layer"] != "workqueue"
     floats, integers = list(table), list(flags)  # the rows, as views
     found = {"time_s": grid}
     for name, integer, row in columns:
         found[name] = integers[row] if integer else floats[row]
-    return found
+    return found, used
