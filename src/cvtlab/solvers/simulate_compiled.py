@@ -488,11 +488,8 @@ def threads_available() -> bool:
     if found is None:
         import numba
 
-        found = numba.config.THREADING_LAYER not in ("workqueue",)
-        if found:
-            found = any(importlib.util.find_spec(f"numba.np.ufunc.{pool}") is not None
-                        and _loads(pool) for pool in ("tbbpool", "omppool"))
-        _KERNELS["threads"] = found
+        found = _KERNELS["threads"] = numba.config.THREADING_LAYER != "workqueue" and any(
+            _loads(pool) for pool in ("tbbpool", "omppool"))
     return found
 
 
