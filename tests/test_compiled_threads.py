@@ -139,3 +139,29 @@ def test_a_workqueue_layer_found_at_the_first_threaded_call_stops_the_threads(mo
     assert first.statistics["grid_threads"] == 2  # the call that found it out
     assert not simulate_compiled.threads_available()
     assert _run("baja-gx9-ch440", threads=2).statistics["grid_threads"] == 1
+
+
+@needs_numba
+def test_runs_on_two_python_threads_at_once_give_the_same_bits():
+    # the app runs a simulation on a request thread while a job runs one on its own
+    import threading
+
+    expected = _run("peer-reference-b", threads=2)["belt_tight_tension_n"]
+    found, failures = [], []
+
+    def work():
+        try:
+            for _ in range(3):
+                found.append(_run("peer-reference-b", threads=2)["belt_tight_tension_n"])
+        except Exception as exc:  # reported below, with the thread's error
+            failures.append(exc)
+
+    workers = [threading.Thread(target=work) for _ in range(2)]
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join(120)
+    assert not failures
+    assert len(found) == 6
+    for tension in found:
+        np.testing.assert_array_equal(tension, expected)
