@@ -8,7 +8,7 @@ compilation or their load from the on-disk cache (``--cold`` runs it in a fresh 
 as well). Then each side runs once untimed and the two alternate A B A B for ``--repeat``
 pairs in one process; the ratio is taken pair by pair and the medians (min-max) are quoted,
 for the whole call and for its parts (``statistics``: model build, integration, output and,
-within the output, the summary).
+within the output, the columns on the grid and the summary).
 The two results are compared column by column (max |difference| / max |column|; absolute
 for a column below 1e-6 throughout), with the RHS counts and the mode sequence. Not a test.
 
@@ -43,7 +43,8 @@ from rich.console import Console
 from rich.table import Table
 
 EXAMPLES = ("baja-gx9-ch440", "thesis-arctic-cat-2004", "peer-reference-b")
-PARTS = ("build_time_s", "integration_time_s", "output_time_s", "summary_time_s")
+PARTS = ("build_time_s", "integration_time_s", "output_time_s", "columns_time_s",
+         "summary_time_s")
 #: the blocks of launches one after the other: (name, output, threads)
 BLOCKS = (("full", "full", None), ("full, one thread", "full", 1),
           ("summary", "summary", None))
@@ -120,16 +121,20 @@ def compare(example: str, repeat: int, with_cold: bool) -> dict:
     # changes over seconds), then each block's CPU time a launch, in a block of its own
     # (the grid pass's idle thread spins on after a threaded launch)
     walls = {key: [] for key, _, _ in BLOCKS}
+    columns = {key: [] for key, _, _ in BLOCKS}
     for _ in range(repeat):
         for key, output, threads in BLOCKS:
-            walls[key].append(launch("compiled", output, threads)[0])
+            wall, result = launch("compiled", output, threads)
+            walls[key].append(wall)
+            columns[key].append(result.statistics["columns_time_s"])
     blocks = {}
     for key, output, threads in BLOCKS:
         cpu = time.process_time()
         for _ in range(repeat):
             launch("compiled", output, threads)
         blocks[key] = (walls[key], (time.process_time() - cpu) / repeat,
-                       launch("compiled", output, threads)[1].statistics["grid_threads"])
+                       launch("compiled", output, threads)[1].statistics["grid_threads"],
+                       columns[key])
     (_, c), (_, r) = pairs[-1]
     s = summaries[-1][1]
     same = ([(t["event"], t["mode"]) for t in c.meta["transitions"]]
@@ -171,7 +176,8 @@ def main():
                         f"{args.repeat} alternated pairs; ms, median (min-max))")
     for column in ("example", "compiled", "compiled, output='summary'", "reference",
                    "ratio ref/compiled",
-                   "integration c / r", "output c / r", "of which summary c / r", "build c / r",
+                   "integration c / r", "output c / r", "of which columns c / r",
+                   "and summary c / r", "build c / r",
                    "first compiled call",
                    "RHS c / r", "agreement"):
         table.add_column(column)
@@ -185,22 +191,25 @@ def main():
                       f"{'same' if r['summary_same'] else 'DIFFERENT'} summary and columns",
                       spread(r["reference_s"]),
                       f"{statistics.median(r['ratios']):.1f}x ({min(r['ratios']):.1f}-"
-                      f"{max(r['ratios']):.1f})", parts[1], parts[2], parts[3], parts[0],
+                      f"{max(r['ratios']):.1f})", parts[1], parts[2], parts[3], parts[4],
+                      parts[0],
                       f"{r['first_s']:.2f} s", f"{r['rhs'][0]} / {r['rhs'][1]}",
                       f"{worst:.1e} ({which}); modes {'same' if r['same_modes'] else 'DIFFER'}")
         if args.cold:
             colds[example] = r["cold"]
     console.print(table)
     block = Table(title=f"the compiled path's launches one after the other, as in a sweep "
-                        f"({args.repeat} of each, alternated; wall ms, median (min-max); CPU "
-                        f"ms a launch, in a block of {args.repeat}; the grid pass's threads)")
+                        f"({args.repeat} of each, alternated; wall ms, median (min-max); of "
+                        f"which the columns (the grid pass); CPU ms a launch, in a block of "
+                        f"{args.repeat}; the grid pass's threads)")
     block.add_column("example")
     for key, _, _ in BLOCKS:
         block.add_column(key)
     for example, r in results.items():
-        block.add_row(example, *(f"{spread(walls)}; CPU {cpu * 1e3:.2f}; {threads} thread"
+        block.add_row(example, *(f"{spread(walls)}; columns {statistics.median(cols) * 1e3:.2f}"
+                                 f"; CPU {cpu * 1e3:.2f}; {threads} thread"
                                  f"{'s' if threads > 1 else ''}"
-                                 for walls, cpu, threads in r["blocks"].values()))
+                                 for walls, cpu, threads, cols in r["blocks"].values()))
     console.print(block)
     for example, found in colds.items():
         console.print(f"{example}, fresh interpreter (import + build / first simulate, s): " +

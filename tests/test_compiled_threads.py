@@ -165,3 +165,14 @@ def test_runs_on_two_python_threads_at_once_give_the_same_bits():
     assert len(found) == 6
     for tension in found:
         np.testing.assert_array_equal(tension, expected)
+
+
+@pytest.mark.parametrize("path", ["reference", "compiled"])
+def test_the_output_time_splits_into_the_columns_and_the_summary(path):
+    if path == "compiled" and importlib.util.find_spec("numba") is None:
+        pytest.skip("numba is not installed (the optional 'fast' extra)")
+    built = build_model(cvtlab.example("baja-gx9-ch440"))
+    stats = simulate(built, Experiment.launch("3 s"),
+                     SolverOptions(compiled=path)).statistics
+    assert stats["columns_time_s"] > 0.0 and stats["summary_time_s"] > 0.0
+    assert stats["columns_time_s"] + stats["summary_time_s"] <= stats["output_time_s"]

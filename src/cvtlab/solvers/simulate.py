@@ -509,6 +509,7 @@ def simulate(built, experiment, options: SolverOptions | None = None) -> Simulat
         "mode_changes": len(transitions) - 1, "build_time_s": build - wall,
         "integration_time_s": integrated - build,
         "output_time_s": _time.perf_counter() - integrated,
+        "columns_time_s": result.meta.pop("columns_time_s"),
         "summary_time_s": result.meta.pop("summary_time_s"), "grid_threads": grid_threads[0]}
     result.meta.update(result.statistics)  # flat copies, as before
     result._setup = built.setup

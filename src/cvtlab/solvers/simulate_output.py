@@ -228,9 +228,11 @@ def assemble(model, segments, transitions, output_step, last_event, table=None,
     grid = np.arange(0.0, t_final + 1e-12, output_step)
     if t_final - grid[-1] > 1e-9 * max(1.0, t_final):
         grid = np.append(grid, t_final)
+    tabled = perf_counter()
     columns = (table or reference_table)(model, segments, grid, output)
     result = SimulationResult(columns)
     summarised = perf_counter()
+    result.meta["columns_time_s"] = summarised - tabled
     result.summary.update(_summary(model, segments, transitions, result, last_event))
     result.summary.update(step_summaries(model, result, last_event))
     _report(result, model, last_event)
