@@ -10,11 +10,14 @@ the segment's dense output (Shampine's interpolant, as
 right-hand side (:func:`cvtlab.solvers.compiled_rhs.evaluate`, the scalar twin of the
 vectorised :func:`cvtlab.solvers.simulate_columns.segment_aux`), the belt's tight and slack
 tensions from creep theory at the secondary clamp (:meth:`CvtModel.belt_state`'s
-``solve_tensions``, by the same safeguarded Halley iteration, started from the previous
-grid points' exponent: :func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`) and the
-columns derived from them. Only the values the columns hold are stored (one table row per
-float column, :data:`ROWS`), not the states and auxiliary vectors themselves. Besides: a
-segment's states at one time (for the summary's root searches).
+``solve_tensions``, by the same safeguarded Halley iteration, started from the exponent
+extrapolated from the previous grid points':
+:func:`~cvtlab.solvers.compiled_rhs.creep_solve_from`) and the columns derived from them.
+Only the values the columns hold are stored (one table row per float column,
+:data:`ROWS`), not the states and auxiliary vectors themselves. The grid's points are cut
+into chunks, each with its own scratch and its own warm start (:func:`grid_chunk`), run in
+turn (:func:`grid_chunks`) or on numba's threads (:func:`grid_chunks_threaded`) with the
+same values. Besides: a segment's states at one time (for the summary's root searches).
 
 Only :mod:`cvtlab.solvers.simulate_compiled` imports this module (it imports numba).
 """

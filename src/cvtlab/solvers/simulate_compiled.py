@@ -224,7 +224,7 @@ class CompiledModel(SimulationModel):
         super().__init__(built, experiment, pieces=pieces)
         self.data = pack(self)
         self._modes = {}
-        self._event_tables = {}  # what a run's loop reads, by stop distance
+        self._event_tables = {}  # what a run's loop reads: by stop distance, by tolerances
         self._mode_names = {}  # a kernel's mode vector (bytes) -> Mode
         self._table_constants = table_constants(self)
         # the geometry the mode decisions and the kinetic energy look up, from the kernel
